@@ -1,0 +1,28 @@
+"""Fractal Tracer: a GPU render engine that sphere-traces 3D fractals.
+
+Registers its modules in a fixed order and unregisters them in reverse.
+Registration errors are not hidden: they reach Blender's add-on manager."""
+
+import bpy
+
+from .engine import gpu_resources, properties, render_engine
+from .ui import operators, panels
+
+_MODULES = (properties, render_engine, operators, panels)
+
+
+def register():
+    for module in _MODULES:
+        for cls in module.classes:
+            bpy.utils.register_class(cls)
+        if hasattr(module, "register"):
+            module.register()
+
+
+def unregister():
+    for module in reversed(_MODULES):
+        if hasattr(module, "unregister"):
+            module.unregister()
+        for cls in reversed(module.classes):
+            bpy.utils.unregister_class(cls)
+    gpu_resources.free()

@@ -1,0 +1,1 @@
+"""The render engine: properties, the one drawing core and its adapters."""

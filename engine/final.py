@@ -1,0 +1,60 @@
+"""Final renders (F12, animation, `blender -b -f/-a`): trace the scene camera
+with the drawing core and write the passes into the render result."""
+
+import numpy as np
+
+from . import camera
+from .core import DrawCore
+
+STEPS_PASS = "Steps"
+
+
+def register_passes(engine, scene, view_layer):
+    """The passes this engine writes (Blender asks in update_render_passes)."""
+    engine.register_pass(scene, view_layer, "Combined", 4, "RGBA", 'COLOR')
+    if view_layer.use_pass_z:
+        engine.register_pass(scene, view_layer, "Depth", 1, "Z", 'VALUE')
+    if view_layer.use_pass_normal:
+        engine.register_pass(scene, view_layer, "Normal", 3, "XYZ", 'VECTOR')
+    engine.register_pass(scene, view_layer, STEPS_PASS, 1, "X", 'VALUE')
+
+
+class FinalRender:
+    """One render job: the same instance renders every frame of an animation,
+    so its core (and the GPU images) is reused across frames."""
+
+    def __init__(self):
+        self.core = DrawCore()
+        self.frames = []
+
+    def render(self, engine, depsgraph):
+        scene = depsgraph.scene
+        settings = scene.fractal_tracer
+        width, height = camera.render_size(scene)
+        view = camera.view_from_scene_camera(scene, depsgraph, width, height)
+        view_layer = depsgraph.view_layer
+        engine.update_stats("", "Fractal Tracer | tracing %dx%d" % (width, height))
+        stats = self.core.trace(settings, view, need_normals=view_layer.use_pass_normal)
+        if engine.test_break():
+            return
+        passes = self.core.read_passes()
+
+        engine.add_pass(STEPS_PASS, 1, "X")
+        result = engine.begin_result(0, 0, width, height)
+        try:
+            layer = result.layers[0]
+            layer.passes["Combined"].rect.foreach_set(passes['colour'].reshape(-1))
+            if view_layer.use_pass_z:
+                layer.passes["Depth"].rect.foreach_set(np.ascontiguousarray(passes['geom'][..., 3]).reshape(-1))
+            if view_layer.use_pass_normal:
+                layer.passes["Normal"].rect.foreach_set(np.ascontiguousarray(passes['geom'][..., :3]).reshape(-1))
+            layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(passes['info'][..., 0]).reshape(-1))
+        finally:
+            engine.end_result(result)
+        self.frames.append((scene.frame_current, stats))
+        engine.update_progress(1.0)
+        engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
+        return stats
+
+    def free(self):
+        self.core.free()

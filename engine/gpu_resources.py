@@ -1,0 +1,101 @@
+"""GPU objects that live as long as the add-on: compiled shader variants and
+the full-screen batch. Created on first use inside a GPU context, freed by
+`free()` on unregister. The `gpu` module is imported lazily: it refuses to
+load drawing functions at top level in background mode."""
+
+import re
+
+from .. import shaders
+
+_shaders = {}
+_batch = {}
+
+
+class ShaderCompileError(RuntimeError):
+    pass
+
+
+def _create(info, assembled):
+    import gpu
+    try:
+        return gpu.shader.create_from_info(info)
+    except Exception as ex:
+        # Blender prints the compiler log to stderr; name the files of the variant.
+        files = ", ".join("%d=%s" % (i, n) for i, n in enumerate(assembled.files))
+        raise ShaderCompileError("shader variant failed to compile (%s); source files by #line index: %s"
+                                 % (ex, files)) from ex
+
+
+def trace_shader(fractal, stage):
+    """The compiled trace shader for one fractal and stage; compiled once."""
+    key = ('trace', fractal, stage)
+    sh = _shaders.get(key)
+    if sh is not None:
+        return sh
+    import gpu
+    assembled = shaders.trace_source(fractal, stage)
+    info = gpu.types.GPUShaderCreateInfo()
+    info.typedef_source(shaders.params_struct())
+    info.uniform_buf(0, 'FractalParams', 'P')
+    if stage == 'COMPUTE':
+        info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
+        info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
+        info.image(2, 'RGBA32F', 'FLOAT_2D', 'out_info', qualifiers={'WRITE'})
+        info.local_group_size(8, 8)
+        info.compute_source(assembled.source)
+    else:
+        iface = gpu.types.GPUStageInterfaceInfo("ft_fullscreen_iface")
+        iface.smooth('VEC2', "uv")
+        info.vertex_in(0, 'VEC2', "pos")
+        info.vertex_out(iface)
+        info.fragment_out(0, 'VEC4', "out_colour")
+        info.fragment_out(1, 'VEC4', "out_geom")
+        info.fragment_out(2, 'VEC4', "out_info")
+        info.vertex_source(shaders.read("fullscreen_vert.glsl"))
+        info.fragment_source(assembled.source)
+    sh = _create(info, assembled)
+    _shaders[key] = sh
+    return sh
+
+
+def display_shader():
+    key = ('display',)
+    sh = _shaders.get(key)
+    if sh is not None:
+        return sh
+    import gpu
+    iface = gpu.types.GPUStageInterfaceInfo("ft_display_iface")
+    iface.smooth('VEC2', "uv")
+    info = gpu.types.GPUShaderCreateInfo()
+    info.vertex_in(0, 'VEC2', "pos")
+    info.vertex_out(iface)
+    info.sampler(0, 'FLOAT_2D', "image")
+    info.fragment_out(0, 'VEC4', "frag_colour")
+    info.vertex_source(shaders.read("fullscreen_vert.glsl"))
+    info.fragment_source(shaders.read("display_frag.glsl"))
+    assembled = shaders.Assembled()
+    assembled.files = ["display_frag.glsl"]
+    sh = _create(info, assembled)
+    _shaders[key] = sh
+    return sh
+
+
+def fullscreen_batch(shader):
+    """A 4-vertex strip covering NDC, per shader (its vertex format)."""
+    key = id(shader)
+    b = _batch.get(key)
+    if b is None:
+        from gpu_extras.batch import batch_for_shader
+        b = batch_for_shader(shader, 'TRI_STRIP', {"pos": ((-1, -1), (1, -1), (-1, 1), (1, 1))})
+        _batch[key] = b
+    return b
+
+
+def compiled_variants():
+    return sorted(k for k in _shaders)
+
+
+def free():
+    """Drop every cached GPU object (Python owns them: dropping frees them)."""
+    _batch.clear()
+    _shaders.clear()

@@ -1,0 +1,137 @@
+"""The parameter block (uniform buffer) built from settings and a camera view.
+
+Pure functions of plain values: no bpy, no gpu, so tests and tools can
+build and inspect a block anywhere. The layout comes from
+shaders/params.glsl, parsed once, so the struct is defined in one place.
+"""
+
+import math
+import re
+import struct
+
+import numpy as np
+
+from .. import shaders
+
+_FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*;', re.M)
+
+# float32 epsilon: rounding of a float32 position relative to its size.
+FLOAT32_FLOOR = 2.0 * 1.1920929e-07
+
+SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
+
+
+def layout():
+    """[(type, name)] of the FractalParams struct, in order."""
+    return _FIELD.findall(shaders.params_struct())
+
+
+class View:
+    """A camera as the tracer needs it, in float64.
+
+    eye, right, up, forward: world-space 3-vectors (right/up/forward unit).
+    frustum: (sx, sy, ox, oy) so that the point on the plane one unit in
+        front of a perspective eye (or the offset of an orthographic ray) is
+        (ndc.x * sx + ox) * right + (ndc.y * sy + oy) * up.
+    clip_start, clip_end: view-space z range (orthographic: may be negative).
+    """
+
+    def __init__(self, eye, right, up, forward, frustum, clip_start, clip_end, ortho, width, height):
+        self.eye = np.asarray(eye, dtype=np.float64)
+        self.right = _unit(right)
+        self.up = _unit(up)
+        self.forward = _unit(forward)
+        self.frustum = tuple(float(v) for v in frustum)
+        self.clip_start = float(clip_start)
+        self.clip_end = float(clip_end)
+        self.ortho = bool(ortho)
+        self.width = int(width)
+        self.height = int(height)
+        if self.width <= 0 or self.height <= 0:
+            raise ValueError("view size must be positive, got %dx%d" % (self.width, self.height))
+
+    @classmethod
+    def from_matrices(cls, world, projection, clip_start, clip_end, ortho, width, height):
+        """From a camera-to-world matrix and an OpenGL projection matrix.
+
+        Only the projection's slope and shift terms are used (exact in
+        float32); the clip range is passed in, because recovering it from a
+        float32 projection fails for wide ranges such as 1e-3..1e5."""
+        w = np.array(world, dtype=np.float64).reshape(4, 4)
+        p = np.array(projection, dtype=np.float64).reshape(4, 4)
+        if ortho:
+            frustum = (1.0 / p[0][0], 1.0 / p[1][1], -p[0][3] / p[0][0], -p[1][3] / p[1][1])
+        else:
+            frustum = (1.0 / p[0][0], 1.0 / p[1][1], p[0][2] / p[0][0], p[1][2] / p[1][1])
+        return cls(w[:3, 3], w[:3, 0], w[:3, 1], -w[:3, 2], frustum, clip_start, clip_end, ortho, width, height)
+
+    def footprint(self):
+        """Size of one pixel: radians (perspective) or world units (orthographic)."""
+        return 2.0 * self.frustum[1] / self.height
+
+    def ray_directions(self):
+        """(H, W, 3) float64 unit directions, row 0 = bottom, as the shader builds them."""
+        sx, sy, ox, oy = self.frustum
+        xs = ((np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0) * sx + ox
+        ys = ((np.arange(self.height) + 0.5) / self.height * 2.0 - 1.0) * sy + oy
+        X, Y = np.meshgrid(xs, ys)
+        if self.ortho:
+            return np.broadcast_to(self.forward, (self.height, self.width, 3)).copy()
+        d = self.forward + X[..., None] * self.right + Y[..., None] * self.up
+        return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=np.float64)
+    n = np.linalg.norm(v)
+    if not n > 0.0:
+        raise ValueError("camera basis vector has zero length")
+    return v / n
+
+
+def fractal_iterations(settings):
+    return {
+        'MANDELBULB': settings.mandelbulb_iterations,
+        'HALL_OF_PILLARS': settings.pillars_iterations,
+        'MANDELBROT': settings.mandelbrot_iterations,
+    }[settings.fractal]
+
+
+def build(settings, view, need_normals=False):
+    """Bytes of the FractalParams block (std140) for these settings and view.
+
+    settings: anything with the attributes of scene.fractal_tracer."""
+    light = np.asarray(tuple(settings.light_direction), dtype=np.float64)
+    ln = np.linalg.norm(light)
+    light = light / ln if ln > 0 else np.array([0.0, 1.0, 0.0])
+    shading = settings.shading
+    values = {
+        'eye': tuple(view.eye) + (0.0,),
+        'cam_right': tuple(view.right) + (0.0,),
+        'cam_up': tuple(view.up) + (0.0,),
+        'cam_fwd': tuple(view.forward) + (0.0,),
+        'frustum': view.frustum,
+        'clip': (view.clip_start, view.clip_end, settings.view_distance, view.footprint()),
+        'trace': (settings.hit_epsilon, settings.epsilon_pixels, settings.step_scale, FLOAT32_FLOOR),
+        'fractal': (settings.mandelbulb_power, settings.mandelbulb_escape_radius,
+                    settings.pillars_fold, settings.mandelbrot_start),
+        'pillars': (1.0, 1.0, 1.3, 0.027),
+        'light': tuple(light) + (settings.fog_density,),
+        'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, 0.0),
+        'resolution': (view.width, view.height, 0.0, 0.0),
+        'iparams': (settings.max_steps, fractal_iterations(settings),
+                    1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
+        'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0, 0, 0),
+    }
+    out = bytearray()
+    for kind, name in layout():
+        v = values.pop(name)
+        if len(v) != 4:
+            raise ValueError("field %s needs 4 values, got %d" % (name, len(v)))
+        for x in v:
+            if kind == 'vec4' and not math.isfinite(float(x)):
+                raise ValueError("parameter %s is not finite: %r" % (name, v))
+        out += struct.pack('<4f' if kind == 'vec4' else '<4i', *v)
+    if values:
+        raise ValueError("parameters not in shaders/params.glsl: %s" % sorted(values))
+    return bytes(out)

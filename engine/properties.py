@@ -1,0 +1,133 @@
+"""scene.fractal_tracer: every setting of the engine, one PropertyGroup.
+
+Ranges are the ones the stability tests render without NaN/Inf; all
+properties are animatable (keyframes and drivers), as Blender's are by
+default. The names are the scripting API documented in the README.
+"""
+
+import bpy
+from bpy.props import (
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntProperty,
+    PointerProperty,
+)
+
+FRACTAL_ITEMS = (
+    ('MANDELBULB', "Mandelbulb", "White/Nylander power Mandelbulb, the seed's distance estimator"),
+    ('HALL_OF_PILLARS', "Hall of Pillars", "The seed's pseudo-Kleinian fractal (after Dave Hoskins)"),
+    ('MANDELBROT', "Mandelbrot 2D", "The 2D Mandelbrot set on the world plane z = 0"),
+)
+
+ACCELERATION_ITEMS = (
+    ('NONE', "None", "Sphere trace every pixel from the camera with the distance estimator"),
+)
+
+EPSILON_ITEMS = (
+    ('ABSOLUTE', "Absolute", "Stop when the distance estimate is below Hit Epsilon (the seed's rule)"),
+    ('PIXEL', "Pixel Footprint", "Stop when the estimate is below a fraction of the pixel's width at that distance: "
+     "no detail smaller than a pixel is resolved"),
+)
+
+SHADING_ITEMS = (
+    ('SEED', "Seed", "The seed's colouring times step-count ambient occlusion; misses white"),
+    ('LIT', "Lit", "Seed colouring with DE-gradient normals, a key light, ambient occlusion and distance fog"),
+    ('HEATMAP', "Step Heat Map", "DE evaluations per pixel as a heat map"),
+)
+
+BACKEND_ITEMS = (
+    ('COMPUTE', "Compute", "Trace in a compute shader writing the pass images (fast on every GPU)"),
+    ('FRAGMENT', "Fragment", "Trace in a full-screen fragment shader (same GLSL; for measurement)"),
+)
+
+# The seed's termination rules per fractal (seed-scenes.json "termination").
+SEED_TERMINATION = {
+    'MANDELBULB': dict(max_steps=999, hit_epsilon=1e-4, view_distance=256.0, mandelbulb_iterations=4),
+    'HALL_OF_PILLARS': dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0, pillars_iterations=12),
+    'MANDELBROT': dict(mandelbrot_iterations=500),
+}
+
+
+def apply_seed_termination(settings, fractal=None):
+    """Set the seed's termination rules for `fractal` (default: the current one)."""
+    fractal = fractal or settings.fractal
+    settings.epsilon_mode = 'ABSOLUTE'
+    settings.step_scale = 1.0
+    for name, value in SEED_TERMINATION[fractal].items():
+        setattr(settings, name, value)
+
+
+class FractalTracerSceneSettings(bpy.types.PropertyGroup):
+    fractal: EnumProperty(name="Fractal", items=FRACTAL_ITEMS, default='MANDELBULB')
+
+    mandelbulb_power: FloatProperty(
+        name="Power", description="Exponent of the Mandelbulb iteration (the seed's parameter)",
+        default=8.0, min=2.0, max=32.0, soft_max=16.0)
+    mandelbulb_iterations: IntProperty(
+        name="DE Iterations", description="Iterations of the Mandelbulb formula per distance estimate",
+        default=4, min=1, max=64, soft_max=24)
+    mandelbulb_escape_radius: FloatProperty(
+        name="Escape Radius", description="Orbit radius at which a point counts as escaped",
+        default=2.0, min=1.5, max=16.0)
+
+    pillars_fold: FloatProperty(
+        name="Fold", description="Fold scale of the pseudo-Kleinian (the seed's parameter)",
+        default=2.0, min=1.0, max=3.0)
+    pillars_iterations: IntProperty(
+        name="DE Iterations", description="Fold iterations per distance estimate",
+        default=12, min=1, max=64)
+
+    mandelbrot_start: FloatProperty(
+        name="Start", description="Real start value z0 of the iteration (the seed's offset parameter)",
+        default=0.0, min=-2.0, max=2.0, soft_min=-0.75, soft_max=0.75)
+    mandelbrot_iterations: IntProperty(
+        name="Iterations", description="Maximum iterations; points that never escape are inside (white)",
+        default=500, min=1, max=10000)
+
+    max_steps: IntProperty(
+        name="Max Steps", description="Sphere-tracing steps before a ray gives up (the seed: 999)",
+        default=999, min=1, max=10000)
+    hit_epsilon: FloatProperty(
+        name="Hit Epsilon", description="Absolute distance under which a ray has hit (the seed: 1e-4)",
+        default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001)
+    epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE')
+    epsilon_pixels: FloatProperty(
+        name="Pixel Fraction", description="With Pixel Footprint epsilon: hit below this fraction of a pixel's width",
+        default=0.5, min=0.01, max=8.0)
+    step_scale: FloatProperty(
+        name="Step Scale", description="Multiplier of each step; below 1 trades speed for safety",
+        default=1.0, min=0.05, max=1.0)
+    view_distance: FloatProperty(
+        name="View Distance", description="Rays stop after this distance (the seed: 256 / 24000)",
+        default=256.0, min=1e-3, max=1e6, unit='LENGTH')
+
+    shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='SEED')
+    ao_strength: FloatProperty(
+        name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the seed)",
+        default=1.0, min=0.0, max=100.0, soft_max=20.0)
+    light_direction: FloatVectorProperty(
+        name="Key Light", description="Direction towards the key light (Lit shading)",
+        default=(0.4, 0.8, 0.45), subtype='DIRECTION', size=3)
+    ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0)
+    fog_density: FloatProperty(
+        name="Fog Density", description="Distance fog per unit of depth (Lit shading)",
+        default=0.0, min=0.0, max=100.0, precision=5)
+    heatmap_scale: FloatProperty(
+        name="Heat Map Scale", description="DE evaluations shown at full heat",
+        default=200.0, min=1.0, max=10000.0)
+
+    acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
+    backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
+
+    @classmethod
+    def register(cls):
+        bpy.types.Scene.fractal_tracer = PointerProperty(
+            name="Fractal Tracer", description="Fractal Tracer render settings", type=cls)
+
+    @classmethod
+    def unregister(cls):
+        del bpy.types.Scene.fractal_tracer
+
+
+classes = (FractalTracerSceneSettings,)

@@ -1,0 +1,80 @@
+"""GLSL sources and the assembler that turns them into one shader variant.
+
+Each variant is a list of defines plus an entry file; `#include "x.glsl"`
+lines are resolved here (each file once, its include guard kept) and a
+`#line` directive before every file lets a compile error be mapped back to
+the file it came from (`describe_line`). Pure Python: no bpy, no gpu.
+"""
+
+import os
+import re
+
+SHADER_DIR = os.path.dirname(os.path.abspath(__file__))
+
+# One fractal library per `fractal` enum value of the scene settings.
+FRACTAL_LIBS = {
+    'MANDELBULB': "mandelbulb_lib.glsl",
+    'HALL_OF_PILLARS': "pillars_lib.glsl",
+    'MANDELBROT': "mandelbrot_lib.glsl",
+}
+
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
+
+
+def read(name):
+    with open(os.path.join(SHADER_DIR, name), encoding="utf-8") as f:
+        return f.read()
+
+
+class Assembled:
+    """A source string and the map of its files (index -> name) for #line."""
+
+    def __init__(self):
+        self.parts = []
+        self.files = []
+        self._seen = set()
+
+    def add(self, name):
+        if name in self._seen:
+            return
+        self._seen.add(name)
+        index = len(self.files)
+        self.files.append(name)
+        self.parts.append("#line 1 %d\n" % index)
+        for number, line in enumerate(read(name).splitlines(), start=1):
+            m = _INCLUDE.match(line)
+            if m:
+                self.add(m.group(1))
+                # Back in this file after the include.
+                self.parts.append("#line %d %d\n" % (number + 1, index))
+            else:
+                self.parts.append(line + "\n")
+
+    @property
+    def source(self):
+        return "".join(self.parts)
+
+    def describe_line(self, file_index, line):
+        """'pillars_lib.glsl:12' for a compiler's '(file_index):line' message."""
+        if 0 <= file_index < len(self.files):
+            return "%s:%d" % (self.files[file_index], line)
+        return "?:%d" % line
+
+
+def trace_source(fractal, stage):
+    """The body of a trace shader: the fractal, the tracer, the entry point.
+
+    stage is 'COMPUTE' or 'FRAGMENT'."""
+    if fractal not in FRACTAL_LIBS:
+        raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
+    if stage not in ('COMPUTE', 'FRAGMENT'):
+        raise ValueError("unknown stage %r" % (stage,))
+    a = Assembled()
+    a.add(FRACTAL_LIBS[fractal])
+    a.add("trace_lib.glsl")
+    a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
+    return a
+
+
+def params_struct():
+    return read("params.glsl")

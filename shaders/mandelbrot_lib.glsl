@@ -1,0 +1,31 @@
+#ifndef FT_MANDELBROT_LIB
+#define FT_MANDELBROT_LIB
+#include "common_lib.glsl"
+/* The 2D Mandelbrot set on the world plane z = 0 (c = x + iy), iterated from
+ * z0 = (start, 0) and banded by escape count as the seed drew it: points
+ * inside the set are white. Not a distance field: the tracer intersects the
+ * plane once (FRACTAL_2D). Returns the iteration count. */
+#define FRACTAL_2D
+
+int fractal_escape_count(vec2 c)
+{
+  int iterations = P.iparams.y;
+  vec2 z = vec2(P.fractal.w, 0.0);
+  for (int i = 0; i < iterations; i++) {
+    z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+    if (dot(z, z) > 4.0) {
+      return i + 1;
+    }
+  }
+  return iterations;
+}
+
+vec3 fractal_2d_colour(int n)
+{
+  if (n >= P.iparams.y) {
+    return vec3(1.0);
+  }
+  float t = float(n) / 32.0;
+  return ft_palette(t, vec3(0.25), vec3(0.25), vec3(1.0), vec3(0.0, 0.1, 0.2));
+}
+#endif

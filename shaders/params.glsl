@@ -1,0 +1,19 @@
+/* The parameter block every trace shader reads (uniform buffer `P`, std140).
+ * engine/params.py parses this struct to pack the bytes, so this file is the
+ * one definition of the layout: add a field here and fill it there. */
+struct FractalParams {
+  vec4 eye;        /* xyz: camera position, world (= fractal) space */
+  vec4 cam_right;  /* xyz: unit camera right */
+  vec4 cam_up;     /* xyz: unit camera up */
+  vec4 cam_fwd;    /* xyz: unit view direction (camera -Z) */
+  vec4 frustum;    /* xy: camera-plane units per NDC unit; zw: NDC offset (lens shift) */
+  vec4 clip;       /* x: near, y: far (view-space z); z: view distance along the ray; w: footprint per pixel (radians persp, world units ortho) */
+  vec4 trace;      /* x: absolute hit epsilon, y: epsilon in pixel footprints, z: step scale, w: float32 floor factor */
+  vec4 fractal;    /* x: Mandelbulb power, y: Mandelbulb escape radius, z: pillars fold, w: Mandelbrot start */
+  vec4 pillars;    /* xyz: size clamp, w: k floor */
+  vec4 light;      /* xyz: unit direction towards the key light, w: fog density */
+  vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: unused */
+  vec4 resolution; /* xy: image size in pixels, zw: unused */
+  ivec4 iparams;   /* x: max steps, y: DE iterations, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
+  ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, zw: unused */
+};

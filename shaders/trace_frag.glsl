@@ -1,0 +1,6 @@
+/* Fragment entry: the same trace as a full-screen pass into three targets,
+ * kept so compute and fragment can be measured against each other. */
+void main()
+{
+  ft_trace_pixel(floor(gl_FragCoord.xy) + 0.5, out_colour, out_geom, out_info);
+}

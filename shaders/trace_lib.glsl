@@ -1,0 +1,187 @@
+#ifndef FT_TRACE_LIB
+#define FT_TRACE_LIB
+#include "common_lib.glsl"
+/* The sphere tracer, shared by the compute and the fragment entry points.
+ * Before this file the variant includes exactly one fractal, which provides
+ *   float fractal_de(vec3 p);  vec3 fractal_albedo(vec3 p);
+ * or, with FRACTAL_2D, fractal_escape_count(vec2 c) and fractal_2d_colour(n).
+ *
+ * Outputs per pixel (the passes):
+ *   colour: rgba combined
+ *   geom:   xyz world normal, w view-space depth (1e10 on a miss, as Cycles)
+ *   info:   x DE evaluations (trace + shading), y ray distance t,
+ *           z status (0 miss, 1 hit, 2 ran out of steps), w trace steps */
+
+#define FT_MISS_DEPTH 1e10
+
+struct FtRay {
+  vec3 origin;
+  vec3 dir;
+  float t_min;     /* along dir: clip start */
+  float t_max;     /* along dir: min(view distance, clip end) */
+  float depth_scale; /* view-space depth per unit of t */
+  float depth_offset;
+};
+
+/* Rays from the camera basis and the frustum slopes, never by unprojecting
+ * through a single-precision inverse matrix (that loses ~1e-2 in the
+ * direction hundreds of units from the origin). */
+FtRay ft_camera_ray(vec2 pixel_centre)
+{
+  vec2 ndc = pixel_centre / P.resolution.xy * 2.0 - 1.0;
+  vec2 plane = ndc * P.frustum.xy + P.frustum.zw;
+  FtRay ray;
+  if (P.iparams.w == 1) {
+    ray.origin = P.eye.xyz + plane.x * P.cam_right.xyz + plane.y * P.cam_up.xyz +
+                 P.clip.x * P.cam_fwd.xyz;
+    ray.dir = P.cam_fwd.xyz;
+    ray.t_min = 0.0;
+    ray.t_max = min(P.clip.z, P.clip.y - P.clip.x);
+    ray.depth_scale = 1.0;
+    ray.depth_offset = P.clip.x;
+  }
+  else {
+    vec3 d = P.cam_fwd.xyz + plane.x * P.cam_right.xyz + plane.y * P.cam_up.xyz;
+    float inv_len = inversesqrt(dot(d, d));
+    ray.origin = P.eye.xyz;
+    ray.dir = d * inv_len;
+    /* inv_len = cos(angle to the view axis): clip planes are planes of z. */
+    ray.t_min = P.clip.x / inv_len;
+    ray.t_max = min(P.clip.z, P.clip.y / inv_len);
+    ray.depth_scale = inv_len;
+    ray.depth_offset = 0.0;
+  }
+  return ray;
+}
+
+/* Width of one pixel at distance t along the ray. */
+float ft_footprint(float t)
+{
+  return (P.iparams.w == 1) ? P.clip.w : P.clip.w * t;
+}
+
+float ft_hit_epsilon(vec3 p, float t)
+{
+  float eps = (P.iparams.z == 1) ? P.trace.y * ft_footprint(t) : P.trace.x;
+  /* A float32 position cannot resolve less than its own rounding: far out
+   * (|p| ~ 7000 in the seed's flythrough) an absolute 1e-4 is below one ulp
+   * and the ray would stall; never ask for less than a few ulps. */
+  return max(eps, P.trace.w * max(max(abs(p.x), abs(p.y)), abs(p.z)));
+}
+
+#ifndef FRACTAL_2D
+vec3 ft_normal(vec3 p, float h)
+{
+  /* Tetrahedral gradient of the DE: 4 evaluations. */
+  const vec2 k = vec2(1.0, -1.0);
+  vec3 n = k.xyy * fractal_de(p + k.xyy * h) + k.yyx * fractal_de(p + k.yyx * h) +
+           k.yxy * fractal_de(p + k.yxy * h) + k.xxx * fractal_de(p + k.xxx * h);
+  float len = length(n);
+  return (len > 0.0 && !isnan(len) && !isinf(len)) ? n / len : -P.cam_fwd.xyz;
+}
+#endif
+
+vec3 ft_heat(float steps)
+{
+  float x = clamp(steps / max(P.shade.y, 1.0), 0.0, 1.0);
+  /* black -> blue -> green -> yellow -> white: monotonic in luminance. */
+  return clamp(vec3(3.0 * x - 1.5, 2.0 * x - 0.5, sin(x * FT_PI) + max(3.0 * x - 2.0, 0.0)), 0.0, 1.0);
+}
+
+vec3 ft_background(vec3 dir)
+{
+  if (P.imode.x == 0) {
+    return vec3(1.0); /* The seed drew past-view-distance pixels white. */
+  }
+  float h = clamp(dot(dir, vec3(0.0, 1.0, 0.0)) * 0.5 + 0.5, 0.0, 1.0);
+  return mix(vec3(0.6, 0.65, 0.7), vec3(0.25, 0.4, 0.7), h);
+}
+
+vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
+{
+  /* The seed's free ambient occlusion: fewer steps, brighter. */
+  float ao = clamp(1.0 - P.shade.x * steps / float(max(P.iparams.x, 1)), 0.0, 1.0);
+  if (P.imode.x == 0) {
+    return albedo * ao;
+  }
+  vec3 l = P.light.xyz;
+  float diffuse = max(dot(n, l), 0.0);
+  vec3 c = albedo * (P.shade.z + (1.0 - P.shade.z) * diffuse) * ao;
+  float fog = 1.0 - exp(-P.light.w * max(depth, 0.0));
+  return mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
+}
+
+void ft_trace_pixel(vec2 pixel_centre, out vec4 colour, out vec4 geom, out vec4 info)
+{
+  FtRay ray = ft_camera_ray(pixel_centre);
+  float t = ray.t_min;
+  float status = 0.0;
+  float evaluations = 0.0;
+  float steps = 0.0;
+  vec3 normal = vec3(0.0);
+
+#ifdef FRACTAL_2D
+  /* One plane, z = 0: no marching. */
+  if (abs(ray.dir.z) > 1e-12) {
+    float tp = -ray.origin.z / ray.dir.z;
+    if (tp >= ray.t_min && tp <= ray.t_max) {
+      t = tp;
+      status = 1.0;
+      vec3 p = ray.origin + ray.dir * t;
+      int n = fractal_escape_count(p.xy);
+      steps = float(n);
+      evaluations = steps;
+      normal = vec3(0.0, 0.0, ray.dir.z < 0.0 ? 1.0 : -1.0);
+      vec3 albedo = fractal_2d_colour(n);
+      colour = vec4(P.imode.x == 2 ? ft_heat(steps) : albedo, 1.0);
+    }
+  }
+#else
+  /* The seed's loop (figure 4.1): add the estimate, then stop when it was
+   * below the threshold or the ray has gone past the view distance. */
+  int max_steps = P.iparams.x;
+  float step_scale = P.trace.z;
+  float d = 0.0;
+  for (int i = 0; i <= max_steps; i++) {
+    vec3 p = ray.origin + ray.dir * t;
+    d = fractal_de(p);
+    steps += 1.0;
+    t += d * step_scale;
+    if (d < ft_hit_epsilon(p, t)) {
+      status = 1.0;
+      break;
+    }
+    if (t >= ray.t_max) {
+      break;
+    }
+  }
+  if (status == 0.0 && t < ray.t_max) {
+    status = 2.0; /* Out of steps near a surface: counted as a hit, as the seed. */
+  }
+  evaluations = steps;
+  if (status > 0.0) {
+    vec3 p = ray.origin + ray.dir * t;
+    /* Normals cost 4 DE evaluations: only when lit or the Normal pass is on. */
+    if (P.imode.y == 1) {
+      normal = ft_normal(p, max(ft_hit_epsilon(p, t), 0.5 * ft_footprint(t)));
+      evaluations += 4.0;
+    }
+  }
+#endif
+
+  float depth = FT_MISS_DEPTH;
+  if (status > 0.0) {
+    depth = ray.depth_offset + t * ray.depth_scale;
+#ifndef FRACTAL_2D
+    vec3 albedo = fractal_albedo(ray.origin + ray.dir * t);
+    colour = vec4(P.imode.x == 2 ? ft_heat(evaluations) : ft_shade(albedo, normal, ray.dir, depth, steps), 1.0);
+#endif
+  }
+  else {
+    colour = vec4(P.imode.x == 2 ? ft_heat(evaluations) : ft_background(ray.dir), 1.0);
+    normal = vec3(0.0);
+  }
+  geom = vec4(normal, depth);
+  info = vec4(evaluations, t, status, steps);
+}
+#endif

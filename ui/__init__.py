@@ -1,0 +1,1 @@
+"""Panels and operators of the Properties editor."""

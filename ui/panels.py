@@ -1,0 +1,126 @@
+"""Render Properties panels, and the built-in panels the engine opts into."""
+
+import bpy
+
+ENGINE = 'FRACTAL_TRACER'
+
+# Built-in panels that apply to this engine (format, output, colour
+# management, camera data, view layer); everything else stays hidden.
+BUILTIN_PANEL_PREFIXES = (
+    "RENDER_PT_format", "RENDER_PT_frame_range", "RENDER_PT_time_stretching", "RENDER_PT_output",
+    "RENDER_PT_encoding", "RENDER_PT_color_management", "RENDER_PT_stamp", "RENDER_PT_post_processing",
+    "DATA_PT_context_camera", "DATA_PT_lens", "DATA_PT_camera", "DATA_PT_camera_display",
+    "DATA_PT_camera_safe_areas", "DATA_PT_custom_props_camera",
+    "VIEWLAYER_PT_layer",
+)
+
+
+def builtin_panels():
+    out = []
+    for panel in bpy.types.Panel.__subclasses__():
+        engines = getattr(panel, "COMPAT_ENGINES", None)
+        name = getattr(panel, "bl_idname", None) or panel.__name__
+        if isinstance(engines, set) and name.startswith(BUILTIN_PANEL_PREFIXES):
+            out.append(panel)
+    return out
+
+
+class FractalTracerPanel:
+    bl_space_type = 'PROPERTIES'
+    bl_region_type = 'WINDOW'
+    bl_context = "render"
+    COMPAT_ENGINES = {ENGINE}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES
+
+
+class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Fractal"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "fractal")
+        if s.fractal == 'MANDELBULB':
+            layout.prop(s, "mandelbulb_power")
+            layout.prop(s, "mandelbulb_iterations")
+            layout.prop(s, "mandelbulb_escape_radius")
+        elif s.fractal == 'HALL_OF_PILLARS':
+            layout.prop(s, "pillars_fold")
+            layout.prop(s, "pillars_iterations")
+        else:
+            layout.prop(s, "mandelbrot_start")
+            layout.prop(s, "mandelbrot_iterations")
+        layout.operator_menu_enum("fractal_tracer.seed_view", "view", text="Seed View", icon='CAMERA_DATA')
+
+
+class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Quality"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "max_steps")
+        layout.prop(s, "epsilon_mode")
+        if s.epsilon_mode == 'ABSOLUTE':
+            layout.prop(s, "hit_epsilon")
+        else:
+            layout.prop(s, "epsilon_pixels")
+        layout.prop(s, "step_scale")
+        layout.prop(s, "view_distance")
+        layout.prop(s, "acceleration")
+        layout.prop(s, "backend")
+        layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')
+
+
+class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Shading"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "shading")
+        if s.shading == 'HEATMAP':
+            layout.prop(s, "heatmap_scale")
+            return
+        layout.prop(s, "ao_strength")
+        if s.shading == 'LIT':
+            layout.prop(s, "light_direction")
+            layout.prop(s, "ambient")
+            layout.prop(s, "fog_density")
+
+
+class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Passes"
+    bl_context = "view_layer"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        vl = context.view_layer
+        layout.prop(vl, "use_pass_z")
+        layout.prop(vl, "use_pass_normal")
+        layout.label(text="Combined and Steps (DE evaluations) are always written", icon='INFO')
+
+
+classes = (
+    RENDER_PT_fractal_tracer_fractal,
+    RENDER_PT_fractal_tracer_quality,
+    RENDER_PT_fractal_tracer_shading,
+    VIEWLAYER_PT_fractal_tracer_passes,
+)
+
+
+def register():
+    for panel in builtin_panels():
+        panel.COMPAT_ENGINES.add(ENGINE)
+
+
+def unregister():
+    for panel in builtin_panels():
+        panel.COMPAT_ENGINES.discard(ENGINE)
