@@ -8,6 +8,10 @@ from .core import DrawCore
 
 STEPS_PASS = "Steps"
 
+# (frame, FrameStats) of the most recent final-render frame, for scripts
+# such as the benchmark: fenced trace time and DE evaluations per pixel.
+last_frame = None
+
 
 def register_passes(engine, scene, view_layer):
     """The passes this engine writes (Blender asks in update_render_passes)."""
@@ -25,7 +29,6 @@ class FinalRender:
 
     def __init__(self):
         self.core = DrawCore()
-        self.frames = []
 
     def render(self, engine, depsgraph):
         scene = depsgraph.scene
@@ -51,7 +54,8 @@ class FinalRender:
             layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(passes['info'][..., 0]).reshape(-1))
         finally:
             engine.end_result(result)
-        self.frames.append((scene.frame_current, stats))
+        global last_frame
+        last_frame = (scene.frame_current, stats)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats

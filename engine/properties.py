@@ -7,6 +7,7 @@ default. The names are the scripting API documented in the README.
 
 import bpy
 from bpy.props import (
+    BoolProperty,
     EnumProperty,
     FloatProperty,
     FloatVectorProperty,
@@ -54,6 +55,7 @@ def apply_seed_termination(settings, fractal=None):
     fractal = fractal or settings.fractal
     settings.epsilon_mode = 'ABSOLUTE'
     settings.step_scale = 1.0
+    settings.float32_guard = False
     for name, value in SEED_TERMINATION[fractal].items():
         setattr(settings, name, value)
 
@@ -95,6 +97,11 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
     epsilon_pixels: FloatProperty(
         name="Pixel Fraction", description="With Pixel Footprint epsilon: hit below this fraction of a pixel's width",
         default=0.5, min=0.01, max=8.0)
+    float32_guard: BoolProperty(
+        name="Float32 Guard", default=True,
+        description="Never stop at less than a few float32 rounding steps of the position: far from the origin "
+                    "an absolute epsilon is below float32 resolution and rays stall until Max Steps "
+                    "(off in the seed's rules, which had this stall)")
     step_scale: FloatProperty(
         name="Step Scale", description="Multiplier of each step; below 1 trades speed for safety",
         default=1.0, min=0.05, max=1.0)
@@ -102,7 +109,7 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         name="View Distance", description="Rays stop after this distance (the seed: 256 / 24000)",
         default=256.0, min=1e-3, max=1e6, unit='LENGTH')
 
-    shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='SEED')
+    shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='LIT')
     ao_strength: FloatProperty(
         name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the seed)",
         default=1.0, min=0.0, max=100.0, soft_max=20.0)

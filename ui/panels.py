@@ -72,6 +72,7 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
             layout.prop(s, "epsilon_pixels")
         layout.prop(s, "step_scale")
         layout.prop(s, "view_distance")
+        layout.prop(s, "float32_guard")
         layout.prop(s, "acceleration")
         layout.prop(s, "backend")
         layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')

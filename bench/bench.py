@@ -1,0 +1,72 @@
+"""Benchmark: fenced trace time and DE evaluations per pixel per seed view.
+
+    .venv/bin/python bench/bench.py                       # every seed view, 1280x720
+    .venv/bin/python bench/bench.py --views mandelbulb/default --frames 20 --backend COMPUTE FRAGMENT
+
+Each measured frame is a real final render (bpy.ops.render.render); the
+time is the drawing core's fenced trace (dispatch, then a 1-pixel read that
+waits for the GPU), never Blender's file or UI overhead. Prints a table with
+min/median/max and writes CSV."""
+
+import argparse
+import csv
+import os
+import statistics
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from tools import session  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--views", nargs="*", default=None, help="seed views (default: all 3D views)")
+    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    ap.add_argument("--warmup", type=int, default=1, help="unmeasured frames first (shader compile)")
+    ap.add_argument("--frames", type=int, default=5, help="measured frames per row")
+    ap.add_argument("--backend", nargs="+", default=["COMPUTE"], choices=("COMPUTE", "FRAGMENT"))
+    ap.add_argument("--shading", default="SEED", choices=("SEED", "LIT", "HEATMAP"))
+    ap.add_argument("--csv", default=os.path.join("bench", "results", "baseline.csv"))
+    args = ap.parse_args(argv)
+
+    user = tempfile.mkdtemp(prefix="ft-bench-")
+    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
+    import gpu_info  # noqa: F401  (bench/gpu_info.py: renderer name, read inside a render)
+    views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
+
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    scene.render.resolution_x, scene.render.resolution_y = args.resolution
+    scene.render.resolution_percentage = 100
+    rows = []
+    renderer = None
+    for view in views:
+        bpy.ops.fractal_tracer.seed_view(view=view)
+        scene.fractal_tracer.shading = args.shading
+        for backend in args.backend:
+            scene.fractal_tracer.backend = backend
+            ms, evals = [], []
+            for i in range(args.warmup + args.frames):
+                bpy.ops.render.render()
+                _frame, stats = ft.engine.final.last_frame
+                if i >= args.warmup:
+                    ms.append(stats.ms)
+                    evals.append(stats.mean_evaluations)
+            renderer = renderer or gpu_info.renderer
+            row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
+                       frames=args.frames, ms_min=min(ms), ms_median=statistics.median(ms), ms_max=max(ms),
+                       de_per_pixel=statistics.mean(evals), renderer=renderer)
+            rows.append(row)
+            print("%-40s %-8s  ms min %9.2f  median %9.2f  max %9.2f   DE/px %7.1f" % (
+                view, backend, row["ms_min"], row["ms_median"], row["ms_max"], row["de_per_pixel"]), flush=True)
+    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
+    with open(args.csv, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print("renderer: %s\nwrote %s" % (renderer, args.csv))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,75 @@
+"""Every numeric setting at its range limits renders finite passes, and the
+process does not grow over many renders (no GPU object leaked per frame)."""
+
+import resource
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import render_passes
+
+
+def _numeric_properties():
+    import bpy as _bpy
+    rna = _bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type
+    out = []
+    for p in rna.properties:
+        if p.type in {'FLOAT', 'INT'} and not p.is_array:
+            out.append((p.identifier, p.hard_min, p.hard_max))
+    return out
+
+
+def _view_for(identifier):
+    if identifier.startswith("pillars_"):
+        return ["hall_of_pillars/default"]
+    if identifier.startswith("mandelbrot_"):
+        return ["mandelbrot_2d/default"]
+    if identifier.startswith("mandelbulb_"):
+        return ["mandelbulb/default"]
+    return ["mandelbulb/default", "hall_of_pillars/default"]
+
+
+CASES = [pytest.param(ident, limit, value, view, id="%s-%s-%s" % (ident, limit, view.split("/")[0]))
+         for ident, lo, hi in _numeric_properties()
+         for limit, value in (("min", lo), ("max", hi))
+         for view in _view_for(ident)]
+
+
+def test_every_numeric_setting_is_covered():
+    names = {c.values[0] for c in CASES}
+    assert {"mandelbulb_power", "max_steps", "hit_epsilon", "pillars_fold", "view_distance"} <= names
+
+
+@pytest.mark.parametrize("identifier,limit,value,view", CASES)
+def test_range_limits_render_finite(scene, identifier, limit, value, view):
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    vl = scene.view_layers[0]
+    vl.use_pass_z = vl.use_pass_normal = True
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    s = scene.fractal_tracer
+    s.shading = 'LIT'
+    setattr(s, identifier, value)
+    assert getattr(s, identifier) == pytest.approx(value, rel=1e-6)
+    p = render_passes(scene)
+    for name, arr in p.items():
+        assert np.isfinite(arr).all(), "%s has non-finite pixels with %s=%r" % (name, identifier, value)
+    assert (p["Steps"] >= 0).all()
+
+
+def _rss_mb():
+    with open("/proc/self/statm") as f:
+        pages = int(f.read().split()[1])
+    return pages * resource.getpagesize() / 2**20
+
+
+def test_two_hundred_renders_keep_memory_flat(scene):
+    scene.render.resolution_x, scene.render.resolution_y = 48, 27
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    for _ in range(20):
+        render_passes(scene)
+    before = _rss_mb()
+    for _ in range(200):
+        render_passes(scene)
+    grown = _rss_mb() - before
+    assert grown < 8.0, "resident memory grew %.1f MB over 200 renders" % grown
