@@ -3,7 +3,7 @@ with the drawing core and write the passes into the render result."""
 
 import numpy as np
 
-from . import camera
+from . import camera, perf_log
 from .core import DrawCore
 
 STEPS_PASS = "Steps"
@@ -29,6 +29,7 @@ class FinalRender:
 
     def __init__(self):
         self.core = DrawCore()
+        self.log = None
 
     def render(self, engine, depsgraph):
         scene = depsgraph.scene
@@ -37,7 +38,14 @@ class FinalRender:
         view = camera.view_from_scene_camera(scene, depsgraph, width, height)
         view_layer = depsgraph.view_layer
         engine.update_stats("", "Fractal Tracer | tracing %dx%d" % (width, height))
-        stats = self.core.trace(settings, view, need_normals=view_layer.use_pass_normal)
+        need_normals = view_layer.use_pass_normal
+        if settings.log_performance and self.log is None:
+            self.log = perf_log.PerfLog.for_scene(scene)
+            for _ in range(settings.log_warmup):
+                self.core.trace(settings, view, need_normals=need_normals)
+        repeats = [self.core.trace(settings, view, need_normals=need_normals)
+                   for _ in range(settings.log_repeats if self.log else 1)]
+        stats = repeats[-1]
         if engine.test_break():
             return
         passes = self.core.read_passes()
@@ -56,6 +64,8 @@ class FinalRender:
             engine.end_result(result)
         global last_frame
         last_frame = (scene.frame_current, stats)
+        if self.log is not None:
+            self.log.write(scene.frame_current, settings, repeats)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats

@@ -124,6 +124,16 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         name="Heat Map Scale", description="DE evaluations shown at full heat",
         default=200.0, min=1.0, max=10000.0)
 
+    log_performance: BoolProperty(
+        name="Performance Log", default=False, options=set(),
+        description="Write a CSV beside the render output: per frame fenced ms, DE evaluations per pixel, acceleration")
+    log_warmup: IntProperty(
+        name="Warm-up", default=0, min=0, max=1000, options=set(),
+        description="Unmeasured traces before the first logged frame of a render job")
+    log_repeats: IntProperty(
+        name="Repeats", default=1, min=1, max=1000, options=set(),
+        description="Traces per frame; the log keeps their median (the seed: 25)")
+
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
 

@@ -22,6 +22,9 @@ def main(argv=None):
     ap.add_argument("--view", default="mandelbulb/default", help="seed view of the default scene")
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     ap.add_argument("--shading", choices=("SEED", "LIT", "HEATMAP"), default="LIT")
+    ap.add_argument("--frames", type=int, nargs=2, metavar=("START", "END"),
+                    help="render this frame range as an animation (like blender -b -s START -e END -a); "
+                         "the output path may hold #### for the frame number")
     ap.add_argument("--user-dir", default=os.path.join(session.ROOT, "out", "blender-user"),
                     help="Blender user folder to install the extension into")
     args = ap.parse_args(argv)
@@ -50,7 +53,11 @@ def main(argv=None):
     scene.render.image_settings.file_format = fmt
     scene.render.filepath = out
     t0 = time.perf_counter()
-    bpy.ops.render.render(write_still=True)
+    if args.frames:
+        scene.frame_start, scene.frame_end = args.frames
+        bpy.ops.render.render(animation=True)
+    else:
+        bpy.ops.render.render(write_still=True)
     print("rendered %s (%dx%d) in %.2f s" % (out, scene.render.resolution_x, scene.render.resolution_y,
                                              time.perf_counter() - t0))
 

@@ -1,9 +1,9 @@
 """Operators: seed views and the seed's termination rules."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from ..engine import properties, seed_scenes
+from ..engine import animation, properties, seed_scenes
 
 
 _ITEMS = []
@@ -75,4 +75,105 @@ class FRACTAL_TRACER_OT_seed_termination(bpy.types.Operator):
         return {'FINISHED'}
 
 
-classes = (FRACTAL_TRACER_OT_seed_view, FRACTAL_TRACER_OT_seed_termination)
+
+
+class FRACTAL_TRACER_OT_seed_animation(bpy.types.Operator):
+    """Write one of the seed's animations as keyframes from the scene's start frame"""
+    bl_idname = "fractal_tracer.seed_animation"
+    bl_label = "Seed Animation"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    animation: EnumProperty(name="Animation", items=(
+        ('MANDELBULB_PARAMETER', "Mandelbulb Power Sweep", "Power 10 -> 16 -> 4 -> 10 over 8000 frames"),
+        ('PILLARS_PARAMETER', "Hall of Pillars Fold Sweep", "Fold 2.0 -> 2.4 -> 1.6 -> 2.0 over 8000 frames"),
+        ('FLYTHROUGH', "Hall of Pillars Flythrough", "The seed's 25-key camera flight, 11300 frames"),
+        ('ARTEFACT_SLIDE', "Artefact Slide", "The slow sideways slide that shows temporal-cache artefacts"),
+    ))
+    time_scale: FloatProperty(
+        name="Time Scale", default=1.0, min=0.001, max=100.0,
+        description="Multiply key frame numbers (0.1 makes a ten times shorter preview)")
+
+    def execute(self, context):
+        scene = context.scene
+        try:
+            if self.animation == 'MANDELBULB_PARAMETER':
+                last = animation.key_parameter_animation(scene, 'MANDELBULB', self.time_scale)
+            elif self.animation == 'PILLARS_PARAMETER':
+                last = animation.key_parameter_animation(scene, 'HALL_OF_PILLARS', self.time_scale)
+            elif self.animation == 'FLYTHROUGH':
+                last = animation.key_camera_path(scene, "hall_of_pillars_flythrough", self.time_scale)
+            else:
+                last = animation.key_camera_path(scene, "hall_of_pillars_artefact_slide", self.time_scale)
+        except ValueError as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        self.report({'INFO'}, "Keyed frames %d to %d" % (scene.frame_start, last))
+        return {'FINISHED'}
+
+
+class FRACTAL_TRACER_OT_key_current_view(bpy.types.Operator):
+    """Key the scene camera at the 3D viewport's current view (the seed's print-position key)"""
+    bl_idname = "fractal_tracer.key_current_view"
+    bl_label = "Key Current View"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == 'VIEW_3D' and context.region_data is not None
+
+    def execute(self, context):
+        scene = context.scene
+        cam = animation.ensure_camera(scene)
+        world = context.region_data.view_matrix.inverted()
+        eye = world.translation
+        front = -world.col[2].xyz
+        up = world.col[1].xyz
+        cam.rotation_mode = 'QUATERNION'
+        prev = cam.rotation_quaternion.copy()
+        m = seed_scenes.look_matrix(eye, front, up)
+        q = m.to_quaternion()
+        if q.dot(prev) < 0.0:
+            q.negate()
+        cam.location = eye
+        cam.rotation_quaternion = q
+        with animation.linear_keys():
+            cam.keyframe_insert("location", frame=scene.frame_current)
+            cam.keyframe_insert("rotation_quaternion", frame=scene.frame_current)
+        self.report({'INFO'}, "Keyed camera at frame %d" % scene.frame_current)
+        return {'FINISHED'}
+
+
+class FRACTAL_TRACER_OT_clear_camera_path(bpy.types.Operator):
+    """Move the scene camera's location keys, and add in-between keys, so its path stays clear of the fractal"""
+    bl_idname = "fractal_tracer.clear_camera_path"
+    bl_label = "Clear Camera Path"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    clearance: FloatProperty(name="Clearance", default=0.5, min=1e-6, max=1e4,
+                             description="Smallest distance kept between the camera and the fractal surface")
+    samples: IntProperty(name="Samples per Segment", default=8, min=1, max=1000,
+                         description="Points checked between two keys")
+
+    def execute(self, context):
+        scene = context.scene
+        if scene.camera is None:
+            self.report({'ERROR'}, "Scene has no camera")
+            return {'CANCELLED'}
+        try:
+            moved, inserted, left = animation.clear_path(scene, scene.camera, self.clearance, self.samples)
+        except ValueError as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        level = {'WARNING'} if left else {'INFO'}
+        self.report(level, "Moved %d keys, inserted %d; %d sampled points still closer than %g"
+                    % (moved, inserted, left, self.clearance))
+        return {'FINISHED'}
+
+
+classes = (
+    FRACTAL_TRACER_OT_seed_view,
+    FRACTAL_TRACER_OT_seed_termination,
+    FRACTAL_TRACER_OT_seed_animation,
+    FRACTAL_TRACER_OT_key_current_view,
+    FRACTAL_TRACER_OT_clear_camera_path,
+)

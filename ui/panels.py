@@ -96,6 +96,33 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
             layout.prop(s, "fog_density")
 
 
+class RENDER_PT_fractal_tracer_log(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Performance Log"
+    bl_context = "output"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.fractal_tracer, "log_performance", text="")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.active = s.log_performance
+        layout.prop(s, "log_warmup")
+        layout.prop(s, "log_repeats")
+
+
+class RENDER_PT_fractal_tracer_animation(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Animation"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator_menu_enum("fractal_tracer.seed_animation", "animation", text="Seed Animation")
+        layout.operator("fractal_tracer.clear_camera_path", icon='CON_DISTLIMIT')
+
+
 class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Passes"
     bl_context = "view_layer"
@@ -113,15 +140,25 @@ classes = (
     RENDER_PT_fractal_tracer_fractal,
     RENDER_PT_fractal_tracer_quality,
     RENDER_PT_fractal_tracer_shading,
+    RENDER_PT_fractal_tracer_animation,
+    RENDER_PT_fractal_tracer_log,
     VIEWLAYER_PT_fractal_tracer_passes,
 )
+
+
+def draw_view_menu(self, context):
+    if context.engine == ENGINE:
+        self.layout.separator()
+        self.layout.operator("fractal_tracer.key_current_view", icon='KEY_HLT')
 
 
 def register():
     for panel in builtin_panels():
         panel.COMPAT_ENGINES.add(ENGINE)
+    bpy.types.VIEW3D_MT_view.append(draw_view_menu)
 
 
 def unregister():
+    bpy.types.VIEW3D_MT_view.remove(draw_view_menu)
     for panel in builtin_panels():
         panel.COMPAT_ENGINES.discard(ENGINE)

@@ -1,0 +1,149 @@
+"""Keyframed animations: the seed's sweeps and flights as real keys,
+animation renders with their performance log, farm chunks, clear paths."""
+
+import csv
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+from conftest import ROOT
+from helpers import read_exr_passes, render_passes
+
+with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
+    SEED = json.load(f)
+
+
+def _front(cam):
+    return -np.array(cam.matrix_world.col[2][:3])
+
+
+def test_mandelbulb_power_sweep_is_linear_keys(scene):
+    scene.frame_start = 1
+    bpy.ops.fractal_tracer.seed_animation(animation='MANDELBULB_PARAMETER')
+    s = scene.fractal_tracer
+    assert scene.frame_end == 8001
+    for frame, expected in ((1, 10.0), (1001, 13.0), (2001, 16.0), (4001, 10.0), (6001, 4.0), (8001, 10.0)):
+        scene.frame_set(frame)
+        assert s.mandelbulb_power == pytest.approx(expected, abs=1e-4), frame
+    eye = SEED["views"]["mandelbulb"][0]["eye"]
+    assert np.allclose(scene.camera.matrix_world.translation, eye, atol=1e-5)
+
+
+def test_time_scale_and_rendered_frames_follow_the_parameter(scene):
+    scene.frame_start = 0
+    bpy.ops.fractal_tracer.seed_animation(animation='PILLARS_PARAMETER', time_scale=0.01)
+    assert scene.frame_end == 80
+    scene.frame_set(20)
+    assert scene.fractal_tracer.pillars_fold == pytest.approx(2.4, abs=1e-5)
+    scene.frame_set(0)
+    a = render_passes(scene, "f0")["Combined"]
+    scene.frame_set(60)
+    b = render_passes(scene, "f60")["Combined"]
+    assert np.abs(a - b).mean() > 0.01
+
+
+def test_flythrough_camera_matches_seed_keys_without_flips(scene):
+    scene.frame_start = 0
+    bpy.ops.fractal_tracer.seed_animation(animation='FLYTHROUGH')
+    keys = SEED["animations"]["hall_of_pillars_flythrough"]["keys"]
+    assert scene.frame_end == keys[-1]["frame"]
+    cam = scene.camera
+    prev = None
+    for k in keys:
+        scene.frame_set(k["frame"])
+        assert np.allclose(cam.matrix_world.translation, k["eye"], atol=1e-3)
+        front = np.array(k["front"]) / np.linalg.norm(k["front"])
+        assert np.dot(_front(cam), front) > 1 - 1e-5, k["frame"]
+        q = np.array(cam.rotation_quaternion)
+        if prev is not None:
+            assert np.dot(q, prev) >= 0.0, "rotation flips before frame %d" % k["frame"]
+        prev = q
+    # Between keys the view turns smoothly: the mid-frame direction lies between the two fronts.
+    a, b = keys[2], keys[3]
+    scene.frame_set((a["frame"] + b["frame"]) // 2)
+    mid = _front(cam)
+    assert np.dot(mid, a["front"]) > 0.5 and np.dot(mid, b["front"]) > 0.5
+
+
+def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
+    bpy.ops.fractal_tracer.seed_animation(animation='MANDELBULB_PARAMETER', time_scale=0.001)
+    scene.frame_start, scene.frame_end = 1, 3
+    s = scene.fractal_tracer
+    s.log_performance = True
+    s.log_warmup = 1
+    s.log_repeats = 3
+    scene.render.image_settings.file_format = 'PNG'
+    scene.render.filepath = str(tmp_path / "anim_####")
+    bpy.ops.render.render(animation=True)
+    assert sorted(os.path.basename(p) for p in glob.glob(str(tmp_path / "anim_*.png"))) == [
+        "anim_0001.png", "anim_0002.png", "anim_0003.png"]
+    log = tmp_path / "fractal_tracer_perf_0001-0003.csv"
+    rows = list(csv.DictReader(open(log)))
+    assert [int(r["frame"]) for r in rows] == [1, 2, 3]
+    for r in rows:
+        assert int(r["repeats"]) == 3
+        assert float(r["ms_min"]) <= float(r["ms_median"]) <= float(r["ms_max"])
+        assert 1.0 < float(r["de_per_pixel"]) < 1000.0
+        assert r["acceleration"] == "NONE"
+        assert (int(r["width"]), int(r["height"])) == (64, 36)
+
+
+def _render_chunk(blend, out_pattern, start, end, user):
+    proc = subprocess.run(
+        [sys.executable, os.path.join(ROOT, "tools", "render.py"), "--blend", blend, "-o", out_pattern,
+         "--frames", str(start), str(end), "--user-dir", user],
+        capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+
+def test_chunked_render_equals_single_run(scene, tmp_path):
+    bpy.ops.fractal_tracer.seed_animation(animation='FLYTHROUGH', time_scale=0.01)
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    blend = str(tmp_path / "flight.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    user = str(tmp_path / "user")
+    _render_chunk(blend, str(tmp_path / "single" / "f_####.exr"), 1, 4, user)
+    _render_chunk(blend, str(tmp_path / "chunks" / "f_####.exr"), 1, 2, user)
+    _render_chunk(blend, str(tmp_path / "chunks" / "f_####.exr"), 3, 4, user)
+    for f in range(1, 5):
+        a = read_exr_passes(str(tmp_path / "single" / ("f_%04d.exr" % f)))
+        b = read_exr_passes(str(tmp_path / "chunks" / ("f_%04d.exr" % f)))
+        assert np.array_equal(a["Combined"], b["Combined"]), f
+    a1 = read_exr_passes(str(tmp_path / "single" / "f_0001.exr"))["Combined"]
+    a4 = read_exr_passes(str(tmp_path / "single" / "f_0004.exr"))["Combined"]
+    assert np.abs(a1 - a4).mean() > 0.01  # the camera moved
+
+
+def test_clear_camera_path_keeps_flight_out_of_the_bulb(scene):
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    cam = scene.camera
+    cam.rotation_mode = 'QUATERNION'
+    for frame, x in ((1, -2.0), (41, 2.0)):  # straight through the bulb
+        cam.location = (x, 0.05, 0.02)
+        cam.keyframe_insert("location", frame=frame)
+    clearance = 0.05
+    result = bpy.ops.fractal_tracer.clear_camera_path(clearance=clearance, samples=16)
+    assert result == {'FINISHED'}
+    pts = []
+    for f in range(1, 42):
+        scene.frame_set(f)
+        pts.append(np.array(cam.matrix_world.translation))
+    d = ref.mandelbulb_de(np.array(pts))
+    assert d.min() > 0.5 * clearance, "path still enters the surface: min DE %g" % d.min()
+    scene.frame_set(1)
+    assert np.allclose(cam.location, (-2.0, 0.05, 0.02), atol=1e-5)  # far keys untouched
+
+
+def test_clear_camera_path_on_2d_fractal_is_an_error(scene):
+    bpy.ops.fractal_tracer.seed_view(view="mandelbrot_2d/default")
+    scene.camera.keyframe_insert("location", frame=1)
+    with pytest.raises(RuntimeError, match="no distance field"):
+        bpy.ops.fractal_tracer.clear_camera_path()
