@@ -49,7 +49,7 @@ def main(argv=None):
             ms, evals = [], []
             for i in range(args.warmup + args.frames):
                 bpy.ops.render.render()
-                _frame, stats = ft.engine.final.last_frame
+                _frame, stats, _passes = ft.engine.final.last_frame
                 if i >= args.warmup:
                     ms.append(stats.ms)
                     evals.append(stats.mean_evaluations)

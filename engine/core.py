@@ -12,6 +12,7 @@ import numpy as np
 
 from . import gpu_resources
 from . import params as params_mod
+from .temporal_cache import TemporalCache
 
 PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
 
@@ -19,16 +20,39 @@ PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
 class FrameStats:
     """What one traced frame cost."""
 
-    def __init__(self, ms, mean_evaluations, width, height, backend):
+    def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0):
         self.ms = ms
+        self.gpu_bytes = gpu_bytes
         self.mean_evaluations = mean_evaluations
         self.width = width
         self.height = height
         self.backend = backend
+        # None (cache off), or 'warm' / 'cold' and the cache mode.
+        self.cache = cache
 
     def summary(self):
-        return "%.1f ms | %.1f DE/px | %dx%d %s" % (
+        text = "%.1f ms | %.1f DE/px | %dx%d %s" % (
             self.ms, self.mean_evaluations, self.width, self.height, self.backend.lower())
+        if self.cache:
+            text += " | cache %s" % self.cache
+        return text
+
+
+def cache_mode(settings):
+    """The temporal-cache variant in use, or None. The cache needs the
+    compute backend and a traced (3D) fractal."""
+    if settings.acceleration != 'TEMPORAL_CACHE' or settings.backend != 'COMPUTE':
+        return None
+    if settings.fractal == 'MANDELBROT':
+        return None
+    return settings.cache_mode
+
+
+def eye_clearance(settings, eye):
+    """Float64 DE at the camera: nothing is nearer to it than this."""
+    from ..sdf import cpu_de
+    de = cpu_de.for_settings(settings)
+    return float(de(np.asarray(eye)[None])[0]) if de is not None else 0.0
 
 
 class DrawCore:
@@ -37,6 +61,7 @@ class DrawCore:
         self._textures = None
         self._ubo = None
         self._fb = None
+        self.cache = None
         self.last_stats = None
 
     # -- GPU objects owned by this consumer ------------------------------------
@@ -54,38 +79,71 @@ class DrawCore:
             self._ubo.update(block)
 
     def free(self):
+        self._free_cache()
         self._fb = None
         self._textures = None
         self._ubo = None
         self._size = None
+
+    def _free_cache(self):
+        if self.cache is not None:
+            self.cache.free()
+            self.cache = None
+
+    def gpu_bytes(self):
+        w, h = self._size or (0, 0)
+        return w * h * 16 * len(PASS_SLOTS) + (self.cache.gpu_bytes() if self.cache else 0)
 
     @property
     def colour_texture(self):
         return self._textures[0] if self._textures else None
 
     # -- tracing ---------------------------------------------------------------
-    def trace(self, settings, view, need_normals=False, measure=True):
+    def trace(self, settings, view, need_normals=False):
         """Trace `view` with `settings` into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
         that waits for the GPU) and mean DE evaluations per pixel."""
         import gpu
-        block = params_mod.build(settings, view, need_normals=need_normals)
+        mode = cache_mode(settings)
+        frame = None
+        if mode is None:
+            self._free_cache()
+        else:
+            if self.cache is None:
+                self.cache = TemporalCache()
+            frame = self.cache.begin(settings, view, eye_clearance(settings, view.eye))
+        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame)
         w, h = view.width, view.height
         self._ensure(w, h)
         self._upload(block)
         backend = settings.backend
-        shader = gpu_resources.trace_shader(settings.fractal, backend)
+        shader = gpu_resources.trace_shader(settings.fractal, backend, mode)
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
         t0 = time.perf_counter()
+        groups = ((w + 7) // 8, (h + 7) // 8, 1)
+        if frame is not None and mode == 'REPROJECT' and frame.warm:
+            # +inf bits: above every finite distance, so atomicMin keeps the nearest.
+            self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
+            scatter = gpu_resources.reproject_shader()
+            scatter.bind()
+            scatter.uniform_block('P', self._ubo)
+            scatter.uniform_sampler('cache_in', self.cache.images[0])
+            scatter.image('reproj', self.cache.reproj)
+            gpu.compute.dispatch(scatter, *groups)
         if backend == 'COMPUTE':
             shader.bind()
             shader.uniform_block('P', self._ubo)
             for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
                 shader.image(name, tex)
-            gpu.compute.dispatch(shader, (w + 7) // 8, (h + 7) // 8, 1)
+            if frame is not None:
+                shader.uniform_sampler('cache_in', self.cache.images[0])
+                shader.image('cache_out', self.cache.images[1])
+                if mode == 'REPROJECT':
+                    shader.uniform_sampler('reproj', self.cache.reproj)
+            gpu.compute.dispatch(shader, *groups)
         else:
             with fb.bind():
                 gpu.state.viewport_set(0, 0, w, h)
@@ -98,8 +156,11 @@ class DrawCore:
         with fb.bind():
             fb.read_color(0, 0, 1, 1, 4, 0, 'FLOAT')
         ms = (time.perf_counter() - t0) * 1000.0
+        if frame is not None:
+            self.cache.end()
         evaluations = self.read_pass('info')[..., 0]
-        stats = FrameStats(ms, float(evaluations.mean()), w, h, backend)
+        cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
+        stats = FrameStats(ms, float(evaluations.mean()), w, h, backend, cache_state, self.gpu_bytes())
         self.last_stats = stats
         return stats
 

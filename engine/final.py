@@ -4,12 +4,14 @@ with the drawing core and write the passes into the render result."""
 import numpy as np
 
 from . import camera, perf_log
+from . import core as core_mod
 from .core import DrawCore
 
 STEPS_PASS = "Steps"
 
-# (frame, FrameStats) of the most recent final-render frame, for scripts
-# such as the benchmark: fenced trace time and DE evaluations per pixel.
+# (frame, FrameStats, passes) of the most recent final-render frame, for
+# scripts such as the benchmark: fenced trace time, DE evaluations per pixel
+# and the pass arrays ({'colour', 'geom', 'info'}: (H, W, 4), bottom row first).
 last_frame = None
 
 
@@ -39,12 +41,15 @@ class FinalRender:
         view_layer = depsgraph.view_layer
         engine.update_stats("", "Fractal Tracer | tracing %dx%d" % (width, height))
         need_normals = view_layer.use_pass_normal
+        # A repeated trace would see its own frame in a temporal cache: with
+        # the cache on, each frame is traced once (repeat whole jobs instead).
+        cached = core_mod.cache_mode(settings) is not None
         if settings.log_performance and self.log is None:
             self.log = perf_log.PerfLog.for_scene(scene)
-            for _ in range(settings.log_warmup):
+            for _ in range(0 if cached else settings.log_warmup):
                 self.core.trace(settings, view, need_normals=need_normals)
-        repeats = [self.core.trace(settings, view, need_normals=need_normals)
-                   for _ in range(settings.log_repeats if self.log else 1)]
+        count = settings.log_repeats if (self.log and not cached) else 1
+        repeats = [self.core.trace(settings, view, need_normals=need_normals) for _ in range(count)]
         stats = repeats[-1]
         if engine.test_break():
             return
@@ -63,7 +68,7 @@ class FinalRender:
         finally:
             engine.end_result(result)
         global last_frame
-        last_frame = (scene.frame_current, stats)
+        last_frame = (scene.frame_current, stats, passes)
         if self.log is not None:
             self.log.write(scene.frame_current, settings, repeats)
         engine.update_progress(1.0)

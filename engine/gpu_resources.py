@@ -26,21 +26,37 @@ def _create(info, assembled):
                                  % (ex, files)) from ex
 
 
-def trace_shader(fractal, stage):
-    """The compiled trace shader for one fractal and stage; compiled once."""
-    key = ('trace', fractal, stage)
+def _params_info():
+    import gpu
+    info = gpu.types.GPUShaderCreateInfo()
+    info.typedef_source(shaders.params_struct())
+    info.uniform_buf(0, 'FractalParams', 'P')
+    return info
+
+
+def trace_shader(fractal, stage, cache=None):
+    """The compiled trace shader for one fractal, stage and temporal-cache
+    mode (None, 'SEED', 'REPROJECT'); each variant compiled once."""
+    key = ('trace', fractal, stage, cache)
     sh = _shaders.get(key)
     if sh is not None:
         return sh
     import gpu
-    assembled = shaders.trace_source(fractal, stage)
-    info = gpu.types.GPUShaderCreateInfo()
-    info.typedef_source(shaders.params_struct())
-    info.uniform_buf(0, 'FractalParams', 'P')
+    assembled = shaders.trace_source(fractal, stage, cache)
+    info = _params_info()
+    for define in assembled.defines:
+        info.define(define)
     if stage == 'COMPUTE':
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
         info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
         info.image(2, 'RGBA32F', 'FLOAT_2D', 'out_info', qualifiers={'WRITE'})
+        # Earlier dispatches' writes are read through samplers: dispatch
+        # issues only the texture-fetch barrier.
+        if cache is not None:
+            info.sampler(0, 'FLOAT_2D', 'cache_in')
+            info.image(3, 'RGBA32F', 'FLOAT_2D', 'cache_out', qualifiers={'WRITE'})
+        if cache == 'REPROJECT':
+            info.sampler(1, 'UINT_2D', 'reproj')
         info.local_group_size(8, 8)
         info.compute_source(assembled.source)
     else:
@@ -53,6 +69,23 @@ def trace_shader(fractal, stage):
         info.fragment_out(2, 'VEC4', "out_info")
         info.vertex_source(shaders.read("fullscreen_vert.glsl"))
         info.fragment_source(assembled.source)
+    sh = _create(info, assembled)
+    _shaders[key] = sh
+    return sh
+
+
+def reproject_shader():
+    """Temporal cache, REPROJECT: the scatter pass."""
+    key = ('reproject',)
+    sh = _shaders.get(key)
+    if sh is not None:
+        return sh
+    assembled = shaders.reproject_source()
+    info = _params_info()
+    info.sampler(0, 'FLOAT_2D', 'cache_in')
+    info.image(0, 'R32UI', 'UINT_2D', 'reproj', qualifiers={'READ', 'WRITE'})
+    info.local_group_size(8, 8)
+    info.compute_source(assembled.source)
     sh = _create(info, assembled)
     _shaders[key] = sh
     return sh

@@ -97,10 +97,11 @@ def fractal_iterations(settings):
     }[settings.fractal]
 
 
-def build(settings, view, need_normals=False):
+def build(settings, view, need_normals=False, cache=None):
     """Bytes of the FractalParams block (std140) for these settings and view.
 
-    settings: anything with the attributes of scene.fractal_tracer."""
+    settings: anything with the attributes of scene.fractal_tracer.
+    cache: a temporal_cache.CacheFrame, or None when the cache is off."""
     light = np.asarray(tuple(settings.light_direction), dtype=np.float64)
     ln = np.linalg.norm(light)
     light = light / ln if ln > 0 else np.array([0.0, 1.0, 0.0])
@@ -124,6 +125,19 @@ def build(settings, view, need_normals=False):
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0, 0, 0),
     }
+    prev = cache.prev_view if cache is not None else view
+    static = cache is not None and cache.static
+    values.update({
+        'prev_eye': tuple(prev.eye) + (0.0,),
+        'prev_right': tuple(prev.right) + (0.0,),
+        'prev_up': tuple(prev.up) + (0.0,),
+        'prev_fwd': tuple(prev.forward) + (0.0,),
+        'prev_frustum': prev.frustum,
+        'cache': (settings.cache_threshold, settings.cache_underestimate if (cache and cache.mode == 'SEED') else 1.0,
+                  0.0 if static else settings.reproject_margin, cache.border if cache is not None else 0.0),
+        'icache': (settings.cache_history, 1 if (cache is not None and cache.warm) else 0,
+                   0 if static else settings.reproject_dilation, 0),
+    })
     out = bytearray()
     for kind, name in layout():
         v = values.pop(name)

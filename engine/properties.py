@@ -23,6 +23,14 @@ FRACTAL_ITEMS = (
 
 ACCELERATION_ITEMS = (
     ('NONE', "None", "Sphere trace every pixel from the camera with the distance estimator"),
+    ('TEMPORAL_CACHE', "Temporal Cache", "Start rays where the previous frames found the surface (compute only)"),
+)
+
+CACHE_MODE_ITEMS = (
+    ('SEED', "Seed", "The seed's rule: the last frames' distances per pixel; if they agree, start at a fraction "
+     "of their minimum (artefacts under motion, as the seed showed)"),
+    ('REPROJECT', "Reproject", "Reproject last frame's ray end points into the moving camera, start a margin "
+     "before the nearest; pixels the camera could not have seen trace from the camera"),
 )
 
 EPSILON_ITEMS = (
@@ -136,6 +144,24 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
 
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
+
+    cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT')
+    cache_history: IntProperty(
+        name="History", description="Frames of ray distances kept per pixel (Seed mode; the seed: 4)",
+        default=4, min=1, max=4)
+    cache_threshold: FloatProperty(
+        name="Invalidation Threshold", description="Recast when the kept distances differ by more than this "
+        "fraction of their minimum (Seed mode; the seed: 1e-4)",
+        default=1e-4, min=0.0, max=1.0, precision=6, step=0.001)
+    cache_underestimate: FloatProperty(
+        name="Underestimate", description="Start at this fraction of the kept minimum (Seed mode; the seed: 0.9)",
+        default=0.9, min=0.0, max=1.0)
+    reproject_margin: FloatProperty(
+        name="Margin", description="Start this many pixel footprints before the reprojected distance (Reproject)",
+        default=2.0, min=0.0, max=1000.0)
+    reproject_dilation: IntProperty(
+        name="Dilation", description="Take the nearest reprojected distance within this many pixels (Reproject)",
+        default=1, min=0, max=4)
 
     @classmethod
     def register(cls):

@@ -32,6 +32,7 @@ class Assembled:
     def __init__(self):
         self.parts = []
         self.files = []
+        self.defines = []
         self._seen = set()
 
     def add(self, name):
@@ -61,18 +62,34 @@ class Assembled:
         return "?:%d" % line
 
 
-def trace_source(fractal, stage):
+# Temporal-cache variants of the compute trace: the define each one sets.
+CACHE_DEFINES = {'SEED': "ACCEL_CACHE_SEED", 'REPROJECT': "ACCEL_CACHE_REPROJECT"}
+
+
+def trace_source(fractal, stage, cache=None):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
-    stage is 'COMPUTE' or 'FRAGMENT'."""
+    stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED' or 'REPROJECT'
+    (compute only). Defines are returned with the source (`defines`)."""
     if fractal not in FRACTAL_LIBS:
         raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
     if stage not in ('COMPUTE', 'FRAGMENT'):
         raise ValueError("unknown stage %r" % (stage,))
+    if cache is not None and (stage != 'COMPUTE' or cache not in CACHE_DEFINES):
+        raise ValueError("temporal cache %r needs the compute stage" % (cache,))
     a = Assembled()
     a.add(FRACTAL_LIBS[fractal])
     a.add("trace_lib.glsl")
+    if cache is not None:
+        a.add("cache_lib.glsl")
+        a.defines.append(CACHE_DEFINES[cache])
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
+    return a
+
+
+def reproject_source():
+    a = Assembled()
+    a.add("reproject_comp.glsl")
     return a
 
 

@@ -1,13 +1,45 @@
-/* Compute entry: one invocation per pixel, writing the pass images. */
+/* Compute entry: one invocation per pixel, writing the pass images; with a
+ * temporal cache (ACCEL_CACHE_SEED / ACCEL_CACHE_REPROJECT) it starts each
+ * ray where the cache allows and stores what the next frame needs. */
 void main()
 {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
   if (px.x >= int(P.resolution.x) || px.y >= int(P.resolution.y)) {
     return;
   }
+  FtRay ray = ft_camera_ray(vec2(px) + 0.5);
+  float t_start = -1.0;
+#if defined(ACCEL_CACHE_SEED)
+  vec4 history = texelFetch(cache_in, px, 0);
+  t_start = ft_cache_seed_start(history);
+#elif defined(ACCEL_CACHE_REPROJECT)
+  if (P.icache.y == 1 && ft_cache_inside_previous(ray)) {
+    uint m = 0x7F800000u; /* +inf: nothing reprojected */
+    int r = P.icache.z;
+    ivec2 size = ivec2(P.resolution.xy);
+    for (int dy = -r; dy <= r; dy++) {
+      for (int dx = -r; dx <= r; dx++) {
+        ivec2 q = clamp(px + ivec2(dx, dy), ivec2(0), size - 1);
+        m = min(m, texelFetch(reproj, q, 0).x);
+      }
+    }
+    if (m != 0x7F800000u) {
+      float t_prev = uintBitsToFloat(m);
+      t_start = max(0.0, t_prev - P.cache.z * ft_footprint(t_prev)) * P.cache.y;
+    }
+  }
+#endif
   vec4 colour, geom, info;
-  ft_trace_pixel(vec2(px) + 0.5, colour, geom, info);
+  ft_trace_pixel(ray, t_start, colour, geom, info);
   imageStore(out_colour, px, colour);
   imageStore(out_geom, px, geom);
   imageStore(out_info, px, info);
+#if defined(ACCEL_CACHE_SEED)
+  /* Shift the history and put this frame's distance first (no copy pass:
+   * cache_in and cache_out swap every frame). */
+  imageStore(cache_out, px, vec4(info.y, history.x, history.y, history.z));
+#elif defined(ACCEL_CACHE_REPROJECT)
+  /* The ray's end point; misses store where the view distance stopped them. */
+  imageStore(cache_out, px, vec4(ray.origin + ray.dir * info.y, 1.0));
+#endif
 }

@@ -2,5 +2,5 @@
  * kept so compute and fragment can be measured against each other. */
 void main()
 {
-  ft_trace_pixel(floor(gl_FragCoord.xy) + 0.5, out_colour, out_geom, out_info);
+  ft_trace_pixel(ft_camera_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, out_colour, out_geom, out_info);
 }

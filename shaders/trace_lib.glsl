@@ -111,10 +111,11 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
   return mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
 }
 
-void ft_trace_pixel(vec2 pixel_centre, out vec4 colour, out vec4 geom, out vec4 info)
+/* t_start < 0: start at the camera (clip start); otherwise a temporal
+ * cache's conservative start distance along the ray. */
+void ft_trace_pixel(FtRay ray, float t_start, out vec4 colour, out vec4 geom, out vec4 info)
 {
-  FtRay ray = ft_camera_ray(pixel_centre);
-  float t = ray.t_min;
+  float t = max(ray.t_min, t_start);
   float status = 0.0;
   float evaluations = 0.0;
   float steps = 0.0;

@@ -74,6 +74,16 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         layout.prop(s, "view_distance")
         layout.prop(s, "float32_guard")
         layout.prop(s, "acceleration")
+        if s.acceleration == 'TEMPORAL_CACHE':
+            col = layout.column()
+            col.prop(s, "cache_mode")
+            if s.cache_mode == 'SEED':
+                col.prop(s, "cache_history")
+                col.prop(s, "cache_threshold")
+                col.prop(s, "cache_underestimate")
+            else:
+                col.prop(s, "reproject_margin")
+                col.prop(s, "reproject_dilation")
         layout.prop(s, "backend")
         layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')
 
