@@ -124,7 +124,7 @@ class DrawCore:
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
         t0 = time.perf_counter()
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
-        if frame is not None and mode == 'REPROJECT' and frame.warm:
+        if frame is not None and mode == 'REPROJECT' and frame.warm and not frame.static:
             # +inf bits: above every finite distance, so atomicMin keeps the nearest.
             self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
             scatter = gpu_resources.reproject_shader()

@@ -136,7 +136,7 @@ def build(settings, view, need_normals=False, cache=None):
         'cache': (settings.cache_threshold, settings.cache_underestimate if (cache and cache.mode == 'SEED') else 1.0,
                   0.0 if static else settings.reproject_margin, cache.border if cache is not None else 0.0),
         'icache': (settings.cache_history, 1 if (cache is not None and cache.warm) else 0,
-                   0 if static else settings.reproject_dilation, 0),
+                   0 if static else settings.reproject_dilation, 1 if static else 0),
     })
     out = bytearray()
     for kind, name in layout():

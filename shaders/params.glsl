@@ -23,5 +23,5 @@ struct FractalParams {
   vec4 prev_fwd;
   vec4 prev_frustum;
   vec4 cache;      /* x: invalidation threshold (relative), y: underestimate factor, z: margin in pixel footprints, w: border guard in pixels */
-  ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: unused */
+  ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
 };

@@ -9,11 +9,21 @@ void main()
   }
   FtRay ray = ft_camera_ray(vec2(px) + 0.5);
   float t_start = -1.0;
+  int steps_before = 0;
 #if defined(ACCEL_CACHE_SEED)
   vec4 history = texelFetch(cache_in, px, 0);
   t_start = ft_cache_seed_start(history);
 #elif defined(ACCEL_CACHE_REPROJECT)
-  if (P.icache.y == 1 && ft_cache_inside_previous(ray)) {
+  if (P.icache.w == 1) {
+    /* Same camera as last frame: this pixel's own end point, exactly, and
+     * the steps spent to get there (w = 1 + steps from the camera). */
+    vec4 own = texelFetch(cache_in, px, 0);
+    if (own.w >= 0.5) {
+      t_start = dot(own.xyz - ray.origin, ray.dir);
+      steps_before = max(int(own.w) - 2, 0);
+    }
+  }
+  else if (P.icache.y == 1 && ft_cache_inside_previous(ray)) {
     uint m = 0x7F800000u; /* +inf: nothing reprojected */
     int r = P.icache.z;
     ivec2 size = ivec2(P.resolution.xy);
@@ -30,7 +40,8 @@ void main()
   }
 #endif
   vec4 colour, geom, info;
-  ft_trace_pixel(ray, t_start, colour, geom, info);
+  float t_last;
+  ft_trace_pixel(ray, t_start, steps_before, colour, geom, info, t_last);
   imageStore(out_colour, px, colour);
   imageStore(out_geom, px, geom);
   imageStore(out_info, px, info);
@@ -39,7 +50,8 @@ void main()
    * cache_in and cache_out swap every frame). */
   imageStore(cache_out, px, vec4(info.y, history.x, history.y, history.z));
 #elif defined(ACCEL_CACHE_REPROJECT)
-  /* The ray's end point; misses store where the view distance stopped them. */
-  imageStore(cache_out, px, vec4(ray.origin + ray.dir * info.y, 1.0));
+  /* Where the ray last evaluated the DE (misses: just before the view
+   * distance stopped them), and 1 + the steps it took from the camera. */
+  imageStore(cache_out, px, vec4(ray.origin + ray.dir * t_last, 1.0 + float(steps_before) + info.w));
 #endif
 }

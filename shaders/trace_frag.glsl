@@ -2,5 +2,6 @@
  * kept so compute and fragment can be measured against each other. */
 void main()
 {
-  ft_trace_pixel(ft_camera_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, out_colour, out_geom, out_info);
+  float t_last;
+  ft_trace_pixel(ft_camera_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, 0, out_colour, out_geom, out_info, t_last);
 }

@@ -112,10 +112,14 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
 }
 
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
- * cache's conservative start distance along the ray. */
-void ft_trace_pixel(FtRay ray, float t_start, out vec4 colour, out vec4 geom, out vec4 info)
+ * cache's conservative start distance along the ray. steps_before: steps a
+ * cached ray already spent reaching t_start (they count against Max Steps,
+ * so a reused ray stops where an uncached one would). */
+void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour, out vec4 geom, out vec4 info,
+                    out float t_last)
 {
   float t = max(ray.t_min, t_start);
+  t_last = t; /* where the last DE was evaluated: restarting there repeats it exactly */
   float status = 0.0;
   float evaluations = 0.0;
   float steps = 0.0;
@@ -143,8 +147,9 @@ void ft_trace_pixel(FtRay ray, float t_start, out vec4 colour, out vec4 geom, ou
   int max_steps = P.iparams.x;
   float step_scale = P.trace.z;
   float d = 0.0;
-  for (int i = 0; i <= max_steps; i++) {
+  for (int i = steps_before; i <= max_steps; i++) {
     vec3 p = ray.origin + ray.dir * t;
+    t_last = t;
     d = fractal_de(p);
     steps += 1.0;
     t += d * step_scale;

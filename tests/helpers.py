@@ -47,3 +47,33 @@ def render_passes(scene, name="frame"):
 
 def hit_mask(passes):
     return passes["Depth"][..., 0] < 1e9
+
+
+def render_animation_frames(scene, ft):
+    """Render the scene's frame range as one animation job (one engine
+    instance: a temporal cache persists across its frames) and return
+    [(frame, FrameStats, passes)] from the engine's last-frame record.
+    passes: {'colour', 'geom', 'info'} (H, W, 4), bottom row first."""
+    frames = []
+
+    def grab(_scene, *_args):
+        frame, stats, passes = ft.engine.final.last_frame
+        frames.append((frame, stats, {k: v.copy() for k, v in passes.items()}))
+
+    bpy.app.handlers.render_post.append(grab)
+    try:
+        scene.render.image_settings.file_format = 'PNG'
+        bpy.ops.render.render(animation=True, scene=scene.name)
+    finally:
+        bpy.app.handlers.render_post.remove(grab)
+    return frames
+
+
+def artefact_rate(reference, test, pixel_angle):
+    """Share of pixels whose hit/miss differs from the reference or whose
+    ray distance is off by more than one pixel footprint (t x pixel angle)."""
+    ref_hit = reference["info"][..., 2] > 0
+    hit = test["info"][..., 2] > 0
+    t_ref, t = reference["info"][..., 1], test["info"][..., 1]
+    off = ref_hit & hit & (np.abs(t - t_ref) > np.maximum(t_ref * pixel_angle, 1e-6))
+    return float(((ref_hit != hit) | off).mean())

@@ -1,0 +1,180 @@
+"""Temporal cache: converges on a still view to what NONE draws, never shows
+a far surface through a near one under motion, invalidates on changes,
+frees its buffers when switched off."""
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import artefact_rate, render_animation_frames
+
+W, H = 80, 45
+PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
+
+
+def _job(scene, ft, acceleration, mode=None):
+    s = scene.fractal_tracer
+    s.acceleration = acceleration
+    if mode:
+        s.cache_mode = mode
+    return render_animation_frames(scene, ft)
+
+
+def _setup(scene, view, frames=6):
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    scene.fractal_tracer.float32_guard = True
+    scene.frame_start, scene.frame_end = 1, frames
+
+
+@pytest.mark.parametrize("mode", ["SEED", "REPROJECT"])
+@pytest.mark.parametrize("view", ["mandelbulb/default", "hall_of_pillars/bottleneck_corridor"])
+def test_still_view_converges_to_none(scene, ft, tmp_path, mode, view):
+    _setup(scene, view)
+    scene.render.filepath = str(tmp_path / "none_####")
+    ref = _job(scene, ft, 'NONE')
+    scene.render.filepath = str(tmp_path / "cache_####")
+    cached = _job(scene, ft, 'TEMPORAL_CACHE', mode)
+    assert cached[0][1].cache.endswith("cold")  # the first frame of a job starts cold
+    assert all(c[1].cache.endswith("warm") for c in cached[1:])
+    last_ref, last = ref[-1][2], cached[-1][2]
+    rate = artefact_rate(last_ref, last, PIXEL_ANGLE)
+    if mode == 'REPROJECT':
+        assert rate == 0.0, "%.3f%% pixels differ from NONE" % (100 * rate)
+        assert cached[-1][1].mean_evaluations <= 2.0
+    else:
+        assert rate <= 0.01  # the seed's rule underestimates by 0.9: it converges too
+    full = ref[-1][1].mean_evaluations
+    if mode == 'REPROJECT':
+        assert cached[-1][1].mean_evaluations < 0.5 * full
+    else:
+        # The seed's rule alternates: a cheap frame, then its 0.9 x start makes
+        # the kept distances disagree and pixels recast (as its tables show).
+        assert np.mean([c[1].mean_evaluations for c in cached[4:]]) < full
+
+
+def _slide(scene, start, end, frames):
+    cam = scene.camera
+    for f, loc in ((1, start), (frames, end)):
+        cam.location = loc
+        cam.keyframe_insert("location", frame=f)
+    for fc in _fcurves(cam):
+        for kp in fc.keyframe_points:
+            kp.interpolation = 'LINEAR'
+
+
+def _fcurves(ob):
+    from bl_ext.user_default.fractal_tracer.engine import animation
+    return animation.fcurves(ob)
+
+
+def test_near_surface_sliding_over_far_never_shows_through(scene, ft, tmp_path):
+    """Hall of Pillars, simple geometry: near pillar edges slide sideways over
+    the far hall, 1.5 pixels a frame. REPROJECT must match NONE's hit mask
+    and keep every near pixel near."""
+    _setup(scene, "hall_of_pillars/simple_geometry", frames=12)
+    eye = np.array(scene.camera.location)
+    right = np.array(scene.camera.matrix_world.col[0][:3])
+    _slide(scene, eye, eye + right * 0.6, 12)
+    scene.render.filepath = str(tmp_path / "none_####")
+    ref = _job(scene, ft, 'NONE')
+    scene.render.filepath = str(tmp_path / "cache_####")
+    cached = _job(scene, ft, 'TEMPORAL_CACHE', 'REPROJECT')
+    assert sum(c[1].cache.endswith("warm") for c in cached) >= 8
+    for (f, _s, r), (_f, stats, c) in zip(ref, cached):
+        t_ref, t = r["info"][..., 1], c["info"][..., 1]
+        # A far surface through a near one: the cached ray ends behind NONE's.
+        through = (t - t_ref) > np.maximum(t_ref * PIXEL_ANGLE, 1e-6)
+        assert not through.any(), "frame %d: %d pixels show a farther surface" % (f, through.sum())
+        assert artefact_rate(r, c, PIXEL_ANGLE) <= 0.002
+    saved = np.mean([c[1].mean_evaluations for c in cached[1:]])
+    full = np.mean([r[1].mean_evaluations for r in ref[1:]])
+    assert saved < full
+
+
+def test_setting_change_invalidates(scene, ft, tmp_path):
+    _setup(scene, "mandelbulb/default")
+    s = scene.fractal_tracer
+    s.mandelbulb_power = 8.0
+    s.keyframe_insert("mandelbulb_power", frame=1)
+    s.mandelbulb_power = 9.0
+    s.keyframe_insert("mandelbulb_power", frame=4)
+    for fc in _fcurves(scene):
+        for kp in fc.keyframe_points:
+            kp.interpolation = 'CONSTANT'
+    scene.render.filepath = str(tmp_path / "c_####")
+    cached = _job(scene, ft, 'TEMPORAL_CACHE', 'REPROJECT')
+    states = [c[1].cache for c in cached]
+    assert states == ["reproject cold", "reproject warm", "reproject warm",
+                      "reproject cold", "reproject warm", "reproject warm"]
+    scene.render.filepath = str(tmp_path / "n_####")
+    ref = _job(scene, ft, 'NONE')
+    assert artefact_rate(ref[3][2], cached[3][2], PIXEL_ANGLE) == 0.0
+
+
+def test_switching_off_frees_the_buffers(scene, ft, tmp_path):
+    _setup(scene, "mandelbulb/default", frames=4)
+    s = scene.fractal_tracer
+    s.acceleration = 'TEMPORAL_CACHE'
+    s.keyframe_insert("acceleration", frame=1)
+    s.acceleration = 'NONE'
+    s.keyframe_insert("acceleration", frame=3)
+    scene.render.filepath = str(tmp_path / "c_####")
+    frames = render_animation_frames(scene, ft)
+    passes_bytes = W * H * 16 * 3
+    assert frames[0][1].gpu_bytes > passes_bytes  # cache buffers allocated
+    assert frames[2][1].gpu_bytes == passes_bytes  # and freed
+    assert frames[2][1].cache is None
+
+
+class _CoreProbe(bpy.types.RenderEngine):
+    """Runs a test's callback inside render(), where a GPU context exists,
+    to drive the extension's drawing core directly."""
+    bl_idname = 'FT_TEST_CORE_PROBE'
+    bl_label = "Core probe (tests)"
+    bl_use_gpu_context = True
+    callback = None
+    result = None
+
+    def render(self, depsgraph):
+        try:
+            type(self).result = type(self).callback(depsgraph)
+        except Exception as ex:  # report in the test, never crash Blender
+            type(self).result = ex
+
+
+def _in_gpu_context(scene, fn):
+    bpy.utils.register_class(_CoreProbe)
+    try:
+        _CoreProbe.callback = fn
+        engine = scene.render.engine
+        scene.render.engine = _CoreProbe.bl_idname
+        bpy.ops.render.render(scene=scene.name)
+        scene.render.engine = engine
+    finally:
+        bpy.utils.unregister_class(_CoreProbe)
+    if isinstance(_CoreProbe.result, Exception):
+        raise _CoreProbe.result
+    return _CoreProbe.result
+
+
+def test_resize_reallocates_cold(scene, ft):
+    _setup(scene, "mandelbulb/default")
+    scene.fractal_tracer.acceleration = 'TEMPORAL_CACHE'
+    scene.fractal_tracer.cache_mode = 'REPROJECT'
+    camera = ft.engine.camera
+
+    def run(depsgraph):
+        core = ft.engine.core.DrawCore()
+        out = []
+        for w, h in ((W, H), (W, H), (W // 2, H // 2), (W // 2, H // 2)):
+            view = camera.view_from_scene_camera(scene, depsgraph, w, h)
+            st = core.trace(scene.fractal_tracer, view)
+            out.append((st.width, st.cache, core.cache.size))
+        core.free()
+        return out
+
+    got = _in_gpu_context(scene, run)
+    assert [g[0] for g in got] == [W, W, W // 2, W // 2]
+    assert [g[1] for g in got] == ["reproject cold", "reproject warm", "reproject cold", "reproject warm"]
+    assert got[2][2] == (W // 2, H // 2)
