@@ -3,7 +3,7 @@ with the drawing core and write the passes into the render result."""
 
 import numpy as np
 
-from . import camera, perf_log
+from . import camera, metrics, perf_log
 from . import core as core_mod
 from .core import DrawCore
 
@@ -31,6 +31,7 @@ class FinalRender:
 
     def __init__(self):
         self.core = DrawCore()
+        self.reference = None  # a second core tracing without acceleration
         self.log = None
 
     def render(self, engine, depsgraph):
@@ -54,6 +55,13 @@ class FinalRender:
         if engine.test_break():
             return
         passes = self.core.read_passes()
+        reference = artefacts = None
+        if self.log is not None and settings.log_reference:
+            if self.reference is None:
+                self.reference = DrawCore()
+            reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals)
+            artefacts = metrics.artefact_rate(self.reference.read_pass('info'), passes['info'],
+                                              view.footprint(), view.ortho)
 
         engine.add_pass(STEPS_PASS, 1, "X")
         result = engine.begin_result(0, 0, width, height)
@@ -70,10 +78,12 @@ class FinalRender:
         global last_frame
         last_frame = (scene.frame_current, stats, passes)
         if self.log is not None:
-            self.log.write(scene.frame_current, settings, repeats)
+            self.log.write(scene.frame_current, settings, repeats, reference, artefacts)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
 
     def free(self):
         self.core.free()
+        if self.reference is not None:
+            self.reference.free()

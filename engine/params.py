@@ -128,13 +128,13 @@ def build(settings, view, need_normals=False, cache=None):
     prev = cache.prev_view if cache is not None else view
     static = cache is not None and cache.static
     values.update({
-        'prev_eye': tuple(prev.eye) + (0.0,),
+        'prev_eye': tuple(prev.eye) + (prev.clip_start,),
         'prev_right': tuple(prev.right) + (0.0,),
         'prev_up': tuple(prev.up) + (0.0,),
         'prev_fwd': tuple(prev.forward) + (0.0,),
         'prev_frustum': prev.frustum,
         'cache': (settings.cache_threshold, settings.cache_underestimate if (cache and cache.mode == 'SEED') else 1.0,
-                  0.0 if static else settings.reproject_margin, cache.border if cache is not None else 0.0),
+                  0.0 if static else settings.reproject_margin, cache.clearance if cache is not None else 0.0),
         'icache': (settings.cache_history, 1 if (cache is not None and cache.warm) else 0,
                    0 if static else settings.reproject_dilation, 1 if static else 0),
     })

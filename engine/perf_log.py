@@ -8,7 +8,8 @@ import statistics
 import bpy
 
 COLUMNS = ("frame", "ms_median", "ms_min", "ms_max", "repeats", "de_per_pixel",
-           "acceleration", "cache", "gpu_bytes", "width", "height", "backend")
+           "acceleration", "cache", "gpu_bytes", "width", "height", "backend",
+           "reference_ms", "reference_de_per_pixel", "artefact_rate")
 
 
 class PerfLog:
@@ -27,12 +28,15 @@ class PerfLog:
         name = "fractal_tracer_perf_%04d-%04d.csv" % (scene.frame_start, scene.frame_end)
         return cls(os.path.join(os.path.dirname(out), name))
 
-    def write(self, frame, settings, repeats):
+    def write(self, frame, settings, repeats, reference=None, artefacts=None):
         ms = [r.ms for r in repeats]
         last = repeats[-1]
         row = (frame, "%.4f" % statistics.median(ms), "%.4f" % min(ms), "%.4f" % max(ms), len(ms),
                "%.4f" % last.mean_evaluations, settings.acceleration, last.cache or "",
-               last.gpu_bytes, last.width, last.height, last.backend)
+               last.gpu_bytes, last.width, last.height, last.backend,
+               "" if reference is None else "%.4f" % reference.ms,
+               "" if reference is None else "%.4f" % reference.mean_evaluations,
+               "" if artefacts is None else "%.6f" % artefacts)
         # Append and close per frame: a cancelled or crashed job keeps its rows.
         with open(self.path, "a", newline="") as f:
             csv.writer(f).writerow(row)

@@ -138,6 +138,10 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
     log_warmup: IntProperty(
         name="Warm-up", default=0, min=0, max=1000, options=set(),
         description="Unmeasured traces before the first logged frame of a render job")
+    log_reference: BoolProperty(
+        name="Compare with Reference", default=False, options=set(),
+        description="Also trace every logged frame without acceleration and log its cost and the artefact rate "
+                    "(pixels whose hit/miss or distance differ by more than a pixel footprint); doubles the cost")
     log_repeats: IntProperty(
         name="Repeats", default=1, min=1, max=1000, options=set(),
         description="Traces per frame; the log keeps their median (the seed: 25)")

@@ -7,8 +7,6 @@ switched off. The two RGBA32F images swap roles every frame (ping-pong: the
 shader reads one and writes the other, no copy); REPROJECT adds an R32UI
 image of scattered nearest distances."""
 
-import math
-
 import numpy as np
 
 # Settings that move the surface or change where rays stop: a change
@@ -19,36 +17,8 @@ SURFACE_SETTINGS = (
     "epsilon_pixels", "step_scale", "view_distance", "float32_guard", "cache_mode", "cache_history",
 )
 
-# Beyond this many guarded border pixels (fraction of the smaller image side)
-# the camera moves too fast for reuse: the frame starts cold.
-MAX_BORDER_FRACTION = 0.25
-
-
 def surface_key(settings):
     return tuple(getattr(settings, name) for name in SURFACE_SETTINGS)
-
-
-def border_guard(prev_view, view, clearance):
-    """Pixels of the image edge where geometry unseen last frame may appear.
-
-    Nothing is nearer to either camera than `clearance` (the DE at the eyes),
-    so between the frames a point's direction turns by at most the camera's
-    rotation plus asin(|eye move| / clearance). Returns None if that is
-    unbounded (the eye moved further than the clearance)."""
-    move = float(np.linalg.norm(view.eye - prev_view.eye))
-    # Relative rotation: the largest angle between matching basis vectors.
-    rot = 0.0
-    for a, b in ((view.forward, prev_view.forward), (view.right, prev_view.right), (view.up, prev_view.up)):
-        rot = max(rot, math.acos(max(-1.0, min(1.0, float(np.dot(a, b))))))
-    pixel = view.footprint()
-    if view.ortho:
-        return rot * max(view.width, view.height) + move / pixel + 2.0
-    if move >= clearance:
-        return None
-    angle = rot + math.asin(move / clearance) if move > 0 else rot
-    # Lens zoom or shift changes move pixels too.
-    zoom = sum(abs(a - b) for a, b in zip(view.frustum, prev_view.frustum)) / pixel
-    return angle / pixel + zoom + 2.0
 
 
 def same_view(a, b):
@@ -60,11 +30,12 @@ def same_view(a, b):
 class CacheFrame:
     """What this frame's shaders need to know of the cache."""
 
-    def __init__(self, mode, warm, prev_view, border, static=False):
+    def __init__(self, mode, warm, prev_view, clearance, static=False):
         self.mode = mode
         self.warm = warm
         self.prev_view = prev_view
-        self.border = border
+        # Float64 DE at this frame's eye: no surface is nearer to the camera.
+        self.clearance = max(clearance, 0.0)
         # Same camera as last frame: every pixel's own end point is exact, so
         # no margin or dilation (a frame costs about one DE per pixel).
         self.static = static
@@ -78,7 +49,6 @@ class TemporalCache:
         self.reproj = None
         self.prev_view = None
         self.prev_key = None
-        self.prev_clearance = None
         self.cold_frames = 0
         self.warm_frames = 0
 
@@ -103,12 +73,6 @@ class TemporalCache:
             self._allocate(view.width, view.height, mode)
         key = surface_key(settings)
         warm = self.prev_view is not None and key == self.prev_key
-        border = 0.0
-        if warm and mode == 'REPROJECT':
-            c = min(clearance, self.prev_clearance) if self.prev_clearance is not None else clearance
-            border = border_guard(self.prev_view, view, c)
-            if border is None or border > MAX_BORDER_FRACTION * min(view.width, view.height):
-                warm = False
         if warm and view.ortho != self.prev_view.ortho:
             warm = False
         if not warm:
@@ -118,8 +82,8 @@ class TemporalCache:
         else:
             self.warm_frames += 1
         static = warm and same_view(self.prev_view, view)
-        frame = CacheFrame(mode, warm, self.prev_view or view, border, static)
-        self.prev_view, self.prev_key, self.prev_clearance = view, key, clearance
+        frame = CacheFrame(mode, warm, self.prev_view or view, clearance, static)
+        self.prev_view, self.prev_key = view, key
         return frame
 
     def end(self):

@@ -27,28 +27,29 @@ float ft_cache_seed_start(vec4 h)
   return mn * P.cache.y;
 }
 
-/* Does the direction (or, orthographic, the ray origin) fall inside the
- * previous frame's image, at least the border guard away from its edge?
- * Geometry nearer than the camera's clearance moves at most that many
- * pixels per frame, so nothing unseen can be in front of reprojected
- * samples away from the edges the camera moves towards. */
-bool ft_cache_inside_previous(FtRay ray)
+/* Was the stretch [s0, s1] of this frame's ray inside the previous frame's
+ * view? Then any surface on it would have been seen (or hidden behind one
+ * that was) and would have reprojected in front of the start we take.
+ * Both ends in front of the previous camera and inside its image suffice:
+ * a segment projects to a segment and the image is convex. */
+bool ft_cache_seen_before(vec3 a, vec3 b)
 {
-  vec2 plane;
-  if (P.iparams.w == 1) {
-    vec3 v = ray.origin - P.prev_eye.xyz;
-    plane = vec2(dot(v, P.prev_right.xyz), dot(v, P.prev_up.xyz));
-  }
-  else {
-    float z = dot(ray.dir, P.prev_fwd.xyz);
-    if (z <= 1e-6) {
+  vec3 pts[2] = vec3[2](a, b);
+  for (int i = 0; i < 2; i++) {
+    vec3 v = pts[i] - P.prev_eye.xyz;
+    float z = dot(v, P.prev_fwd.xyz);
+    if (z < P.prev_eye.w) {
+      return false; /* behind the previous camera or its near clip */
+    }
+    vec2 plane = vec2(dot(v, P.prev_right.xyz), dot(v, P.prev_up.xyz));
+    if (P.iparams.w == 0) {
+      plane /= z;
+    }
+    vec2 ndc = (plane - P.prev_frustum.zw) / P.prev_frustum.xy;
+    if (any(greaterThan(abs(ndc), vec2(1.0)))) {
       return false;
     }
-    plane = vec2(dot(ray.dir, P.prev_right.xyz), dot(ray.dir, P.prev_up.xyz)) / z;
   }
-  vec2 ndc = (plane - P.prev_frustum.zw) / P.prev_frustum.xy;
-  vec2 q = (ndc * 0.5 + 0.5) * P.resolution.xy;
-  float b = P.cache.w;
-  return all(greaterThanEqual(q, vec2(b))) && all(lessThanEqual(q, P.resolution.xy - b));
+  return true;
 }
 #endif

@@ -17,11 +17,11 @@ struct FractalParams {
   ivec4 iparams;   /* x: max steps, y: DE iterations, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
   ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, zw: unused */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
-  vec4 prev_eye;
+  vec4 prev_eye;   /* xyz: previous camera position, w: its clip start */
   vec4 prev_right;
   vec4 prev_up;
   vec4 prev_fwd;
   vec4 prev_frustum;
-  vec4 cache;      /* x: invalidation threshold (relative), y: underestimate factor, z: margin in pixel footprints, w: border guard in pixels */
+  vec4 cache;      /* x: invalidation threshold (relative), y: underestimate factor, z: margin in pixel footprints, w: eye clearance (DE at the camera) */
   ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
 };

@@ -23,7 +23,7 @@ void main()
       steps_before = max(int(own.w) - 2, 0);
     }
   }
-  else if (P.icache.y == 1 && ft_cache_inside_previous(ray)) {
+  else if (P.icache.y == 1) {
     uint m = 0x7F800000u; /* +inf: nothing reprojected */
     int r = P.icache.z;
     ivec2 size = ivec2(P.resolution.xy);
@@ -35,13 +35,30 @@ void main()
     }
     if (m != 0x7F800000u) {
       float t_prev = uintBitsToFloat(m);
-      t_start = max(0.0, t_prev - P.cache.z * ft_footprint(t_prev)) * P.cache.y;
+      float t0 = max(0.0, t_prev - P.cache.z * ft_footprint(t_prev)) * P.cache.y;
+      /* Nothing is nearer to the eye than its clearance (the DE there); the
+       * rest of the skipped stretch must have been in the previous view. */
+      float s0 = max(ray.t_min, (P.iparams.w == 1) ? 0.0 : P.cache.w);
+      if (t0 <= s0 || ft_cache_seen_before(ray.origin + ray.dir * s0, ray.origin + ray.dir * t0)) {
+        t_start = t0;
+      }
     }
   }
 #endif
   vec4 colour, geom, info;
   float t_last;
   ft_trace_pixel(ray, t_start, steps_before, colour, geom, info, t_last);
+#if defined(ACCEL_CACHE_REPROJECT)
+  /* A reprojected start under motion that hits at its very first step may
+   * have started past the surface (a neighbour's distance on a surface seen
+   * at a grazing angle): trace that pixel again from the camera. */
+  if (P.icache.w == 0 && t_start >= 0.0 && info.z == 1.0 && info.w <= 1.0) {
+    float spent = info.x;
+    steps_before = 0;
+    ft_trace_pixel(ray, -1.0, 0, colour, geom, info, t_last);
+    info.x += spent;
+  }
+#endif
   imageStore(out_colour, px, colour);
   imageStore(out_geom, px, geom);
   imageStore(out_info, px, info);

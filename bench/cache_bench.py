@@ -1,0 +1,135 @@
+"""Temporal-cache benchmark: NONE vs SEED vs REPROJECT, side by side.
+
+    .venv/bin/python bench/cache_bench.py                          # 1280x720, everything
+    .venv/bin/python bench/cache_bench.py --resolution 320 180 --anim-frames 200 --static-frames 5
+
+Every row is one animation job of the real engine with the performance log
+on and "Compare with Reference": each frame is traced with the cache and,
+in the same render call, without acceleration (NONE), so the pair is always
+measured side by side and the artefact rate is per frame against NONE.
+Scenarios: every seed view held still (after warm-up), the seed's Hall of
+Pillars flythrough (its first frames at the seed's speed and at 10x), and
+its artefact slide. Prints a table and writes CSV."""
+
+import argparse
+import csv
+import glob
+import os
+import statistics
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from tools import session  # noqa: E402
+
+FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
+          "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
+          "width", "height", "renderer")
+
+
+def run_job(bpy, scene, method, out_dir):
+    s = scene.fractal_tracer
+    s.acceleration = 'TEMPORAL_CACHE'
+    s.cache_mode = method
+    s.log_performance = True
+    s.log_reference = True
+    s.log_warmup = 0
+    s.log_repeats = 1
+    for old in glob.glob(os.path.join(out_dir, "*")):
+        os.remove(old)
+    scene.render.filepath = os.path.join(out_dir, "f_####")
+    scene.render.image_settings.file_format = 'PNG'
+    bpy.ops.render.render(animation=True, write_still=False)
+    logs = glob.glob(os.path.join(out_dir, "fractal_tracer_perf_*.csv"))
+    return list(csv.DictReader(open(logs[0])))
+
+
+def summarise(scenario, method, rows, skip, renderer):
+    rows = rows[skip:]
+    f = lambda k: [float(r[k]) for r in rows]  # noqa: E731
+    ms, none_ms = f("ms_median"), f("reference_ms")
+    de, none_de = statistics.mean(f("de_per_pixel")), statistics.mean(f("reference_de_per_pixel"))
+    art = f("artefact_rate")
+    return dict(
+        scenario=scenario, method=method, frames=len(rows), de_per_px=round(de, 3),
+        none_de_per_px=round(none_de, 3), de_ratio=round(none_de / de, 3) if de > 0 else "",
+        ms_median=round(statistics.median(ms), 3), ms_min=round(min(ms), 3), ms_max=round(max(ms), 3),
+        none_ms_median=round(statistics.median(none_ms), 3),
+        gain_percent=round((sum(none_ms) - sum(ms)) / sum(none_ms) * 100.0, 2),
+        artefact_rate_mean=round(statistics.mean(art), 6), artefact_rate_max=round(max(art), 6),
+        warm_share=round(sum(1 for r in rows if r["cache"].endswith("warm")) / len(rows), 3),
+        width=rows[0]["width"], height=rows[0]["height"], renderer=renderer)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    ap.add_argument("--views", nargs="*", default=None, help="static seed views (default: all 3D views)")
+    ap.add_argument("--static-warmup", type=int, default=5, help="still frames before measuring")
+    ap.add_argument("--static-frames", type=int, default=10, help="measured still frames")
+    ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
+    ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("SEED", "REPROJECT"))
+    ap.add_argument("--scenarios", nargs="+", default=["static", "flythrough", "flythrough_10x", "slide"])
+    ap.add_argument("--float32-guard", action="store_true",
+                    help="trace with the float32 guard on (default: the seed's exact rules)")
+    ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
+    args = ap.parse_args(argv)
+
+    user = tempfile.mkdtemp(prefix="ft-cache-bench-")
+    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
+    import gpu_info
+    out_dir = os.path.join(user, "frames")
+    os.makedirs(out_dir)
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    results = []
+
+    def setup(view=None, animation=None, time_scale=1.0, frames=None):
+        scene.animation_data_clear()
+        if scene.camera is not None:
+            scene.camera.animation_data_clear()
+        if view:
+            bpy.ops.fractal_tracer.seed_view(view=view)
+        else:
+            bpy.ops.fractal_tracer.seed_animation(animation=animation, time_scale=time_scale)
+        scene.render.resolution_x, scene.render.resolution_y = args.resolution
+        scene.render.resolution_percentage = 100
+        scene.fractal_tracer.shading = 'SEED'
+        scene.fractal_tracer.float32_guard = args.float32_guard
+        scene.frame_start = 0 if animation else 1
+        scene.frame_end = scene.frame_start + frames - 1
+
+    def report(row):
+        results.append(row)
+        print("%-44s %-9s DE/px %8.2f (NONE %8.2f, %5.2fx)  ms %9.2f (NONE %9.2f, gain %6.1f%%)  artefacts %.4f%% "
+              "(max %.4f%%)" % (row["scenario"], row["method"], row["de_per_px"], row["none_de_per_px"],
+                                row["de_ratio"] or 0, row["ms_median"], row["none_ms_median"], row["gain_percent"],
+                                100 * row["artefact_rate_mean"], 100 * row["artefact_rate_max"]), flush=True)
+
+    if "static" in args.scenarios:
+        views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
+        for view in views:
+            for method in args.methods:
+                setup(view=view, frames=args.static_warmup + args.static_frames)
+                rows = run_job(bpy, scene, method, out_dir)
+                report(summarise("static " + view, method, rows, args.static_warmup, gpu_info.renderer))
+    anims = {"flythrough": ('FLYTHROUGH', 1.0), "flythrough_10x": ('FLYTHROUGH', 0.1), "slide": ('ARTEFACT_SLIDE', 1.0)}
+    for name in args.scenarios:
+        if name not in anims:
+            continue
+        animation, scale = anims[name]
+        for method in args.methods:
+            setup(animation=animation, time_scale=scale, frames=args.anim_frames)
+            rows = run_job(bpy, scene, method, out_dir)
+            report(summarise(name, method, rows, 0, gpu_info.renderer))
+
+    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
+    with open(args.csv, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(results)
+    print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,30 @@
+"""Error of a render against a reference render of the same view: what the
+speed-for-accuracy trade costs. Pure numpy."""
+
+import numpy as np
+
+
+def artefact_rate(reference_info, info, footprint, ortho=False):
+    """Share of pixels whose hit/miss differs from the reference or whose ray
+    distance is off by more than one pixel footprint.
+
+    *_info: (H, W, 4) info pass (y: ray distance t, z: status, 0 = miss).
+    footprint: radians per pixel (perspective) or world units (ortho)."""
+    ref_hit = reference_info[..., 2] > 0
+    hit = info[..., 2] > 0
+    t_ref, t = reference_info[..., 1], info[..., 1]
+    tol = np.full(t_ref.shape, footprint) if ortho else np.maximum(t_ref * footprint, 1e-7)
+    off = ref_hit & hit & (np.abs(t - t_ref) > tol)
+    return float(((ref_hit != hit) | off).mean())
+
+
+class WithoutAcceleration:
+    """Settings as given, but traced with acceleration 'NONE' (the reference)."""
+
+    def __init__(self, settings):
+        self._settings = settings
+
+    def __getattr__(self, name):
+        if name == "acceleration":
+            return 'NONE'
+        return getattr(self._settings, name)
