@@ -20,8 +20,10 @@ PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
 class FrameStats:
     """What one traced frame cost."""
 
-    def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0):
+    def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None):
         self.ms = ms
+        # None (SDF off), 'on', or why the bake was not used this frame.
+        self.sdf = sdf
         self.gpu_bytes = gpu_bytes
         self.mean_evaluations = mean_evaluations
         self.width = width
@@ -35,6 +37,8 @@ class FrameStats:
             self.ms, self.mean_evaluations, self.width, self.height, self.backend.lower())
         if self.cache:
             text += " | cache %s" % self.cache
+        if self.sdf:
+            text += " | sdf %s" % self.sdf
         return text
 
 
@@ -46,6 +50,26 @@ def cache_mode(settings):
     if settings.fractal == 'MANDELBROT':
         return None
     return settings.cache_mode
+
+
+def sdf_grid(settings):
+    """(GPUGrid or None, note): the baked SDF to trace with this frame. A
+    bake that no longer matches the settings is not used, and says why."""
+    if settings.acceleration != 'SDF':
+        return None, None
+    if settings.fractal == 'MANDELBROT':
+        return None, "not used for the 2D Mandelbrot"
+    import bpy
+    from ..sdf import grid, vdb_io
+    path = bpy.path.abspath(settings.sdf_filepath)
+    try:
+        g = grid.load(path)
+    except vdb_io.VDBError as ex:
+        return None, "unavailable (%s): tracing with the DE" % ex
+    reason = grid.stale_reason(g.meta, settings)
+    if reason is not None:
+        return None, "stale (%s): tracing with the DE" % reason
+    return g, "on"
 
 
 def eye_clearance(settings, eye):
@@ -113,12 +137,13 @@ class DrawCore:
             if self.cache is None:
                 self.cache = TemporalCache()
             frame = self.cache.begin(settings, view, eye_clearance(settings, view.eye))
-        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame)
+        grid, sdf_note = sdf_grid(settings)
+        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
         w, h = view.width, view.height
         self._ensure(w, h)
         self._upload(block)
         backend = settings.backend
-        shader = gpu_resources.trace_shader(settings.fractal, backend, mode)
+        shader = gpu_resources.trace_shader(settings.fractal, backend, mode, grid is not None)
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
@@ -133,8 +158,11 @@ class DrawCore:
             scatter.uniform_sampler('cache_in', self.cache.images[0])
             scatter.image('reproj', self.cache.reproj)
             gpu.compute.dispatch(scatter, *groups)
+        shader.bind()
+        if grid is not None:
+            shader.uniform_sampler('sdf_atlas', grid.atlas)
+            shader.uniform_sampler('sdf_index', grid.index)
         if backend == 'COMPUTE':
-            shader.bind()
             shader.uniform_block('P', self._ubo)
             for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
                 shader.image(name, tex)
@@ -160,7 +188,8 @@ class DrawCore:
             self.cache.end()
         evaluations = self.read_pass('info')[..., 0]
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
-        stats = FrameStats(ms, float(evaluations.mean()), w, h, backend, cache_state, self.gpu_bytes())
+        stats = FrameStats(ms, float(evaluations.mean()), w, h, backend, cache_state,
+                           self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note)
         self.last_stats = stats
         return stats
 

@@ -79,6 +79,8 @@ class FinalRender:
         last_frame = (scene.frame_current, stats, passes)
         if self.log is not None:
             self.log.write(scene.frame_current, settings, repeats, reference, artefacts)
+        if stats.sdf and stats.sdf != "on":
+            engine.report({'WARNING'}, "Fractal Tracer: baked SDF %s" % stats.sdf)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats

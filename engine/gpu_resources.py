@@ -34,18 +34,22 @@ def _params_info():
     return info
 
 
-def trace_shader(fractal, stage, cache=None):
-    """The compiled trace shader for one fractal, stage and temporal-cache
-    mode (None, 'SEED', 'REPROJECT'); each variant compiled once."""
-    key = ('trace', fractal, stage, cache)
+def trace_shader(fractal, stage, cache=None, sdf=False):
+    """The compiled trace shader for one fractal, stage, temporal-cache mode
+    (None, 'SEED', 'REPROJECT') and baked SDF (on/off); each variant is
+    compiled once."""
+    key = ('trace', fractal, stage, cache, sdf)
     sh = _shaders.get(key)
     if sh is not None:
         return sh
     import gpu
-    assembled = shaders.trace_source(fractal, stage, cache)
+    assembled = shaders.trace_source(fractal, stage, cache, sdf)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
+    if sdf:
+        info.sampler(2, 'FLOAT_3D', 'sdf_atlas')
+        info.sampler(3, 'FLOAT_3D', 'sdf_index')
     if stage == 'COMPUTE':
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
         info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
@@ -91,6 +95,23 @@ def reproject_shader():
     return sh
 
 
+def bake_shader(fractal):
+    """SDF bake: DE and inside flag of a batch of bricks' voxel centres."""
+    key = ('bake', fractal)
+    sh = _shaders.get(key)
+    if sh is not None:
+        return sh
+    assembled = shaders.bake_source(fractal)
+    info = _params_info()
+    info.sampler(0, 'FLOAT_2D', 'bricks')
+    info.image(0, 'RG32F', 'FLOAT_2D', 'out_bake', qualifiers={'WRITE'})
+    info.local_group_size(64, 1)
+    info.compute_source(assembled.source)
+    sh = _create(info, assembled)
+    _shaders[key] = sh
+    return sh
+
+
 def display_shader():
     key = ('display',)
     sh = _shaders.get(key)
@@ -130,5 +151,7 @@ def compiled_variants():
 
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
+    from ..sdf import grid
+    grid.free()
     _batch.clear()
     _shaders.clear()

@@ -97,11 +97,12 @@ def fractal_iterations(settings):
     }[settings.fractal]
 
 
-def build(settings, view, need_normals=False, cache=None):
+def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0):
     """Bytes of the FractalParams block (std140) for these settings and view.
 
     settings: anything with the attributes of scene.fractal_tracer.
-    cache: a temporal_cache.CacheFrame, or None when the cache is off."""
+    cache: a temporal_cache.CacheFrame, or None when the cache is off.
+    sdf: an sdf.grid.GPUGrid in use, or None."""
     light = np.asarray(tuple(settings.light_direction), dtype=np.float64)
     ln = np.linalg.norm(light)
     light = light / ln if ln > 0 else np.array([0.0, 1.0, 0.0])
@@ -120,7 +121,7 @@ def build(settings, view, need_normals=False, cache=None):
         'pillars': (1.0, 1.0, 1.3, 0.027),
         'light': tuple(light) + (settings.fog_density,),
         'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, 0.0),
-        'resolution': (view.width, view.height, 0.0, 0.0),
+        'resolution': (view.width, view.height, bake_voxel, 0.0),
         'iparams': (settings.max_steps, fractal_iterations(settings),
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0, 0, 0),
@@ -138,6 +139,19 @@ def build(settings, view, need_normals=False, cache=None):
         'icache': (settings.cache_history, 1 if (cache is not None and cache.warm) else 0,
                    0 if static else settings.reproject_dilation, 1 if static else 0),
     })
+    if sdf is not None:
+        r = sdf.region
+        half_diag = 0.5 * math.sqrt(3.0) * r.voxel
+        values.update({
+            'sdf_origin': tuple(r.lo) + (r.voxel,),
+            # Hand over to the DE within a voxel's half diagonal, as the seed.
+            'sdf_info': (sdf.lipschitz * half_diag, half_diag, 1.0 if r.contains_fractal else 0.0, 0.0),
+            'sdf_dims': tuple(r.bricks) + (sdf.atlas_bricks[0],),
+            'sdf_atlas': (sdf.atlas_bricks[1], 0, 0, 0),
+        })
+    else:
+        values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 1),
+                       'sdf_atlas': (1, 0, 0, 0)})
     out = bytearray()
     for kind, name in layout():
         v = values.pop(name)

@@ -13,6 +13,7 @@ from bpy.props import (
     FloatVectorProperty,
     IntProperty,
     PointerProperty,
+    StringProperty,
 )
 
 FRACTAL_ITEMS = (
@@ -24,6 +25,13 @@ FRACTAL_ITEMS = (
 ACCELERATION_ITEMS = (
     ('NONE', "None", "Sphere trace every pixel from the camera with the distance estimator"),
     ('TEMPORAL_CACHE', "Temporal Cache", "Start rays where the previous frames found the surface (compute only)"),
+    ('SDF', "Baked SDF", "Step through a baked sparse distance grid (.vdb) far from the surface, then the DE"),
+)
+
+SDF_REGION_ITEMS = (
+    ('BOUNDS', "Fractal Bounds", "The Mandelbulb's bounding ball: the whole fractal"),
+    ('CAMERA', "Camera View", "What the scene camera sees over the frame range, up to the distance limit"),
+    ('OBJECT', "Object Bounds", "The bounds of an object (an Empty's display cube)"),
 )
 
 CACHE_MODE_ITEMS = (
@@ -148,6 +156,21 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
 
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
+
+    sdf_filepath: StringProperty(
+        name="SDF File", subtype='FILE_PATH', default="//fractal_sdf.vdb", options=set(),
+        description="OpenVDB file the SDF is baked to and traced from")
+    sdf_region: EnumProperty(name="Region", items=SDF_REGION_ITEMS, default='BOUNDS', options=set())
+    sdf_object: PointerProperty(name="Region Object", type=bpy.types.Object, options=set(),
+                                description="Object whose bounds are baked (Object Bounds region)")
+    sdf_levels: IntProperty(
+        name="Octree Levels", default=8, min=4, max=10, options=set(),
+        description="2^levels voxels along the region's longest side (the seed: 8 = 256^3, 9 = 512^3)")
+    sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
+                            description="Half width of the stored band around the surface, in voxels")
+    sdf_distance_limit: FloatProperty(
+        name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
+        description="How far from the camera the Camera View region reaches")
 
     cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT')
     cache_history: IntProperty(

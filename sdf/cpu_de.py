@@ -5,7 +5,9 @@ flight paths, and bakes where compute shaders are missing."""
 import numpy as np
 
 
-def mandelbulb(p, power=8.0, iterations=4, escape=2.0):
+def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False):
+    """Distance estimates; with bounded=True also the mask of points whose
+    orbit never escaped (inside the set, where the DE is no distance)."""
     p = np.atleast_2d(np.asarray(p, dtype=np.float64))
     z = p.copy()
     dr = np.ones(len(p))
@@ -26,7 +28,10 @@ def mandelbulb(p, power=8.0, iterations=4, escape=2.0):
             zn = zr[:, None] * np.stack([np.sin(theta) * np.cos(phi), np.sin(phi) * np.sin(theta), np.cos(theta)], 1) + p
             z = np.where(alive[:, None], zn, z)
         d = 0.5 * np.log(np.maximum(r, 1e-300)) * r / dr
-    return np.where(np.isfinite(d), d, 0.5 * np.maximum(np.linalg.norm(p, axis=1) - 1.2, 0.0))
+    d = np.where(np.isfinite(d), d, 0.5 * np.maximum(np.linalg.norm(p, axis=1) - 1.2, 0.0))
+    if bounded:
+        return d, alive & (np.linalg.norm(z, axis=1) <= escape)
+    return d
 
 
 def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_floor=0.027):
@@ -45,6 +50,19 @@ def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_fl
     with np.errstate(all="ignore"):
         d = rxy / np.abs(scale)
     return np.where(np.isfinite(d), d, 0.0)
+
+
+def bounded_for_settings(settings):
+    """p -> (distances, inside mask): inside is where the DE is not a distance
+    (the Mandelbulb's bounded orbits); other fractals have no such points."""
+    s = settings
+    if s.fractal == 'MANDELBULB':
+        return lambda p: mandelbulb(p, s.mandelbulb_power, s.mandelbulb_iterations, s.mandelbulb_escape_radius,
+                                    bounded=True)
+    de = for_settings(settings)
+    if de is None:
+        return None
+    return lambda p: (lambda d: (d, np.zeros(len(d), dtype=bool)))(de(p))
 
 
 def for_settings(settings):

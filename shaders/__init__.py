@@ -66,7 +66,7 @@ class Assembled:
 CACHE_DEFINES = {'SEED': "ACCEL_CACHE_SEED", 'REPROJECT': "ACCEL_CACHE_REPROJECT"}
 
 
-def trace_source(fractal, stage, cache=None):
+def trace_source(fractal, stage, cache=None, sdf=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED' or 'REPROJECT'
@@ -79,11 +79,23 @@ def trace_source(fractal, stage, cache=None):
         raise ValueError("temporal cache %r needs the compute stage" % (cache,))
     a = Assembled()
     a.add(FRACTAL_LIBS[fractal])
+    if sdf:
+        a.add("sdf_lib.glsl")
+        a.defines.append("ACCEL_SDF")
     a.add("trace_lib.glsl")
     if cache is not None:
         a.add("cache_lib.glsl")
         a.defines.append(CACHE_DEFINES[cache])
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
+    return a
+
+
+def bake_source(fractal):
+    if fractal not in ('MANDELBULB', 'HALL_OF_PILLARS'):
+        raise ValueError("no distance field to bake for %r" % (fractal,))
+    a = Assembled()
+    a.add(FRACTAL_LIBS[fractal])
+    a.add("bake_comp.glsl")
     return a
 
 

@@ -34,6 +34,24 @@ float fractal_de(vec3 pos)
   return ft_finite_or(d, 0.5 * max(length(pos) - 1.2, 0.0));
 }
 
+/* Inside the set: the orbit never escapes (the DE is no distance there). */
+bool fractal_bounded(vec3 pos)
+{
+  float power = P.fractal.x;
+  vec3 z = pos;
+  for (int i = 0; i < P.iparams.y; i++) {
+    float r = length(z);
+    if (r > P.fractal.y) {
+      return false;
+    }
+    float rs = max(r, 1e-30);
+    float theta = acos(clamp(z.z / rs, -1.0, 1.0)) * power;
+    float phi = atan(z.y, z.x) * power;
+    z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
+  }
+  return length(z) <= P.fractal.y;
+}
+
 vec3 fractal_albedo(vec3 pos)
 {
   /* Orbit trap: the orbit's closest approach to a fixed point, as the seed. */

@@ -13,7 +13,7 @@ struct FractalParams {
   vec4 pillars;    /* xyz: size clamp, w: k floor */
   vec4 light;      /* xyz: unit direction towards the key light, w: fog density */
   vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: unused */
-  vec4 resolution; /* xy: image size in pixels, zw: unused */
+  vec4 resolution; /* xy: image size in pixels (bake: 512 x bricks), z: bake voxel size, w: unused */
   ivec4 iparams;   /* x: max steps, y: DE iterations, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
   ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, zw: unused */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
@@ -24,4 +24,9 @@ struct FractalParams {
   vec4 prev_frustum;
   vec4 cache;      /* x: invalidation threshold (relative), y: underestimate factor, z: margin in pixel footprints, w: eye clearance (DE at the camera) */
   ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
+  /* Baked SDF (acceleration 'SDF'). */
+  vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
+  vec4 sdf_info;   /* x: lipschitz x voxel half diagonal, y: hand-over distance, z: 1 if the grid holds the whole fractal */
+  ivec4 sdf_dims;  /* xyz: bricks per axis, w: atlas bricks along x */
+  ivec4 sdf_atlas; /* x: atlas bricks along y, yzw: unused */
 };

@@ -27,6 +27,11 @@ float fractal_de(vec3 position)
   return ft_finite_or(rxy / abs(scale), 0.0);
 }
 
+bool fractal_bounded(vec3 position)
+{
+  return false; /* its DE is a distance everywhere */
+}
+
 vec3 fractal_albedo(vec3 position)
 {
   /* Accumulated difference between successive orbit points, as the seed. */

@@ -123,6 +123,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
   float status = 0.0;
   float evaluations = 0.0;
   float steps = 0.0;
+  float grid_steps = 0.0;
   vec3 normal = vec3(0.0);
 
 #ifdef FRACTAL_2D
@@ -149,6 +150,19 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
   float d = 0.0;
   for (int i = steps_before; i <= max_steps; i++) {
     vec3 p = ray.origin + ray.dir * t;
+#ifdef ACCEL_SDF
+    /* The seed's hybrid: step through the baked field while it is further
+     * than the hand-over distance, then let the DE resolve the detail. */
+    float g = ft_sdf_lower_bound(p);
+    if (g > P.sdf_info.y) {
+      t += g;
+      grid_steps += 1.0;
+      if (t >= ray.t_max) {
+        break;
+      }
+      continue;
+    }
+#endif
     t_last = t;
     d = fractal_de(p);
     steps += 1.0;
@@ -162,6 +176,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     }
   }
   if (status == 0.0 && t < ray.t_max) {
+    /* includes rays that spent their steps in the grid */
     status = 2.0; /* Out of steps near a surface: counted as a hit, as the seed. */
   }
   evaluations = steps;
@@ -188,6 +203,6 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     normal = vec3(0.0);
   }
   geom = vec4(normal, depth);
-  info = vec4(evaluations, t, status, steps);
+  info = vec4(evaluations, t, status, steps + grid_steps);
 }
 #endif

@@ -77,3 +77,35 @@ def artefact_rate(reference, test, pixel_angle):
     t_ref, t = reference["info"][..., 1], test["info"][..., 1]
     off = ref_hit & hit & (np.abs(t - t_ref) > np.maximum(t_ref * pixel_angle, 1e-6))
     return float(((ref_hit != hit) | off).mean())
+
+
+class _CoreProbe(bpy.types.RenderEngine):
+    """Runs a test's callback inside render(), where a GPU context exists,
+    to drive the extension's drawing core directly."""
+    bl_idname = 'FT_TEST_CORE_PROBE'
+    bl_label = "Core probe (tests)"
+    bl_use_gpu_context = True
+    callback = None
+    result = None
+
+    def render(self, depsgraph):
+        try:
+            type(self).result = type(self).callback(depsgraph)
+        except Exception as ex:  # report in the test, never crash Blender
+            type(self).result = ex
+
+
+def in_gpu_context(scene, fn):
+    """fn(depsgraph) run inside a RenderEngine.render() (a GPU context)."""
+    bpy.utils.register_class(_CoreProbe)
+    try:
+        _CoreProbe.callback = fn
+        engine = scene.render.engine
+        scene.render.engine = _CoreProbe.bl_idname
+        bpy.ops.render.render(scene=scene.name)
+        scene.render.engine = engine
+    finally:
+        bpy.utils.unregister_class(_CoreProbe)
+    if isinstance(_CoreProbe.result, Exception):
+        raise _CoreProbe.result
+    return _CoreProbe.result

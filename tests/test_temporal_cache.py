@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import artefact_rate, render_animation_frames
+from helpers import artefact_rate, in_gpu_context, render_animation_frames
 
 W, H = 80, 45
 PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
@@ -127,37 +127,6 @@ def test_switching_off_frees_the_buffers(scene, ft, tmp_path):
     assert frames[2][1].cache is None
 
 
-class _CoreProbe(bpy.types.RenderEngine):
-    """Runs a test's callback inside render(), where a GPU context exists,
-    to drive the extension's drawing core directly."""
-    bl_idname = 'FT_TEST_CORE_PROBE'
-    bl_label = "Core probe (tests)"
-    bl_use_gpu_context = True
-    callback = None
-    result = None
-
-    def render(self, depsgraph):
-        try:
-            type(self).result = type(self).callback(depsgraph)
-        except Exception as ex:  # report in the test, never crash Blender
-            type(self).result = ex
-
-
-def _in_gpu_context(scene, fn):
-    bpy.utils.register_class(_CoreProbe)
-    try:
-        _CoreProbe.callback = fn
-        engine = scene.render.engine
-        scene.render.engine = _CoreProbe.bl_idname
-        bpy.ops.render.render(scene=scene.name)
-        scene.render.engine = engine
-    finally:
-        bpy.utils.unregister_class(_CoreProbe)
-    if isinstance(_CoreProbe.result, Exception):
-        raise _CoreProbe.result
-    return _CoreProbe.result
-
-
 def test_resize_reallocates_cold(scene, ft):
     _setup(scene, "mandelbulb/default")
     scene.fractal_tracer.acceleration = 'TEMPORAL_CACHE'
@@ -174,7 +143,7 @@ def test_resize_reallocates_cold(scene, ft):
         core.free()
         return out
 
-    got = _in_gpu_context(scene, run)
+    got = in_gpu_context(scene, run)
     assert [g[0] for g in got] == [W, W, W // 2, W // 2]
     assert [g[1] for g in got] == ["reproject cold", "reproject warm", "reproject cold", "reproject warm"]
     assert got[2][2] == (W // 2, H // 2)

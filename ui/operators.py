@@ -1,7 +1,11 @@
-"""Operators: seed views and the seed's termination rules."""
+"""Operators: seed views, the seed's termination rules and animations,
+camera keys and clearance, SDF bake and load."""
+
+import os
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ..engine import animation, properties, seed_scenes
 
@@ -177,3 +181,169 @@ classes = (
     FRACTAL_TRACER_OT_key_current_view,
     FRACTAL_TRACER_OT_clear_camera_path,
 )
+
+
+def _sdf_volume_object(context, path, with_mesh):
+    """A Volume object showing the .vdb (and optionally its zero iso-surface)."""
+    name = "Fractal SDF"
+    vol = bpy.data.volumes.get(name) or bpy.data.volumes.new(name)
+    vol.filepath = path
+    vol.grids.load()
+    ob = bpy.data.objects.get(name)
+    if ob is None or ob.data != vol:
+        ob = bpy.data.objects.new(name, vol)
+        context.scene.collection.objects.link(ob)
+    if with_mesh:
+        mesh_name = "Fractal SDF Surface"
+        mob = bpy.data.objects.get(mesh_name)
+        if mob is None:
+            mob = bpy.data.objects.new(mesh_name, bpy.data.meshes.new(mesh_name))
+            context.scene.collection.objects.link(mob)
+        mod = mob.modifiers.get("Volume to Mesh") or mob.modifiers.new("Volume to Mesh", 'VOLUME_TO_MESH')
+        mod.object = ob
+        mod.grid_name = "sdf"
+        mod.threshold = 0.0
+    return ob
+
+
+class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
+    """Bake the fractal's distance field over the chosen region to a sparse OpenVDB level set"""
+    bl_idname = "fractal_tracer.bake_sdf"
+    bl_label = "Bake SDF"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    overwrite: BoolProperty(name="Overwrite", default=False, description="Replace an existing file")
+    iso_mesh: BoolProperty(name="Show Iso-Surface", default=False,
+                           description="Also add a mesh that shows the zero iso-surface (Volume to Mesh)")
+    backend: EnumProperty(name="Bake On", items=(
+        ('AUTO', "Auto", "The GPU where a GPU context is available, else the CPU"),
+        ('GPU', "GPU", "Compute shaders"), ('CPU', "CPU", "numpy, float64")), default='AUTO')
+
+    _timer = None
+    _steps = None
+
+    def _start(self, context):
+        from ..sdf import bake, cpu_de, gpu_bake, grid, scene_region
+        scene = context.scene
+        s = scene.fractal_tracer
+        de = cpu_de.bounded_for_settings(s)
+        if de is None:
+            raise ValueError("the 2D Mandelbrot has no distance field to bake")
+        region = scene_region.region_for_scene(scene)
+        path = bpy.path.abspath(s.sdf_filepath)
+        if not path:
+            raise ValueError("set an SDF file path")
+        if os.path.exists(path) and not self.overwrite:
+            raise ValueError("%s exists: enable Overwrite to replace it" % path)
+        use_gpu = self.backend == 'GPU' or (self.backend == 'AUTO' and gpu_bake.gpu_available())
+        if self.backend == 'GPU' and not gpu_bake.gpu_available():
+            raise ValueError("no GPU context here (background mode): bake on the CPU")
+        evaluate = gpu_bake.gpu_evaluator(s, region) if use_gpu else None
+        self._path = path
+        self._meta = grid.fractal_meta(s)
+        self._steps = bake.bake_steps(de, region, s.sdf_band, evaluate=evaluate,
+                                      backend="GPU" if use_gpu else "CPU")
+
+    def _finish(self, context, result):
+        from ..sdf import bake, vdb_io
+        nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
+        _sdf_volume_object(context, self._path, self.iso_mesh)
+        dense = bake.dense_bytes(result.region)
+        self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)" % (
+            len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
+            self._path, nbytes, dense))
+
+    def execute(self, context):
+        wm = context.window_manager
+        try:
+            self._start(context)
+            wm.progress_begin(0, 100)
+            try:
+                while True:
+                    try:
+                        wm.progress_update(int(100 * next(self._steps)))
+                    except StopIteration as done:
+                        result = done.value
+                        break
+            finally:
+                wm.progress_end()
+            self._finish(context, result)
+        except (ValueError, OSError) as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        try:
+            self._start(context)
+        except (ValueError, OSError) as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        wm = context.window_manager
+        wm.progress_begin(0, 100)
+        self._timer = wm.event_timer_add(0.01, window=context.window)
+        wm.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        wm = context.window_manager
+        if event.type == 'ESC':
+            self._end(context)
+            self.report({'WARNING'}, "SDF bake cancelled; nothing written")
+            return {'CANCELLED'}
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        try:
+            wm.progress_update(int(100 * next(self._steps)))
+            return {'RUNNING_MODAL'}
+        except StopIteration as done:
+            self._end(context)
+            try:
+                self._finish(context, done.value)
+            except (ValueError, OSError) as ex:
+                self.report({'ERROR'}, str(ex))
+                return {'CANCELLED'}
+            return {'FINISHED'}
+
+    def _end(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+
+
+class FRACTAL_TRACER_OT_load_sdf(bpy.types.Operator):
+    """Trace with an existing baked .vdb, without baking again"""
+    bl_idname = "fractal_tracer.load_sdf"
+    bl_label = "Load SDF"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    filepath: StringProperty(subtype='FILE_PATH')
+    show_volume: BoolProperty(name="Show as Volume", default=True)
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {'RUNNING_MODAL'}
+
+    def execute(self, context):
+        from ..sdf import grid, vdb_io
+        path = bpy.path.abspath(self.filepath)
+        try:
+            _result, meta = vdb_io.read(path)
+        except vdb_io.VDBError as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        s = context.scene.fractal_tracer
+        s.sdf_filepath = self.filepath
+        s.acceleration = 'SDF'
+        if self.show_volume:
+            _sdf_volume_object(context, path, False)
+        reason = grid.stale_reason(meta, s)
+        if reason:
+            self.report({'WARNING'}, "Loaded %s, but it is stale (%s): the DE is used until they match" % (
+                path, reason))
+        else:
+            self.report({'INFO'}, "Loaded %s" % path)
+        return {'FINISHED'}
+
+
+classes = classes + (FRACTAL_TRACER_OT_bake_sdf, FRACTAL_TRACER_OT_load_sdf)

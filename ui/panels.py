@@ -88,6 +88,36 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')
 
 
+class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Baked SDF"
+    bl_parent_id = "RENDER_PT_fractal_tracer_quality"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "sdf_filepath")
+        layout.prop(s, "sdf_region")
+        if s.sdf_region == 'OBJECT':
+            layout.prop(s, "sdf_object")
+        elif s.sdf_region == 'CAMERA':
+            layout.prop(s, "sdf_distance_limit")
+        layout.prop(s, "sdf_levels")
+        layout.prop(s, "sdf_band")
+        row = layout.row()
+        row.operator("fractal_tracer.bake_sdf", icon='VOLUME_DATA')
+        row.operator("fractal_tracer.load_sdf", icon='FILE_FOLDER')
+        if s.acceleration == 'SDF':
+            from ..sdf import grid, vdb_io
+            try:
+                reason = grid.stale_reason(grid.file_meta(bpy.path.abspath(s.sdf_filepath)), s)
+            except vdb_io.VDBError as ex:
+                reason = str(ex)
+            if reason:
+                layout.label(text="Not used: " + reason, icon='ERROR')
+
+
 class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Shading"
 
@@ -150,6 +180,7 @@ class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
 classes = (
     RENDER_PT_fractal_tracer_fractal,
     RENDER_PT_fractal_tracer_quality,
+    RENDER_PT_fractal_tracer_sdf,
     RENDER_PT_fractal_tracer_shading,
     RENDER_PT_fractal_tracer_animation,
     RENDER_PT_fractal_tracer_log,

@@ -1,0 +1,152 @@
+"""Baking a sparse SDF: which region to model, and the brick-by-brick bake.
+
+The region is an axis-aligned box on a voxel grid of 8^3 bricks (OpenVDB's
+leaf size). A brick is active (stored) only if the surface may lie within
+the narrow band of one of its voxels; every brick, active or not, gets a
+lower bound of the distance from any of its points to the surface (the
+coarse grid), which the tracer steps by through empty space.
+
+The stored values are DE values at voxel centres; the sampler subtracts
+lipschitz x the voxel's half diagonal, where lipschitz is measured during
+the bake (largest DE change between neighbouring voxels per unit length,
+with a safety factor), so a sample never exceeds the DE inside its voxel."""
+
+import math
+
+import numpy as np
+
+BRICK = 8
+LIPSCHITZ_SAFETY = 1.25
+
+# The Mandelbulb's bounding ball used when the region is 'BOUNDS' (the seed:
+# half size 1.2 for power 8); low powers swell towards the escape radius.
+def mandelbulb_half_size(power, escape):
+    return 1.25 if power >= 4.0 else min(max(escape, 1.25), 2.0)
+
+
+class Region:
+    """Box [lo, lo + dims * voxel] with dims a multiple of BRICK."""
+
+    def __init__(self, lo, voxel, dims, contains_fractal):
+        self.lo = np.asarray(lo, dtype=np.float64)
+        self.voxel = float(voxel)
+        self.dims = tuple(int(d) for d in dims)
+        if self.voxel <= 0 or any(d <= 0 or d % BRICK for d in self.dims):
+            raise ValueError("bad SDF region: voxel %r dims %r" % (voxel, dims))
+        self.contains_fractal = bool(contains_fractal)
+
+    @classmethod
+    def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False):
+        """A box resolved by octree levels (2^levels voxels on its longest
+        side, as the seed's 8 = 256^3) or by a voxel size."""
+        lo = np.asarray(lo, dtype=np.float64)
+        hi = np.asarray(hi, dtype=np.float64)
+        size = hi - lo
+        if not np.all(size > 0):
+            raise ValueError("the SDF region is empty (size %s)" % size)
+        if voxel is None:
+            if levels is None:
+                raise ValueError("give levels or a voxel size")
+            voxel = float(size.max()) / (2 ** int(levels))
+        dims = [int(math.ceil(s / voxel / BRICK)) * BRICK for s in size]
+        return cls(lo, voxel, dims, contains_fractal)
+
+    @property
+    def bricks(self):
+        return tuple(d // BRICK for d in self.dims)
+
+    @property
+    def hi(self):
+        return self.lo + np.asarray(self.dims) * self.voxel
+
+    def voxel_centres(self, brick):
+        """(8^3, 3) world positions of a brick's voxel centres, x fastest."""
+        b = np.asarray(brick)
+        k = np.arange(BRICK) + 0.5
+        z, y, x = np.meshgrid(k, k, k, indexing="ij")
+        local = np.stack([x.ravel(), y.ravel(), z.ravel()], 1)
+        return self.lo + (b * BRICK + local) * self.voxel
+
+
+class BakeResult:
+    def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU"):
+        self.region = region
+        self.band = band                  # narrow-band half width, in voxels
+        self.bricks = bricks              # {(bx, by, bz): (8, 8, 8) float32 [z][y][x]}
+        self.coarse = coarse              # (bz, by, bx) float32 lower bounds
+        self.lipschitz = lipschitz
+        self.seconds = seconds
+        self.backend = backend
+
+    @property
+    def background(self):
+        return self.band * self.region.voxel
+
+
+def cpu_evaluator(de_bounded, region):
+    """bricks (n, 3) -> (d, inside), each (n, 512), with a float64 numpy DE."""
+    def evaluate(bricks):
+        pts = np.concatenate([region.voxel_centres(b) for b in bricks])
+        d, inside = de_bounded(pts)
+        return d.reshape(len(bricks), -1), inside.reshape(len(bricks), -1)
+    return evaluate
+
+
+def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="CPU"):
+    """Bake brick by brick; a generator yielding the fraction done and
+    returning the BakeResult (StopIteration.value). de_bounded (float64 CPU)
+    selects the bricks from their centres; evaluate(bricks) fills them
+    (default: the same CPU DE; the GPU bake passes a compute evaluator)."""
+    import time
+    t0 = time.perf_counter()
+    evaluate = evaluate or cpu_evaluator(de_bounded, region)
+    bx, by, bz = region.bricks
+    h = region.voxel
+    brick_half_diag = 0.5 * math.sqrt(3.0) * BRICK * h
+    # Coarse pass: the DE at every brick centre decides which bricks to fill.
+    idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
+    centres = region.lo + (idx + 0.5) * BRICK * h
+    d_c, inside_c = de_bounded(centres)
+    near = np.abs(d_c) <= 1.5 * brick_half_diag + band * h
+    active = idx[near]
+    bricks = {}
+    lipschitz = 1.0
+    total = max(len(active), 1)
+    yield 0.0
+    for start in range(0, len(active), chunk):
+        part = active[start:start + chunk]
+        d, inside = evaluate(part)
+        d = np.where(inside, -band * h, d)
+        vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
+        outside = ~inside.reshape(vals.shape)
+        # Largest DE change between outside neighbours, per unit length.
+        for axis in (1, 2, 3):
+            both = np.logical_and(np.take(outside, range(1, BRICK), axis), np.take(outside, range(BRICK - 1), axis))
+            step = np.abs(np.diff(vals, axis=axis))[both]
+            if step.size:
+                lipschitz = max(lipschitz, float(step.max()) / h)
+        for b, v in zip(part, vals):
+            bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
+        yield min(1.0, (start + len(part)) / total)
+    lipschitz *= LIPSCHITZ_SAFETY
+    # Coarse lower bounds: the distance from any point of a brick to the surface.
+    coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0)
+    coarse = coarse.reshape(bx, by, bz).transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
+    # Bricks whose narrow band turned out empty need not be stored.
+    bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
+    return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)
+
+
+def bake(de_bounded, region, band=2.0, **kwargs):
+    """bake_steps run to the end."""
+    it = bake_steps(de_bounded, region, band, **kwargs)
+    while True:
+        try:
+            next(it)
+        except StopIteration as done:
+            return done.value
+
+
+def dense_bytes(region):
+    """What the same resolution costs as a dense float32 grid."""
+    return int(np.prod(region.dims)) * 4

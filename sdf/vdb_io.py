@@ -1,0 +1,125 @@
+"""The baked SDF as an OpenVDB file: a sparse level-set FloatGrid "sdf"
+(narrow band, world transform, metadata saying what was baked and how the
+underestimate is guaranteed) and a coarse FloatGrid "sdf_coarse" of
+per-brick lower bounds. Written and read with Blender's bundled OpenVDB
+module (`openvdb`, `pyopenvdb` before Blender 4.4)."""
+
+import os
+
+import numpy as np
+
+from .bake import BRICK, BakeResult, Region
+
+FORMAT = "fractal_tracer_sdf_1"
+GUARANTEE = ("sample = value at voxel centre - lipschitz x voxel half diagonal; lipschitz = largest measured DE "
+             "change between neighbouring voxels per unit length x 1.25")
+
+
+class VDBError(ValueError):
+    """A .vdb the engine cannot use; the message says why."""
+
+
+def openvdb_module():
+    import bpy
+    if hasattr(bpy.utils, "expose_bundled_modules"):
+        bpy.utils.expose_bundled_modules()
+    try:
+        import openvdb
+        return openvdb
+    except ImportError:
+        try:
+            import pyopenvdb
+            return pyopenvdb
+        except ImportError as ex:
+            raise VDBError("this Blender has no OpenVDB Python module") from ex
+
+
+def _transform(vdb, region):
+    # Index (i, j, k) -> world: voxel centre i at lo + (i + 0.5) * voxel.
+    h = region.voxel
+    lo = region.lo + 0.5 * h
+    m = [[h, 0, 0, 0], [0, h, 0, 0], [0, 0, h, 0], [lo[0], lo[1], lo[2], 1]]
+    return vdb.createLinearTransform(m)
+
+
+def write(path, result, fractal_meta, overwrite=False):
+    """Write `result` to `path`; returns the file size in bytes."""
+    vdb = openvdb_module()
+    path = os.path.abspath(path)
+    if os.path.exists(path) and not overwrite:
+        raise VDBError("%s exists: choose another path or allow overwriting" % path)
+    folder = os.path.dirname(path)
+    if not os.path.isdir(folder):
+        raise VDBError("folder %s does not exist" % folder)
+    if not os.access(folder, os.W_OK):
+        raise VDBError("folder %s is not writable" % folder)
+    region = result.region
+    g = vdb.FloatGrid(background=float(result.background))
+    for (bx, by, bz), v in result.bricks.items():
+        # numpy [z][y][x] -> OpenVDB arrays are [x][y][z].
+        g.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
+                        tolerance=0.0)
+    g.signedFloodFill()
+    g.prune()
+    g.gridClass = vdb.GridClass.LEVEL_SET
+    g.name = "sdf"
+    g.transform = _transform(vdb, region)
+    meta = dict(fractal_meta)
+    meta.update({
+        "ft_format": FORMAT, "ft_voxel_size": float(region.voxel), "ft_band_voxels": float(result.band),
+        "ft_lipschitz": float(result.lipschitz), "ft_guarantee": GUARANTEE,
+        "ft_contains_fractal": int(region.contains_fractal),
+        "ft_origin": tuple(float(x) for x in region.lo), "ft_dims": tuple(int(x) for x in region.dims),
+        "ft_bake_seconds": float(result.seconds), "ft_bake_backend": result.backend,
+    })
+    for k, v in meta.items():
+        g[k] = v
+    c = vdb.FloatGrid(background=0.0)
+    c.copyFromArray(np.ascontiguousarray(result.coarse.transpose(2, 1, 0)), ijk=(0, 0, 0), tolerance=0.0)
+    c.name = "sdf_coarse"
+    c.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
+    try:
+        vdb.write(path, grids=[g, c])
+    except Exception as ex:
+        raise VDBError("could not write %s: %s" % (path, ex)) from ex
+    return os.path.getsize(path)
+
+
+def read(path):
+    """(BakeResult, metadata dict) from a .vdb this engine wrote."""
+    vdb = openvdb_module()
+    if not os.path.isfile(path):
+        raise VDBError("SDF file %s does not exist" % path)
+    try:
+        grids, _file_meta = vdb.readAll(path)
+    except Exception as ex:
+        raise VDBError("%s is not a readable OpenVDB file: %s" % (path, ex)) from ex
+    by_name = {g.name: g for g in grids}
+    g = by_name.get("sdf")
+    if g is None:
+        raise VDBError("%s has no grid named 'sdf' (grids: %s)" % (path, sorted(by_name)))
+    if g.gridClass != vdb.GridClass.LEVEL_SET:
+        raise VDBError("grid 'sdf' in %s is not a level set" % path)
+    meta = dict(g.metadata)
+    if meta.get("ft_format") != FORMAT:
+        raise VDBError("%s was not baked by Fractal Tracer (no %s metadata)" % (path, FORMAT))
+    region = Region(meta["ft_origin"], meta["ft_voxel_size"], meta["ft_dims"], bool(meta["ft_contains_fractal"]))
+    nx, ny, nz = region.dims
+    dense = np.full((nx, ny, nz), g.background, dtype=np.float32)
+    g.copyToArray(dense, ijk=(0, 0, 0))
+    dense = dense.transpose(2, 1, 0)  # [z][y][x]
+    background = g.background
+    bricks = {}
+    bx, by, bz = region.bricks
+    blocks = dense.reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)  # [bx][by][bz][z][y][x]
+    band_hit = (np.abs(blocks) < background).any(axis=(3, 4, 5))
+    for b in zip(*np.nonzero(band_hit)):
+        bricks[tuple(int(x) for x in b)] = np.ascontiguousarray(blocks[b])
+    coarse_grid = by_name.get("sdf_coarse")
+    if coarse_grid is None:
+        raise VDBError("%s has no 'sdf_coarse' grid" % path)
+    coarse = np.zeros((bx, by, bz), dtype=np.float32)
+    coarse_grid.copyToArray(coarse, ijk=(0, 0, 0))
+    result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
+                        meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""))
+    return result, meta

@@ -1,0 +1,44 @@
+#ifndef FT_SDF_LIB
+#define FT_SDF_LIB
+/* Sampling the baked SDF: a brick index (per 8^3 brick: atlas slot or -1,
+ * and a lower bound of the distance from anywhere in the brick) and an
+ * atlas of the active bricks' voxel-centre values. Every sample is a lower
+ * bound of the DE: the centre value minus lipschitz x the voxel's half
+ * diagonal (the seed's rule, with the DE's measured slope).
+ * Returns < 0 where the grid knows nothing (outside it): use the DE. */
+
+float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
+{
+  vec3 q = max(max(lo - p, p - hi), vec3(0.0));
+  return length(q);
+}
+
+float ft_sdf_lower_bound(vec3 p)
+{
+  float h = P.sdf_origin.w;
+  ivec3 bricks = P.sdf_dims.xyz;
+  vec3 lo = P.sdf_origin.xyz;
+  vec3 hi = lo + vec3(bricks * 8) * h;
+  vec3 q = (p - lo) / h;
+  if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(bricks * 8)))) {
+    if (P.sdf_info.z > 0.5) {
+      /* The whole fractal is inside: the box is nearer than any surface.
+       * Step just into it. */
+      return ft_box_distance(p, lo, hi) + 0.01 * h;
+    }
+    return -1.0;
+  }
+  ivec3 v = ivec3(q);
+  ivec3 b = v >> 3;
+  vec2 cell = texelFetch(sdf_index, b, 0).rg;
+  if (cell.r < 0.0) {
+    return cell.g; /* empty brick: its lower bound (0 means "ask the DE") */
+  }
+  int slot = int(cell.r);
+  int ax = P.sdf_dims.w;
+  int ay = P.sdf_atlas.x;
+  ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
+  float value = texelFetch(sdf_atlas, origin + (v & 7), 0).r;
+  return value - P.sdf_info.x;
+}
+#endif

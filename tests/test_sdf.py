@@ -1,0 +1,214 @@
+"""Baked SDF: a real OpenVDB level set, never above the DE, loadable as a
+Volume, traced to the same image as the DE alone, refused when stale or bad."""
+
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+from helpers import render_passes
+
+W, H = 64, 36
+PIXEL_ANGLE = 1.0 / H
+
+
+def _openvdb():
+    bpy.utils.expose_bundled_modules()
+    try:
+        import openvdb
+    except ImportError:
+        import pyopenvdb as openvdb
+    return openvdb
+
+
+def _bake(scene, tmp_path, levels=6, **kw):
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.sdf_levels = levels
+    s.sdf_filepath = str(tmp_path / "bulb.vdb")
+    assert bpy.ops.fractal_tracer.bake_sdf(**kw) == {'FINISHED'}
+    return s.sdf_filepath
+
+
+def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
+    path = _bake(scene, tmp_path)
+    vdb = _openvdb()
+    grids, _meta = vdb.readAll(path)
+    g = {x.name: x for x in grids}["sdf"]
+    assert g.gridClass == vdb.GridClass.LEVEL_SET
+    meta = g.metadata
+    assert meta["ft_fractal"] == "MANDELBULB" and meta["ft_power"] == pytest.approx(8.0)
+    assert meta["ft_de_iterations"] == 4
+    h = meta["ft_voxel_size"]
+    assert h == pytest.approx(2 * 1.25 / 2 ** 6)
+    assert "lipschitz" in meta["ft_guarantee"] and meta["ft_lipschitz"] >= 1.0
+    # Index (0,0,0) is the centre of the corner voxel of the region.
+    lo = np.array(meta["ft_origin"])
+    assert np.allclose(g.transform.indexToWorld((0, 0, 0)), lo + h / 2, atol=1e-6)
+    assert np.allclose(g.transform.voxelSize(), (h, h, h))
+    # Sparse: far fewer voxels than the dense box.
+    assert g.activeVoxelCount() < 0.5 * np.prod(meta["ft_dims"])
+
+
+def _sample(result, p):
+    """The engine's sampling rule, from the read-back bake: centre value minus
+    lipschitz x half diagonal in active bricks, the brick bound elsewhere."""
+    r = result.region
+    q = ((p - r.lo) / r.voxel).astype(int)
+    b = q // 8
+    out = np.empty(len(p))
+    half = 0.5 * np.sqrt(3) * r.voxel
+    for i, (qi, bi) in enumerate(zip(q, b)):
+        brick = result.bricks.get(tuple(bi))
+        if brick is None:
+            out[i] = result.coarse[bi[2], bi[1], bi[0]]
+        else:
+            v = qi - bi * 8
+            out[i] = brick[v[2], v[1], v[0]] - result.lipschitz * half
+    return out
+
+
+def test_sampled_distance_never_exceeds_the_de(scene, tmp_path, ft):
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    rng = np.random.default_rng(7)
+    r = result.region
+    p = r.lo + rng.random((4000, 3)) * (r.hi - r.lo) * 0.999
+    d = ref.mandelbulb_de(p)
+    inside = d < 0
+    s = _sample(result, p)
+    assert (s[~inside] <= d[~inside] + 1e-6).all(), "sample above the DE at %d points" % (s[~inside] > d[~inside]).sum()
+    assert (s > 0).mean() > 0.3  # and it is not trivially zero
+
+
+def test_volume_object_loads_its_grid(scene, tmp_path):
+    _bake(scene, tmp_path, iso_mesh=True)
+    ob = bpy.data.objects["Fractal SDF"]
+    assert ob.type == 'VOLUME'
+    ob.data.grids.load()
+    assert "sdf" in [g.name for g in ob.data.grids]
+    mesh = bpy.data.objects["Fractal SDF Surface"]
+    assert mesh.modifiers["Volume to Mesh"].object == ob
+    ev = mesh.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    assert len(ev.data.vertices) > 100  # the zero iso-surface as a mesh
+
+
+@pytest.mark.parametrize("iterations", [4, 12])
+def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.fractal_tracer.mandelbulb_iterations = iterations
+    _bake_current(scene, tmp_path)
+    scene.fractal_tracer.acceleration = 'NONE'
+    a = render_passes(scene, "none")
+    scene.fractal_tracer.acceleration = 'SDF'
+    b = render_passes(scene, "sdf")
+    ha, hb = a["Depth"][..., 0] < 1e9, b["Depth"][..., 0] < 1e9
+    assert (ha == hb).mean() >= 0.995
+    both = ha & hb
+    da, db = a["Depth"][..., 0][both], b["Depth"][..., 0][both]
+    assert (np.abs(da - db) <= da * PIXEL_ANGLE).mean() >= 0.99
+    assert b["Steps"].mean() < a["Steps"].mean()  # fewer DE evaluations
+
+
+def _bake_current(scene, tmp_path):
+    s = scene.fractal_tracer
+    s.sdf_levels = 7
+    s.sdf_filepath = str(tmp_path / "bulb.vdb")
+    assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
+
+
+def test_stale_bake_is_not_used(scene, tmp_path, ft):
+    _bake(scene, tmp_path)
+    s = scene.fractal_tracer
+    s.acceleration = 'SDF'
+    s.mandelbulb_power = 7.0
+    bpy.ops.render.render()
+    _f, stats, _p = ft.engine.final.last_frame
+    assert stats.sdf.startswith("stale") and "power" in stats.sdf
+    s.mandelbulb_power = 8.0
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].sdf == "on"
+
+
+def test_existing_file_is_not_overwritten_without_asking(scene, tmp_path):
+    path = tmp_path / "bulb.vdb"
+    path.write_bytes(b"precious")
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.fractal_tracer.sdf_filepath = str(path)
+    with pytest.raises(RuntimeError, match="exists"):
+        bpy.ops.fractal_tracer.bake_sdf()
+    assert path.read_bytes() == b"precious"
+
+
+def test_unwritable_folder_is_a_clear_error(scene, tmp_path):
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.fractal_tracer.sdf_levels = 5
+    scene.fractal_tracer.sdf_filepath = str(tmp_path / "no" / "such" / "dir" / "x.vdb")
+    with pytest.raises(RuntimeError, match="does not exist"):
+        bpy.ops.fractal_tracer.bake_sdf()
+
+
+def test_hall_of_pillars_bounds_region_is_refused(scene, tmp_path):
+    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    scene.fractal_tracer.sdf_filepath = str(tmp_path / "h.vdb")
+    with pytest.raises(RuntimeError, match="goes on for ever"):
+        bpy.ops.fractal_tracer.bake_sdf()
+
+
+def test_corrupt_missing_and_foreign_vdb_are_clear_errors(scene, tmp_path, ft):
+    bad = tmp_path / "corrupt.vdb"
+    bad.write_bytes(os.urandom(2048))
+    with pytest.raises(RuntimeError, match="not a readable OpenVDB"):
+        bpy.ops.fractal_tracer.load_sdf(filepath=str(bad))
+    with pytest.raises(RuntimeError, match="does not exist"):
+        bpy.ops.fractal_tracer.load_sdf(filepath=str(tmp_path / "missing.vdb"))
+    vdb = _openvdb()
+    fog = vdb.FloatGrid()
+    fog.name = "sdf"
+    fog.gridClass = vdb.GridClass.FOG_VOLUME
+    foreign = tmp_path / "fog.vdb"
+    vdb.write(str(foreign), grids=[fog])
+    with pytest.raises(RuntimeError, match="not a level set"):
+        bpy.ops.fractal_tracer.load_sdf(filepath=str(foreign))
+    # A render with a missing bake falls back to the DE and says so.
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.fractal_tracer.acceleration = 'SDF'
+    scene.fractal_tracer.sdf_filepath = str(tmp_path / "missing.vdb")
+    bpy.ops.render.render()
+    assert "unavailable" in ft.engine.final.last_frame[1].sdf
+
+
+def test_load_without_rebaking(scene, tmp_path, ft):
+    path = _bake(scene, tmp_path)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    sc = bpy.context.scene
+    sc.render.engine = 'FRACTAL_TRACER'
+    sc.render.resolution_x, sc.render.resolution_y = W, H
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    assert bpy.ops.fractal_tracer.load_sdf(filepath=path) == {'FINISHED'}
+    assert sc.fractal_tracer.acceleration == 'SDF'
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].sdf == "on"
+
+
+def test_gpu_bake_matches_cpu_bake(scene, ft):
+    from helpers import in_gpu_context
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.sdf_levels = 5
+    region = ft.sdf.scene_region.region_for_scene(scene)
+    de = ft.sdf.cpu_de.bounded_for_settings(s)
+    cpu = ft.sdf.bake.bake(de, region)
+
+    def run(_depsgraph):
+        return ft.sdf.bake.bake(de, region, evaluate=ft.sdf.gpu_bake.gpu_evaluator(s, region), backend="GPU")
+
+    gpu = in_gpu_context(scene, run)
+    assert gpu.backend == "GPU" and set(gpu.bricks) == set(cpu.bricks)
+    a = np.stack([cpu.bricks[k] for k in sorted(cpu.bricks)])
+    b = np.stack([gpu.bricks[k] for k in sorted(cpu.bricks)])
+    # float32 on the GPU: a few voxels on the set's boundary classify differently.
+    assert (np.abs(a - b) <= 1e-4).mean() > 0.995
