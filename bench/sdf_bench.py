@@ -1,0 +1,115 @@
+"""Baked-SDF benchmark: SDF vs NONE in the same run, bake cost and memory.
+
+    .venv/bin/python bench/sdf_bench.py                     # 1280x720, levels 8
+    .venv/bin/python bench/sdf_bench.py --resolution 320 180 --levels 7 --iterations 4 12
+
+For the Mandelbulb (seed default view) at each DE iteration count, and for
+the Hall of Pillars seed views (region: what the camera sees up to
+--pillars-limit), it bakes, then renders NONE and SDF alternately (fenced
+ms, min/median/max, DE evaluations per pixel) and reports bake seconds,
+.vdb bytes and GPU bytes against a dense float32 grid of the same
+resolution. Prints a table and writes CSV."""
+
+import argparse
+import csv
+import os
+import statistics
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from tools import session  # noqa: E402
+
+FIELDS = ("view", "de_iterations", "levels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
+          "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
+          "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    ap.add_argument("--levels", type=int, default=8)
+    ap.add_argument("--iterations", type=int, nargs="+", default=[4, 8, 12, 16])
+    ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
+    ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
+    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--csv", default=os.path.join("bench", "results", "sdf.csv"))
+    args = ap.parse_args(argv)
+
+    user = tempfile.mkdtemp(prefix="ft-sdf-bench-")
+    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
+    import gpu_info
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    rows = []
+
+    def measure(view, iterations):
+        s = scene.fractal_tracer
+        s.sdf_levels = args.levels
+        s.sdf_filepath = os.path.join(user, "bench.vdb")
+        bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
+        result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
+        scene.render.resolution_x, scene.render.resolution_y = args.resolution
+        scene.render.resolution_percentage = 100
+        s.shading = 'SEED'
+        ms = {'NONE': [], 'SDF': []}
+        de = {'NONE': [], 'SDF': []}
+        gpu_bytes = 0
+        for i in range(args.frames + 1):  # first pair: warm-up (compile, upload)
+            for acc in ('NONE', 'SDF'):
+                s.acceleration = acc
+                bpy.ops.render.render()
+                _f, st, _p = ft.engine.final.last_frame
+                if acc == 'SDF':
+                    if st.sdf != "on":
+                        raise RuntimeError("SDF not used: %s" % st.sdf)
+                    gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
+                if i:
+                    ms[acc].append(st.ms)
+                    de[acc].append(st.mean_evaluations)
+        dense = ft.sdf.bake.dense_bytes(result.region)
+        row = dict(view=view, de_iterations=iterations, levels=args.levels,
+                   none_ms=round(statistics.median(ms['NONE']), 3), sdf_ms=round(statistics.median(ms['SDF']), 3),
+                   speedup=round(statistics.median(ms['NONE']) / statistics.median(ms['SDF']), 3),
+                   none_de_per_px=round(statistics.mean(de['NONE']), 3),
+                   sdf_de_per_px=round(statistics.mean(de['SDF']), 3),
+                   bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
+                   active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
+                   vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
+                   memory_share=round(gpu_bytes / dense, 4),
+                   sdf_ms_min=round(min(ms['SDF']), 3), sdf_ms_max=round(max(ms['SDF']), 3),
+                   none_ms_min=round(min(ms['NONE']), 3), none_ms_max=round(max(ms['NONE']), 3),
+                   renderer=gpu_info.renderer)
+        rows.append(row)
+        print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px)  x%.2f  bake %.1fs %s  "
+              "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
+                  view, iterations, row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
+                  row["speedup"], row["bake_s"], row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6,
+                  100 * row["memory_share"]), flush=True)
+
+    for it in args.iterations:
+        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        scene.fractal_tracer.mandelbulb_iterations = it
+        scene.fractal_tracer.sdf_region = 'BOUNDS'
+        measure("mandelbulb/default", it)
+    views = args.pillars_views
+    if views is None:
+        views = [v[0] for v in ft.engine.seed_scenes.views() if v[0].startswith("hall_of_pillars")]
+    for view in views:
+        bpy.ops.fractal_tracer.seed_view(view=view)
+        s = scene.fractal_tracer
+        s.sdf_region = 'CAMERA'
+        s.sdf_distance_limit = args.pillars_limit
+        scene.frame_start = scene.frame_end = scene.frame_current
+        measure(view, s.pillars_iterations)
+
+    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
+    with open(args.csv, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
+
+
+if __name__ == "__main__":
+    main()
