@@ -6,6 +6,7 @@ load drawing functions at top level in background mode."""
 import re
 
 from .. import shaders
+from ..sdf import grid as sdf_grid
 
 _shaders = {}
 _batch = {}
@@ -151,7 +152,6 @@ def compiled_variants():
 
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
-    from ..sdf import grid
-    grid.free()
+    sdf_grid.free()
     _batch.clear()
     _shaders.clear()

@@ -21,7 +21,7 @@ def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False):
             if not alive.any():
                 break
             rs = np.maximum(rn, 1e-300)
-            theta = np.arccos(np.clip(z[:, 2] / rs, -1.0, 1.0)) * power
+            theta = np.arctan2(np.hypot(z[:, 0], z[:, 1]), z[:, 2]) * power
             phi = np.arctan2(z[:, 1], z[:, 0]) * power
             dr = np.where(alive, rs ** (power - 1.0) * power * dr + 1.0, dr)
             zr = rs ** power

@@ -17,9 +17,11 @@ float fractal_de(vec3 pos)
     if (r > escape) {
       break;
     }
-    /* r = 0 would make acos(0/0); clamp keeps acos in its domain. */
     float rs = max(r, 1e-30);
-    float theta = acos(clamp(z.z / rs, -1.0, 1.0));
+    /* atan2 instead of the seed's acos(z.z / r): the same angle, but acos
+     * loses half its digits near +-1, which showed in deep zooms (20% depth
+     * error 1e-4 from the surface). atan(0, 0) is undefined: r = 0 -> 0. */
+    float theta = (r > 0.0) ? atan(length(z.xy), z.z) : 0.0;
     float phi = atan(z.y, z.x);
     /* pow of a non-negative base only; rs > 0 keeps pow(r, p-1) finite for p < 1 too. */
     dr = pow(rs, power - 1.0) * power * dr + 1.0;
@@ -45,7 +47,7 @@ bool fractal_bounded(vec3 pos)
       return false;
     }
     float rs = max(r, 1e-30);
-    float theta = acos(clamp(z.z / rs, -1.0, 1.0)) * power;
+    float theta = ((r > 0.0) ? atan(length(z.xy), z.z) : 0.0) * power;
     float phi = atan(z.y, z.x) * power;
     z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
   }
@@ -65,7 +67,7 @@ vec3 fractal_albedo(vec3 pos)
       break;
     }
     float rs = max(r, 1e-30);
-    float theta = acos(clamp(z.z / rs, -1.0, 1.0)) * power;
+    float theta = ((r > 0.0) ? atan(length(z.xy), z.z) : 0.0) * power;
     float phi = atan(z.y, z.x) * power;
     z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
     trap = min(trap, length(z - vec3(0.25, 0.25, 0.0)));

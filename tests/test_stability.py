@@ -1,0 +1,185 @@
+"""Numerical stability where users push: extreme parameters and cameras, a
+property-based fuzz of legal settings, and a deep zoom against float64."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings as hsettings, strategies as st
+
+import cpu_reference as ref
+from helpers import render_passes
+
+W, H = 32, 18
+
+
+def _finite(p):
+    for name, arr in p.items():
+        assert np.isfinite(arr).all(), "non-finite pixels in %s" % name
+
+
+def _setup(scene, view):
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    vl = scene.view_layers[0]
+    vl.use_pass_z = vl.use_pass_normal = True
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    scene.fractal_tracer.shading = 'LIT'
+
+
+@pytest.mark.parametrize("name,value,view", [
+    ("mandelbulb_power", 2.0, "mandelbulb/default"), ("mandelbulb_power", 32.0, "mandelbulb/default"),
+    ("mandelbulb_iterations", 1, "mandelbulb/default"), ("mandelbulb_iterations", 64, "mandelbulb/default"),
+    ("pillars_fold", 1.0, "hall_of_pillars/default"), ("pillars_fold", 3.0, "hall_of_pillars/default"),
+    ("pillars_iterations", 64, "hall_of_pillars/large_hall"),
+    ("max_steps", 1, "mandelbulb/default"), ("max_steps", 10000, "hall_of_pillars/large_hall"),
+    ("hit_epsilon", 1e-7, "mandelbulb/bottleneck"), ("hit_epsilon", 1.0, "mandelbulb/default"),
+])
+def test_extreme_parameters(scene, name, value, view):
+    _setup(scene, view)
+    setattr(scene.fractal_tracer, name, value)
+    p = render_passes(scene)
+    _finite(p)
+
+
+def test_camera_inside_the_fractal_hits_at_once(scene):
+    _setup(scene, "mandelbulb/default")
+    scene.camera.location = (0.0, 0.0, 0.1)  # deep inside the bulb
+    p = render_passes(scene)
+    _finite(p)
+    depth = p["Depth"][..., 0]
+    assert (depth < 1e-3).all()
+    assert (p["Steps"][..., 0] <= 5).all()
+
+
+def _surface_point(direction, start=2.0):
+    """Bisect along a ray towards the origin for the float64 surface."""
+    d = np.asarray(direction, float)
+    d /= np.linalg.norm(d)
+    lo, hi = 0.0, start  # along -d from start*d: outside at 0, inside at start
+    p = lambda s: (start - s) * d  # noqa: E731
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if ref.mandelbulb_de(p(mid)[None])[0] > 1e-9:
+            lo = mid
+        else:
+            hi = mid
+    return p(lo), d
+
+
+def test_camera_a_millionth_from_the_surface(scene):
+    _setup(scene, "mandelbulb/default")
+    surf, n = _surface_point((0.3, 0.5, 0.8))
+    eye = surf + n * 1e-6
+    cam = scene.camera
+    cam.matrix_world = _look(eye, -n)
+    p = render_passes(scene)
+    _finite(p)
+    assert (p["Depth"][..., 0] < 1e9).mean() > 0.5  # the surface fills the view
+
+
+def _look(eye, front):
+    from bl_ext.user_default.fractal_tracer.engine import seed_scenes
+    return seed_scenes.look_matrix(tuple(eye), tuple(front))
+
+
+def test_eye_a_million_away(scene):
+    _setup(scene, "mandelbulb/default")
+    scene.fractal_tracer.view_distance = 1e6
+    scene.camera.data.clip_end = 2e6
+    scene.camera.matrix_world = _look((1e6, 0.0, 0.0), (-1.0, 0.0, 0.0))
+    p = render_passes(scene)
+    _finite(p)
+    assert (p["Depth"][..., 0] >= 1e9).mean() > 0.9  # a bulb of radius 1.2 is sub-pixel from there
+
+
+def test_orthographic_camera_with_huge_scale(scene):
+    _setup(scene, "mandelbulb/default")
+    cam = scene.camera.data
+    cam.type = 'ORTHO'
+    cam.ortho_scale = 1e5
+    cam.clip_start, cam.clip_end = 0.0, 1e3
+    p = render_passes(scene)
+    _finite(p)
+    assert (p["Depth"][..., 0] >= 1e9).mean() > 0.9
+
+
+@st.composite
+def legal_settings(draw):
+    rna = bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type.properties
+    out = {}
+    for ident in ("mandelbulb_power", "mandelbulb_escape_radius", "pillars_fold", "mandelbrot_start",
+                  "hit_epsilon", "epsilon_pixels", "step_scale", "view_distance", "ao_strength", "fog_density",
+                  "ambient", "heatmap_scale"):
+        p = rna[ident]
+        if ident in ("hit_epsilon", "view_distance"):
+            out[ident] = 10 ** draw(st.floats(math.log10(p.hard_min), math.log10(p.hard_max)))
+        else:
+            out[ident] = draw(st.floats(p.hard_min, p.hard_max, allow_nan=False))
+    out["mandelbulb_iterations"] = draw(st.integers(1, 64))
+    out["pillars_iterations"] = draw(st.integers(1, 64))
+    out["mandelbrot_iterations"] = draw(st.integers(1, 2000))
+    out["max_steps"] = draw(st.integers(1, 2000))
+    out["epsilon_mode"] = draw(st.sampled_from(["ABSOLUTE", "PIXEL"]))
+    out["shading"] = draw(st.sampled_from(["SEED", "LIT", "HEATMAP"]))
+    out["float32_guard"] = draw(st.booleans())
+    out["light_direction"] = draw(st.tuples(*[st.floats(-1, 1)] * 3))
+    view = draw(st.sampled_from(["mandelbulb/default", "mandelbulb/bottleneck", "hall_of_pillars/default",
+                                 "hall_of_pillars/simple_geometry", "mandelbrot_2d/default"]))
+    return view, out
+
+
+@hsettings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=legal_settings())
+def test_fuzz_legal_settings_give_finite_passes(scene, case):
+    view, values = case
+    scene.render.resolution_x, scene.render.resolution_y = 16, 9
+    vl = scene.view_layers[0]
+    vl.use_pass_z = vl.use_pass_normal = True
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    s = scene.fractal_tracer
+    for k, v in values.items():
+        setattr(s, k, v)
+    _finite(render_passes(scene, "fuzz"))
+
+
+def test_deep_zoom_matches_float64(scene):
+    """A camera 1e-4 from the Mandelbulb's surface, pixel-footprint epsilon:
+    hit mask and depth against the float64 tracer with the same rule."""
+    scene.render.resolution_x, scene.render.resolution_y = 48, 27
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.epsilon_mode = 'PIXEL'
+    s.epsilon_pixels = 0.5
+    s.float32_guard = True
+    surf, n = _surface_point((0.3, 0.5, 0.8))
+    eye = surf + n * 1e-4
+    front = -n + 0.3 * np.cross(n, (0, 1, 0))
+    front /= np.linalg.norm(front)
+    scene.camera.matrix_world = _look(eye, front)
+    scene.camera.data.clip_start = 1e-7
+    p = render_passes(scene)
+    _finite(p)
+    w, h = 48, 27
+    o, d, f = ref.seed_rays(eye, front, w, h)
+    pixel = 1.0 / h
+    t = np.zeros(len(o))
+    hit = np.zeros(len(o), bool)
+    active = np.ones(len(o), bool)
+    for _ in range(1000):  # the same rule in float64: stop below half a footprint
+        idx = np.nonzero(active)[0]
+        if not len(idx):
+            break
+        dd = ref.mandelbulb_de(o[idx] + d[idx] * t[idx, None])
+        t[idx] += dd
+        hh = dd < 0.5 * pixel * t[idx]
+        hit[idx[hh]] = True
+        active[idx[hh | (t[idx] > 256)]] = False
+    gpu_depth = p["Depth"][..., 0]
+    cpu_depth = (t * (d @ f)).reshape(h, w)
+    gpu_hit = gpu_depth < 1e9
+    cpu_hit = hit.reshape(h, w)
+    assert cpu_hit.mean() > 0.5
+    bad = (gpu_hit != cpu_hit) | (gpu_hit & cpu_hit & (np.abs(gpu_depth - cpu_depth) > cpu_depth * pixel))
+    assert bad.mean() <= 0.01, "%.2f%% of pixels differ from float64" % (100 * bad.mean())
