@@ -5,6 +5,11 @@ from . import camera
 from . import gpu_resources
 from .core import DrawCore
 
+# Draws so far and the last one's FrameStats, for tests and tools that
+# watch the viewport from outside (a real Blender UI).
+draw_count = 0
+last_stats = None
+
 
 class ViewportRender:
     """Per engine instance, i.e. per viewport region."""
@@ -31,6 +36,9 @@ class ViewportRender:
         engine.unbind_display_space_shader()
         gpu.state.blend_set('NONE')
         engine.update_stats("", "Fractal Tracer | " + stats.summary())
+        global draw_count, last_stats
+        draw_count += 1
+        last_stats = stats
         return stats
 
     def free(self):

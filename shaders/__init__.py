@@ -101,6 +101,7 @@ def bake_source(fractal):
 
 def reproject_source():
     a = Assembled()
+    a.add("camera_lib.glsl")
     a.add("reproject_comp.glsl")
     return a
 

@@ -1,6 +1,7 @@
 /* Temporal cache, REPROJECT, pass 1: scatter last frame's ray end points
- * (hits, and misses at the view distance) into this frame's pixels, keeping
- * the nearest per pixel (atomic min of non-negative float bits). */
+ * (hits, and misses at the view distance), rebuilt from the previous
+ * camera and the stored ray distance, into this frame's pixels, keeping the
+ * nearest per pixel (atomic min of non-negative float bits). */
 void main()
 {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
@@ -12,7 +13,9 @@ void main()
   if (h.w < 0.5) {
     return; /* no ray end stored */
   }
-  vec3 v = h.xyz - P.eye.xyz;
+  FtRay prev = ft_ray(P.prev_eye.xyz, P.prev_right.xyz, P.prev_up.xyz, P.prev_fwd.xyz, P.prev_frustum,
+                      P.prev_eye.w, vec2(px) + 0.5);
+  vec3 v = prev.origin + prev.dir * h.x - P.eye.xyz;
   float z = dot(v, P.cam_fwd.xyz);
   vec2 plane;
   float dist;

@@ -15,12 +15,12 @@ void main()
   t_start = ft_cache_seed_start(history);
 #elif defined(ACCEL_CACHE_REPROJECT)
   if (P.icache.w == 1) {
-    /* Same camera as last frame: this pixel's own end point, exactly, and
-     * the steps spent to get there (w = 1 + steps from the camera). */
+    /* Same camera as last frame: restart exactly where this pixel last
+     * evaluated the DE, with the steps it had spent to get there. */
     vec4 own = texelFetch(cache_in, px, 0);
-    if (own.w >= 0.5) {
-      t_start = dot(own.xyz - ray.origin, ray.dir);
-      steps_before = max(int(own.w) - 2, 0);
+    if (own.w > 0.5) {
+      t_start = own.x;
+      steps_before = max(int(own.y) - 1, 0);
     }
   }
   else if (P.icache.y == 1) {
@@ -67,8 +67,8 @@ void main()
    * cache_in and cache_out swap every frame). */
   imageStore(cache_out, px, vec4(info.y, history.x, history.y, history.z));
 #elif defined(ACCEL_CACHE_REPROJECT)
-  /* Where the ray last evaluated the DE (misses: just before the view
-   * distance stopped them), and 1 + the steps it took from the camera. */
-  imageStore(cache_out, px, vec4(ray.origin + ray.dir * t_last, 1.0 + float(steps_before) + info.w));
+  /* Where along the ray the DE was last evaluated (misses: just before the
+   * view distance stopped them) and the steps taken from the camera. */
+  imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, 0.0, 1.0));
 #endif
 }

@@ -1,6 +1,7 @@
 #ifndef FT_TRACE_LIB
 #define FT_TRACE_LIB
 #include "common_lib.glsl"
+#include "camera_lib.glsl"
 /* The sphere tracer, shared by the compute and the fragment entry points.
  * Before this file the variant includes exactly one fractal, which provides
  *   float fractal_de(vec3 p);  vec3 fractal_albedo(vec3 p);
@@ -13,52 +14,6 @@
  *           z status (0 miss, 1 hit, 2 ran out of steps), w trace steps */
 
 #define FT_MISS_DEPTH 1e10
-
-struct FtRay {
-  vec3 origin;
-  vec3 dir;
-  float t_min;     /* along dir: clip start */
-  float t_max;     /* along dir: min(view distance, clip end) */
-  float depth_scale; /* view-space depth per unit of t */
-  float depth_offset;
-};
-
-/* Rays from the camera basis and the frustum slopes, never by unprojecting
- * through a single-precision inverse matrix (that loses ~1e-2 in the
- * direction hundreds of units from the origin). */
-FtRay ft_camera_ray(vec2 pixel_centre)
-{
-  vec2 ndc = pixel_centre / P.resolution.xy * 2.0 - 1.0;
-  vec2 plane = ndc * P.frustum.xy + P.frustum.zw;
-  FtRay ray;
-  if (P.iparams.w == 1) {
-    ray.origin = P.eye.xyz + plane.x * P.cam_right.xyz + plane.y * P.cam_up.xyz +
-                 P.clip.x * P.cam_fwd.xyz;
-    ray.dir = P.cam_fwd.xyz;
-    ray.t_min = 0.0;
-    ray.t_max = min(P.clip.z, P.clip.y - P.clip.x);
-    ray.depth_scale = 1.0;
-    ray.depth_offset = P.clip.x;
-  }
-  else {
-    vec3 d = P.cam_fwd.xyz + plane.x * P.cam_right.xyz + plane.y * P.cam_up.xyz;
-    float inv_len = inversesqrt(dot(d, d));
-    ray.origin = P.eye.xyz;
-    ray.dir = d * inv_len;
-    /* inv_len = cos(angle to the view axis): clip planes are planes of z. */
-    ray.t_min = P.clip.x / inv_len;
-    ray.t_max = min(P.clip.z, P.clip.y / inv_len);
-    ray.depth_scale = inv_len;
-    ray.depth_offset = 0.0;
-  }
-  return ray;
-}
-
-/* Width of one pixel at distance t along the ray. */
-float ft_footprint(float t)
-{
-  return (P.iparams.w == 1) ? P.clip.w : P.clip.w * t;
-}
 
 float ft_hit_epsilon(vec3 p, float t)
 {
@@ -99,7 +54,9 @@ vec3 ft_background(vec3 dir)
 
 vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
 {
-  /* The seed's free ambient occlusion: fewer steps, brighter. */
+  /* The seed's free ambient occlusion: fewer steps, brighter. `steps`
+   * counts from the camera, also for a cached ray (the seed's cache lost
+   * its occlusion; this one keeps it where it knows the steps). */
   float ao = clamp(1.0 - P.shade.x * steps / float(max(P.iparams.x, 1)), 0.0, 1.0);
   if (P.imode.x == 0) {
     return albedo * ao;
@@ -195,7 +152,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     depth = ray.depth_offset + t * ray.depth_scale;
 #ifndef FRACTAL_2D
     vec3 albedo = fractal_albedo(ray.origin + ray.dir * t);
-    colour = vec4(P.imode.x == 2 ? ft_heat(evaluations) : ft_shade(albedo, normal, ray.dir, depth, steps), 1.0);
+    colour = vec4(P.imode.x == 2 ? ft_heat(evaluations) : ft_shade(albedo, normal, ray.dir, depth, float(steps_before) + steps), 1.0);
 #endif
   }
   else {

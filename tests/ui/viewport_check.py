@@ -1,0 +1,254 @@
+"""Runs inside a real Blender with its UI (the chroot's Blender 4.3 under
+Xvfb): Rendered shading draws the fractal through view_draw, follows
+navigation and setting changes, the temporal cache keeps a still view
+identical to NONE, and the SDF bake (pyopenvdb) and an F12 render work.
+Writes screenshots and results.json to tests/ui/out, then quits."""
+
+import json
+import os
+import subprocess
+import sys
+import traceback
+
+import bpy
+
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "out")
+os.makedirs(OUT, exist_ok=True)
+MODULE = "bl_ext.user_default.fractal_tracer"
+results = {"checks": {}, "errors": []}
+
+
+def ft():
+    import importlib
+    return importlib.import_module(MODULE)
+
+
+def view3d():
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == 'VIEW_3D':
+                region = next(r for r in area.regions if r.type == 'WINDOW')
+                return window, area, region
+    raise RuntimeError("no 3D viewport")
+
+
+def capture(name):
+    """Screenshot of the viewport region through ImageMagick (Blender's own
+    screenshot operator writes black frames under Xvfb)."""
+    window, area, region = view3d()
+    full = os.path.join(OUT, name + "_screen.png")
+    subprocess.run(["import", "-display", os.environ["DISPLAY"], "-window", "root", full], check=True)
+    img = bpy.data.images.load(full)
+    w, h = img.size
+    import numpy as np
+    px = np.empty(w * h * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    bpy.data.images.remove(img)
+    px = px.reshape(h, w, 4)  # bottom row first, like Blender's window coordinates
+    x0, y0 = region.x, region.y
+    crop = px[y0:y0 + region.height, x0:x0 + region.width, :3]
+    out = bpy.data.images.new(name, region.width, region.height)
+    rgba = np.concatenate([crop, np.ones(crop.shape[:2] + (1,), np.float32)], -1)
+    out.pixels.foreach_set(rgba.ravel())
+    out.filepath_raw = os.path.join(OUT, name + ".png")
+    out.file_format = 'PNG'
+    out.save()
+    bpy.data.images.remove(out)
+    return crop
+
+
+def hit_mask(rgb):
+    # SEED shading: misses are exactly white.
+    return (rgb < 0.98).any(axis=-1)
+
+
+def check(name, ok, detail=""):
+    results["checks"][name] = {"ok": bool(ok), "detail": detail}
+    print("UI CHECK %-28s %s %s" % (name, "ok" if ok else "FAILED", detail), flush=True)
+
+
+def wait_draws(n, then, timeout=60.0, _t=[0.0]):
+    """Call `then` once the viewport has drawn `n` more times."""
+    vp = ft().engine.viewport
+    target = vp.draw_count + n
+    state = {"waited": 0.0}
+
+    def tick():
+        if vp.draw_count >= target:
+            then()
+            return None
+        state["waited"] += 0.2
+        if state["waited"] > timeout:
+            results["errors"].append("viewport did not draw within %.0f s (draws %d)" % (timeout, vp.draw_count))
+            finish()
+            return None
+        view3d()[1].tag_redraw()
+        return 0.2
+    bpy.app.timers.register(tick, first_interval=0.2)
+
+
+def finish():
+    with open(os.path.join(OUT, "results.json"), "w") as f:
+        json.dump(results, f, indent=1)
+    bpy.ops.wm.quit_blender()
+
+
+def step(fn):
+    def run():
+        try:
+            fn()
+        except Exception:
+            results["errors"].append(traceback.format_exc())
+            finish()
+    return run
+
+
+STATE = {}
+
+
+@step
+def start():
+    bpy.context.preferences.view.show_splash = False
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    scene.view_settings.view_transform = 'Standard'
+    window, area, region = view3d()
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.shading = 'SEED'
+    scene.render.resolution_x, scene.render.resolution_y = region.width, region.height
+    scene.render.resolution_percentage = 100
+    space = area.spaces.active
+    space.shading.type = 'RENDERED'
+    space.overlay.show_overlays = False
+    space.show_gizmo = False
+    # Header, tool bar and side bar overlap the region: hide them.
+    space.show_region_header = False
+    space.show_region_tool_header = False
+    space.show_region_toolbar = False
+    space.show_region_ui = False
+    r3d = space.region_3d
+    r3d.view_perspective = 'CAMERA'
+    # Camera frame = region exactly: Blender's zoom factor ((sqrt2 + zoom/50)^2)/4 = 1.
+    r3d.view_camera_zoom = 50.0 * (2.0 - 2.0 ** 0.5)
+    r3d.view_camera_offset = (0.0, 0.0)
+    wait_draws(3, compare_with_f12)
+
+
+@step
+def compare_with_f12():
+    import numpy as np
+    vp_rgb = capture("viewport_camera")
+    scene = bpy.context.scene
+    scene.render.filepath = os.path.join(OUT, "f12.png")
+    scene.render.image_settings.file_format = 'PNG'
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(scene.render.filepath)
+    w, h = img.size
+    px = np.empty(w * h * 4, np.float32)
+    img.pixels.foreach_get(px)
+    f12 = px.reshape(h, w, 4)[..., :3]
+    same = f12.shape == vp_rgb.shape
+    # The area's 1-pixel border is drawn over the region's edge.
+    inner = (slice(2, -2), slice(2, -2))
+    agree = float((hit_mask(f12)[inner] == hit_mask(vp_rgb)[inner]).mean()) if same else 0.0
+    check("viewport_matches_f12", same and agree >= 0.95 and hit_mask(vp_rgb).mean() > 0.05,
+          "hit masks agree on %.1f%% (viewport hits %.1f%%)" % (100 * agree, 100 * hit_mask(vp_rgb).mean()))
+    STATE["camera_view"] = vp_rgb
+    # Navigation: leave the camera and turn the view.
+    window, area, region = view3d()
+    r3d = area.spaces.active.region_3d
+    r3d.view_perspective = 'PERSP'
+    from mathutils import Quaternion
+    r3d.view_location = (0.0, 0.0, 0.0)
+    r3d.view_distance = 3.0
+    r3d.view_rotation = Quaternion((1.0, 0.0, 0.0), 0.4)
+    wait_draws(2, after_rotate)
+
+
+@step
+def after_rotate():
+    import numpy as np
+    a = capture("viewport_rotated")
+    window, area, region = view3d()
+    r3d = area.spaces.active.region_3d
+    from mathutils import Quaternion
+    r3d.view_rotation = Quaternion((0.0, 1.0, 0.0), 1.2)
+    STATE["rotated"] = a
+    check("rotation_redraws", np.abs(a - STATE["camera_view"]).mean() > 0.01 and hit_mask(a).mean() > 0.05,
+          "mean change %.3f" % np.abs(a - STATE["camera_view"]).mean())
+    wait_draws(2, after_rotate2)
+
+
+@step
+def after_rotate2():
+    import numpy as np
+    b = capture("viewport_rotated2")
+    check("view_rotation_changes_image", np.abs(b - STATE["rotated"]).mean() > 0.01)
+    STATE["rotated2"] = b
+    bpy.context.scene.fractal_tracer.mandelbulb_power = 4.0
+    wait_draws(1, after_setting)
+
+
+@step
+def after_setting():
+    import numpy as np
+    c = capture("viewport_power4")
+    check("setting_change_redraws", np.abs(c - STATE["rotated2"]).mean() > 0.01)
+    s = bpy.context.scene.fractal_tracer
+    s.mandelbulb_power = 8.0
+    s.acceleration = 'NONE'
+    wait_draws(2, none_reference)
+
+
+@step
+def none_reference():
+    STATE["none"] = capture("viewport_none")
+    STATE["none_stats"] = ft().engine.viewport.last_stats.mean_evaluations
+    s = bpy.context.scene.fractal_tracer
+    s.acceleration = 'TEMPORAL_CACHE'
+    s.cache_mode = 'REPROJECT'
+    wait_draws(4, cached)
+
+
+@step
+def cached():
+    import numpy as np
+    d = capture("viewport_cached")
+    stats = ft().engine.viewport.last_stats
+    delta = np.abs(d - STATE["none"]).max(axis=-1)
+    diff = float(delta.max())
+    share = float((delta > 2.0 / 255.0).mean())
+    check("cache_still_view_equals_none", share == 0.0,
+          "max difference %.4f, %.3f%% of pixels differ" % (diff, 100 * share))
+    check("cache_saving_in_stats", stats.mean_evaluations < 0.5 * STATE["none_stats"] and "warm" in (stats.cache or ""),
+          "%.2f DE/px cached vs %.2f NONE (%s)" % (stats.mean_evaluations, STATE["none_stats"], stats.cache))
+    bake_and_render()
+
+
+def bake_and_render():
+    import numpy as np
+    scene = bpy.context.scene
+    s = scene.fractal_tracer
+    s.acceleration = 'NONE'
+    s.sdf_levels = 6
+    s.sdf_filepath = os.path.join(OUT, "ui_bake.vdb")
+    if os.path.exists(s.sdf_filepath):
+        os.remove(s.sdf_filepath)
+    result = bpy.ops.fractal_tracer.bake_sdf(iso_mesh=True)
+    ok = result == {'FINISHED'} and os.path.exists(s.sdf_filepath) and "Fractal SDF" in bpy.data.objects
+    check("sdf_bake_exports_vdb", ok, "pyopenvdb on Blender %s" % bpy.app.version_string)
+    s.acceleration = 'SDF'
+    scene.render.filepath = os.path.join(OUT, "f12_sdf.png")
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(scene.render.filepath)
+    px = np.empty(img.size[0] * img.size[1] * 4, np.float32)
+    img.pixels.foreach_get(px)
+    check("f12_render_with_sdf", hit_mask(px.reshape(img.size[1], img.size[0], 4)[..., :3]).mean() > 0.05)
+    finish()
+
+
+# The splash would cover the viewport: off before Blender opens it.
+bpy.context.preferences.view.show_splash = False
+bpy.app.timers.register(start, first_interval=1.0)
