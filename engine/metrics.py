@@ -4,6 +4,17 @@ speed-for-accuracy trade costs. Pure numpy."""
 import numpy as np
 
 
+def error_rates(reference_info, info, footprint, ortho=False):
+    """(hit/miss flip share, share of both-hit pixels' distances off by more
+    than one footprint, as a share of all pixels)."""
+    ref_hit = reference_info[..., 2] > 0
+    hit = info[..., 2] > 0
+    t_ref, t = reference_info[..., 1], info[..., 1]
+    tol = np.full(t_ref.shape, footprint) if ortho else np.maximum(t_ref * footprint, 1e-7)
+    off = ref_hit & hit & (np.abs(t - t_ref) > tol)
+    return float((ref_hit != hit).mean()), float(off.mean())
+
+
 def artefact_rate(reference_info, info, footprint, ortho=False):
     """Share of pixels whose hit/miss differs from the reference or whose ray
     distance is off by more than one pixel footprint.

@@ -1,8 +1,14 @@
 """Render Properties panels, and the built-in panels the engine opts into."""
 
+import os
+
 import bpy
+from bl_operators.presets import AddPresetBase
 
 ENGINE = 'FRACTAL_TRACER'
+PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
+# Presets shipped with the extension (Draft, Preview, Final, Reference, Seed).
+SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "presets", "quality")
 
 # Built-in panels that apply to this engine (format, output, colour
 # management, camera data, view layer); everything else stays hidden.
@@ -57,8 +63,37 @@ class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
         layout.operator_menu_enum("fractal_tracer.seed_view", "view", text="Seed View", icon='CAMERA_DATA')
 
 
+class FRACTAL_TRACER_MT_quality_presets(bpy.types.Menu):
+    bl_label = "Quality Presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_operator = "script.execute_preset"
+
+    def draw(self, context):
+        # The shipped presets first, then the user's own (saved with +).
+        paths = [SHIPPED_PRESETS] + bpy.utils.preset_paths(PRESET_SUBDIR)
+        self.path_menu(paths, self.preset_operator, props_default={"menu_idname": self.bl_idname},
+                       filter_ext=lambda ext: ext.lower() == ".py")
+
+
+class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
+    """Save the quality settings as a preset"""
+    bl_idname = "fractal_tracer.quality_preset_add"
+    bl_label = "Add Quality Preset"
+    preset_menu = "FRACTAL_TRACER_MT_quality_presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_defines = ["s = bpy.context.scene.fractal_tracer"]
+    preset_values = ["s.epsilon_mode", "s.hit_epsilon", "s.epsilon_pixels", "s.max_steps", "s.step_scale",
+                     "s.view_distance", "s.float32_guard"]
+
+
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Quality"
+
+    def draw_header_preset(self, context):
+        row = self.layout.row(align=True)
+        row.menu("FRACTAL_TRACER_MT_quality_presets", text=FRACTAL_TRACER_MT_quality_presets.bl_label)
+        row.operator("fractal_tracer.quality_preset_add", text="", icon='ADD')
+        row.operator("fractal_tracer.quality_preset_add", text="", icon='REMOVE').remove_active = True
 
     def draw(self, context):
         layout = self.layout
@@ -178,6 +213,8 @@ class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
 
 
 classes = (
+    FRACTAL_TRACER_MT_quality_presets,
+    FRACTAL_TRACER_OT_quality_preset_add,
     RENDER_PT_fractal_tracer_fractal,
     RENDER_PT_fractal_tracer_quality,
     RENDER_PT_fractal_tracer_sdf,

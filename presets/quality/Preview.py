@@ -1,0 +1,7 @@
+import bpy
+s = bpy.context.scene.fractal_tracer
+s.epsilon_mode = 'PIXEL'
+s.epsilon_pixels = 0.5
+s.max_steps = 400
+s.step_scale = 1.0
+s.float32_guard = True
