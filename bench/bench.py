@@ -55,8 +55,9 @@ def main(argv=None):
                     evals.append(stats.mean_evaluations)
             renderer = renderer or gpu_info.renderer
             row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
-                       frames=args.frames, ms_min=min(ms), ms_median=statistics.median(ms), ms_max=max(ms),
-                       de_per_pixel=statistics.mean(evals), renderer=renderer)
+                       frames=args.frames, ms_min=round(min(ms), 3), ms_median=round(statistics.median(ms), 3),
+                       ms_max=round(max(ms), 3),
+                       de_per_pixel=round(statistics.mean(evals), 3), renderer=renderer)
             rows.append(row)
             print("%-40s %-8s  ms min %9.2f  median %9.2f  max %9.2f   DE/px %7.1f" % (
                 view, backend, row["ms_min"], row["ms_median"], row["ms_max"], row["de_per_pixel"]), flush=True)

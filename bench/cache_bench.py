@@ -73,6 +73,10 @@ def main(argv=None):
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
+    ap.add_argument("--frames-csv", default=os.path.join("bench", "results", "temporal_cache_frames.csv"),
+                    help="per-frame rows of the animations (for the report's plots)")
+    ap.add_argument("--heatmap", default=os.path.join("bench", "results", "heatmaps.npz"),
+                    help="DE-evaluation maps, NONE and cached, of the last still frame of each view")
     args = ap.parse_args(argv)
 
     user = tempfile.mkdtemp(prefix="ft-cache-bench-")
@@ -83,6 +87,8 @@ def main(argv=None):
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'
     results = []
+    per_frame = []
+    heatmaps = {}
 
     def setup(view=None, animation=None, time_scale=1.0, frames=None):
         scene.animation_data_clear()
@@ -113,6 +119,11 @@ def main(argv=None):
                 setup(view=view, frames=args.static_warmup + args.static_frames)
                 rows = run_job(bpy, scene, method, out_dir)
                 report(summarise("static " + view, method, rows, args.static_warmup, gpu_info.renderer))
+                heatmaps["%s|%s" % (view, method)] = ft.engine.final.last_frame[2]["info"][..., 0].copy()
+            scene.fractal_tracer.acceleration = 'NONE'
+            scene.fractal_tracer.log_performance = False
+            bpy.ops.render.render()
+            heatmaps["%s|NONE" % view] = ft.engine.final.last_frame[2]["info"][..., 0].copy()
     anims = {"flythrough": ('FLYTHROUGH', 1.0), "flythrough_10x": ('FLYTHROUGH', 0.1), "slide": ('ARTEFACT_SLIDE', 1.0)}
     for name in args.scenarios:
         if name not in anims:
@@ -122,12 +133,24 @@ def main(argv=None):
             setup(animation=animation, time_scale=scale, frames=args.anim_frames)
             rows = run_job(bpy, scene, method, out_dir)
             report(summarise(name, method, rows, 0, gpu_info.renderer))
+            for r in rows:
+                per_frame.append(dict(scenario=name, method=method, frame=r["frame"], ms=r["ms_median"],
+                                      none_ms=r["reference_ms"], de_per_px=r["de_per_pixel"],
+                                      none_de_per_px=r["reference_de_per_pixel"], artefact_rate=r["artefact_rate"]))
 
     os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
     with open(args.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
         w.writerows(results)
+    if per_frame:
+        with open(args.frames_csv, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(per_frame[0]))
+            w.writeheader()
+            w.writerows(per_frame)
+    if heatmaps:
+        import numpy as np
+        np.savez_compressed(args.heatmap, **heatmaps)
     print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
 
 
