@@ -15,7 +15,7 @@ bash $HERE/chroot.sh run "$PWD" "
   Xvfb :99 -screen 0 1280x720x24 -nolisten tcp > $HERE/out/xvfb.log 2>&1 &
   XVFB=\$!
   sleep 1
-  DISPLAY=:99 timeout 240 blender -noaudio --window-geometry 0 0 1280 720 --python $HERE/viewport_check.py \
+  DISPLAY=:99 timeout 240 blender -noaudio --enable-event-simulate --window-geometry 0 0 1280 720 --python $HERE/viewport_check.py \
      > $HERE/out/blender.log 2>&1 || true
   kill \$XVFB 2>/dev/null || true
 "
@@ -33,7 +33,8 @@ for k, v in r["checks"].items():
 for e in r["errors"]:
     print("ui error:", e)
 expected = {"viewport_matches_f12", "rotation_redraws", "view_rotation_changes_image", "setting_change_redraws",
-            "cache_still_view_equals_none", "cache_saving_in_stats", "sdf_bake_exports_vdb", "f12_render_with_sdf"}
+            "cache_still_view_equals_none", "cache_saving_in_stats", "walk_navigation_draws",
+            "sdf_bake_exports_vdb", "f12_render_with_sdf"}
 missing = expected - set(r["checks"])
 if missing:
     print("ui stage: checks not reached:", sorted(missing))

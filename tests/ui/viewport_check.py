@@ -224,6 +224,45 @@ def cached():
           "max difference %.4f, %.3f%% of pixels differ" % (diff, 100 * share))
     check("cache_saving_in_stats", stats.mean_evaluations < 0.5 * STATE["none_stats"] and "warm" in (stats.cache or ""),
           "%.2f DE/px cached vs %.2f NONE (%s)" % (stats.mean_evaluations, STATE["none_stats"], stats.cache))
+    walk()
+
+
+@step
+def walk():
+    """Blender's walk navigation in the Rendered viewport: simulated W key
+    presses move the view and the engine keeps drawing (cache on)."""
+    window, area, region = view3d()
+    r3d = area.spaces.active.region_3d
+    STATE["walk_from"] = r3d.view_matrix.inverted().translation.copy()
+    STATE["walk_draws"] = ft().engine.viewport.draw_count
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.view3d.walk('INVOKE_DEFAULT')
+    x, y = region.x + region.width // 2, region.y + region.height // 2
+    window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=x, y=y)
+    state = {"n": 0}
+
+    def press():
+        state["n"] += 1
+        if state["n"] == 1:
+            window.event_simulate(type='W', value='PRESS', x=x, y=y)
+        elif state["n"] < 25:
+            window.event_simulate(type='MOUSEMOVE', value='NOTHING', x=x + state["n"], y=y)
+        elif state["n"] == 25:
+            window.event_simulate(type='W', value='RELEASE', x=x, y=y)
+            window.event_simulate(type='RET', value='PRESS', x=x, y=y)
+        else:
+            step(after_walk)()
+            return None
+        return 0.1
+    bpy.app.timers.register(press, first_interval=0.3)
+
+
+def after_walk():
+    window, area, region = view3d()
+    moved = (area.spaces.active.region_3d.view_matrix.inverted().translation - STATE["walk_from"]).length
+    draws = ft().engine.viewport.draw_count - STATE["walk_draws"]
+    capture("viewport_walked")
+    check("walk_navigation_draws", moved > 1e-3 and draws >= 3, "moved %.4f, %d draws while walking" % (moved, draws))
     bake_and_render()
 
 
