@@ -33,6 +33,7 @@ def main(argv=None):
     user = tempfile.mkdtemp(prefix="ft-bench-")
     bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
     import gpu_info  # noqa: F401  (bench/gpu_info.py: renderer name, read inside a render)
+    import measure
     views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
 
     scene = bpy.context.scene
@@ -46,17 +47,13 @@ def main(argv=None):
         scene.fractal_tracer.shading = args.shading
         for backend in args.backend:
             scene.fractal_tracer.backend = backend
-            ms, evals = [], []
-            for i in range(args.warmup + args.frames):
-                bpy.ops.render.render()
-                _frame, stats, _passes = ft.engine.final.last_frame
-                if i >= args.warmup:
-                    ms.append(stats.ms)
-                    evals.append(stats.mean_evaluations)
+            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, args.warmup, args.frames, user)
+            ms = [ms_min, ms_med, ms_max]
+            evals = [stats.mean_evaluations]
             renderer = renderer or gpu_info.renderer
             row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
-                       frames=args.frames, ms_min=round(min(ms), 3), ms_median=round(statistics.median(ms), 3),
-                       ms_max=round(max(ms), 3),
+                       frames=args.frames, ms_min=round(ms[0], 4), ms_median=round(ms[1], 4),
+                       ms_max=round(ms[2], 4),
                        de_per_pixel=round(statistics.mean(evals), 3), renderer=renderer)
             rows.append(row)
             print("%-40s %-8s  ms min %9.2f  median %9.2f  max %9.2f   DE/px %7.1f" % (

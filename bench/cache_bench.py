@@ -38,7 +38,7 @@ def run_job(bpy, scene, method, out_dir):
     for old in glob.glob(os.path.join(out_dir, "*")):
         os.remove(old)
     scene.render.filepath = os.path.join(out_dir, "f_####")
-    scene.render.image_settings.file_format = 'PNG'
+    scene.render.image_settings.file_format = 'BMP'  # cheapest to write: the frames are not the point
     bpy.ops.render.render(animation=True, write_still=False)
     logs = glob.glob(os.path.join(out_dir, "fractal_tracer_perf_*.csv"))
     return list(csv.DictReader(open(logs[0])))
@@ -150,7 +150,8 @@ def main(argv=None):
             w.writerows(per_frame)
     if heatmaps:
         import numpy as np
-        np.savez_compressed(args.heatmap, **heatmaps)
+        # Quarter resolution, float16: small enough to come back from a GPU machine.
+        np.savez_compressed(args.heatmap, **{k: v[::4, ::4].astype(np.float16) for k, v in heatmaps.items()})
     print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
 
 

@@ -59,6 +59,7 @@ def main(argv=None):
     user = tempfile.mkdtemp(prefix="ft-quality-")
     bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
     import gpu_info
+    import measure
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'
     views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
@@ -78,15 +79,10 @@ def main(argv=None):
         else:
             for k, v in (values or {}).items():
                 setattr(s, k, v)
-        ms = []
-        for i in range(args.frames + 1):
-            bpy.ops.render.render()
-            _f, st, passes = ft.engine.final.last_frame
-            if i:
-                ms.append(st.ms)
+        _lo, med, _hi, st, passes = measure.fenced(bpy, ft, scene, 1, args.frames, user)
         view_obj = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                            *args.resolution)
-        return statistics.median(ms), st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
+        return med, st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
 
     for view in views:
         ref_ms, ref_de, ref, v = render(REFERENCE)

@@ -13,7 +13,6 @@ resolution. Prints a table and writes CSV."""
 import argparse
 import csv
 import os
-import statistics
 import sys
 import tempfile
 
@@ -39,11 +38,12 @@ def main(argv=None):
     user = tempfile.mkdtemp(prefix="ft-sdf-bench-")
     bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
     import gpu_info
+    import measure
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'
     rows = []
 
-    def measure(view, iterations):
+    def run_case(view, iterations):
         s = scene.fractal_tracer
         s.sdf_levels = args.levels
         s.sdf_filepath = os.path.join(user, "bench.vdb")
@@ -52,33 +52,27 @@ def main(argv=None):
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         s.shading = 'SEED'
-        ms = {'NONE': [], 'SDF': []}
-        de = {'NONE': [], 'SDF': []}
+        ms, de = {}, {}
         gpu_bytes = 0
-        for i in range(args.frames + 1):  # first pair: warm-up (compile, upload)
-            for acc in ('NONE', 'SDF'):
-                s.acceleration = acc
-                bpy.ops.render.render()
-                _f, st, _p = ft.engine.final.last_frame
-                if acc == 'SDF':
-                    if st.sdf != "on":
-                        raise RuntimeError("SDF not used: %s" % st.sdf)
-                    gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
-                if i:
-                    ms[acc].append(st.ms)
-                    de[acc].append(st.mean_evaluations)
+        for acc in ('NONE', 'SDF'):
+            s.acceleration = acc
+            lo, med, hi, st, _p = measure.fenced(bpy, ft, scene, 2, args.frames, user)
+            ms[acc], de[acc] = (lo, med, hi), st.mean_evaluations
+            if acc == 'SDF':
+                if st.sdf != "on":
+                    raise RuntimeError("SDF not used: %s" % st.sdf)
+                gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
         dense = ft.sdf.bake.dense_bytes(result.region)
         row = dict(view=view, de_iterations=iterations, levels=args.levels,
-                   none_ms=round(statistics.median(ms['NONE']), 3), sdf_ms=round(statistics.median(ms['SDF']), 3),
-                   speedup=round(statistics.median(ms['NONE']) / statistics.median(ms['SDF']), 3),
-                   none_de_per_px=round(statistics.mean(de['NONE']), 3),
-                   sdf_de_per_px=round(statistics.mean(de['SDF']), 3),
+                   none_ms=round(ms['NONE'][1], 4), sdf_ms=round(ms['SDF'][1], 4),
+                   speedup=round(ms['NONE'][1] / ms['SDF'][1], 3),
+                   none_de_per_px=round(de['NONE'], 3), sdf_de_per_px=round(de['SDF'], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
                    vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
                    memory_share=round(gpu_bytes / dense, 4),
-                   sdf_ms_min=round(min(ms['SDF']), 3), sdf_ms_max=round(max(ms['SDF']), 3),
-                   none_ms_min=round(min(ms['NONE']), 3), none_ms_max=round(max(ms['NONE']), 3),
+                   sdf_ms_min=round(ms['SDF'][0], 4), sdf_ms_max=round(ms['SDF'][2], 4),
+                   none_ms_min=round(ms['NONE'][0], 4), none_ms_max=round(ms['NONE'][2], 4),
                    renderer=gpu_info.renderer)
         rows.append(row)
         print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px)  x%.2f  bake %.1fs %s  "
@@ -91,7 +85,7 @@ def main(argv=None):
         bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
         scene.fractal_tracer.mandelbulb_iterations = it
         scene.fractal_tracer.sdf_region = 'BOUNDS'
-        measure("mandelbulb/default", it)
+        run_case("mandelbulb/default", it)
     views = args.pillars_views
     if views is None:
         views = [v[0] for v in ft.engine.seed_scenes.views() if v[0].startswith("hall_of_pillars")]
@@ -101,7 +95,7 @@ def main(argv=None):
         s.sdf_region = 'CAMERA'
         s.sdf_distance_limit = args.pillars_limit
         scene.frame_start = scene.frame_end = scene.frame_current
-        measure(view, s.pillars_iterations)
+        run_case(view, s.pillars_iterations)
 
     os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
     with open(args.csv, "w", newline="") as f:

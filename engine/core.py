@@ -85,6 +85,7 @@ class DrawCore:
         self._textures = None
         self._ubo = None
         self._fb = None
+        self._info = None
         self.cache = None
         self.last_stats = None
 
@@ -105,6 +106,7 @@ class DrawCore:
     def free(self):
         self._free_cache()
         self._fb = None
+        self._info = None
         self._textures = None
         self._ubo = None
         self._size = None
@@ -136,7 +138,8 @@ class DrawCore:
         else:
             if self.cache is None:
                 self.cache = TemporalCache()
-            frame = self.cache.begin(settings, view, eye_clearance(settings, view.eye))
+            clearance = eye_clearance(settings, view.eye) if mode == 'REPROJECT' else 0.0
+            frame = self.cache.begin(settings, view, clearance)
         grid, sdf_note = sdf_grid(settings)
         block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
         w, h = view.width, view.height
@@ -170,7 +173,7 @@ class DrawCore:
                 shader.uniform_sampler('cache_in', self.cache.images[0])
                 shader.image('cache_out', self.cache.images[1])
                 if mode == 'REPROJECT':
-                    shader.uniform_sampler('reproj', self.cache.reproj)
+                    shader.image('reproj', self.cache.reproj)
             gpu.compute.dispatch(shader, *groups)
         else:
             with fb.bind():
@@ -186,7 +189,9 @@ class DrawCore:
         ms = (time.perf_counter() - t0) * 1000.0
         if frame is not None:
             self.cache.end()
-        evaluations = self.read_pass('info')[..., 0]
+        # The info pass is read once per trace: for the stats and the result.
+        self._info = self.read_pass('info')
+        evaluations = self._info[..., 0]
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
         stats = FrameStats(ms, float(evaluations.mean()), w, h, backend, cache_state,
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note)
@@ -205,4 +210,4 @@ class DrawCore:
         return arr
 
     def read_passes(self):
-        return {name: self.read_pass(name) for name in PASS_SLOTS}
+        return {name: (self._info if name == 'info' else self.read_pass(name)) for name in PASS_SLOTS}

@@ -55,13 +55,15 @@ def trace_shader(fractal, stage, cache=None, sdf=False):
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
         info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
         info.image(2, 'RGBA32F', 'FLOAT_2D', 'out_info', qualifiers={'WRITE'})
-        # Earlier dispatches' writes are read through samplers: dispatch
-        # issues only the texture-fetch barrier.
+        # gpu.compute.dispatch ends with texture-fetch and image barriers, so
+        # the next dispatch sees these writes. The integer image is read as an
+        # image: a usampler on a linearly filtered R32UI texture is incomplete
+        # on NVIDIA (texelFetch returns 0), though llvmpipe tolerates it.
         if cache is not None:
             info.sampler(0, 'FLOAT_2D', 'cache_in')
             info.image(3, 'RGBA32F', 'FLOAT_2D', 'cache_out', qualifiers={'WRITE'})
         if cache == 'REPROJECT':
-            info.sampler(1, 'UINT_2D', 'reproj')
+            info.image(4, 'R32UI', 'UINT_2D', 'reproj', qualifiers={'READ'})
         info.local_group_size(8, 8)
         info.compute_source(assembled.source)
     else:

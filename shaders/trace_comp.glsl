@@ -30,7 +30,7 @@ void main()
     for (int dy = -r; dy <= r; dy++) {
       for (int dx = -r; dx <= r; dx++) {
         ivec2 q = clamp(px + ivec2(dx, dy), ivec2(0), size - 1);
-        m = min(m, texelFetch(reproj, q, 0).x);
+        m = min(m, imageLoad(reproj, q).x);
       }
     }
     if (m != 0x7F800000u) {

@@ -133,8 +133,9 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     }
   }
   if (status == 0.0 && t < ray.t_max) {
-    /* includes rays that spent their steps in the grid */
-    status = 2.0; /* Out of steps near a surface: counted as a hit, as the seed. */
+    /* Out of steps (in the DE or the baked grid) short of the view
+     * distance: counted as a hit, as the seed did. */
+    status = 2.0;
   }
   evaluations = steps;
   if (status > 0.0) {
