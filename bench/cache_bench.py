@@ -70,6 +70,8 @@ def main(argv=None):
     ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
     ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("SEED", "REPROJECT"))
     ap.add_argument("--scenarios", nargs="+", default=["static", "flythrough", "flythrough_10x", "slide"])
+    ap.add_argument("--margin", type=float, default=None, help="REPROJECT margin in footprints (default: the setting's)")
+    ap.add_argument("--dilation", type=int, default=None, help="REPROJECT dilation in pixels")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
@@ -102,6 +104,10 @@ def main(argv=None):
         scene.render.resolution_percentage = 100
         scene.fractal_tracer.shading = 'SEED'
         scene.fractal_tracer.float32_guard = args.float32_guard
+        if args.margin is not None:
+            scene.fractal_tracer.reproject_margin = args.margin
+        if args.dilation is not None:
+            scene.fractal_tracer.reproject_dilation = args.dilation
         scene.frame_start = 0 if animation else 1
         scene.frame_end = scene.frame_start + frames - 1
 

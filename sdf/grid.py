@@ -35,7 +35,7 @@ def stale_reason(meta, settings):
 
 
 class GPUGrid:
-    """Atlas (R32F, active bricks side by side) and index (RG32F per brick:
+    """Atlas (R16F, active bricks side by side) and index (RG32F per brick:
     atlas slot or -1, and the brick's lower bound) for the tracer."""
 
     def __init__(self, result, meta):
@@ -56,7 +56,9 @@ class GPUGrid:
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
                 result.bricks[key]
             index[key[2], key[1], key[0], 0] = slot
-        self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R32F',
+        # Half floats: the band's values need no more (their rounding, at
+        # most |v| x 2^-11, is subtracted by the sampler), at half the memory.
+        self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R16F',
                                           data=gpu.types.Buffer('FLOAT', atlas.size, atlas.ravel()))
         self.index = gpu.types.GPUTexture((bx, by, bz), format='RG32F',
                                           data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
@@ -64,7 +66,7 @@ class GPUGrid:
         self.region = region
         self.lipschitz = float(result.lipschitz)
         self.meta = meta
-        self.gpu_bytes = atlas.nbytes + index.nbytes
+        self.gpu_bytes = atlas.size * 2 + index.nbytes
         self.active_bricks = len(keys)
 
 

@@ -4,7 +4,8 @@
  * and a lower bound of the distance from anywhere in the brick) and an
  * atlas of the active bricks' voxel-centre values. Every sample is a lower
  * bound of the DE: the centre value minus lipschitz x the voxel's half
- * diagonal (the seed's rule, with the DE's measured slope).
+ * diagonal (the seed's rule, with the DE's measured slope), minus the
+ * half-float rounding of the stored value.
  * Returns < 0 where the grid knows nothing (outside it): use the DE. */
 
 float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
@@ -39,6 +40,7 @@ float ft_sdf_lower_bound(vec3 p)
   int ay = P.sdf_atlas.x;
   ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
   float value = texelFetch(sdf_atlas, origin + (v & 7), 0).r;
-  return value - P.sdf_info.x;
+  /* Half-float storage rounds by at most |v| x 2^-11: take that off too. */
+  return value - abs(value) * (1.0 / 2048.0) - P.sdf_info.x;
 }
 #endif
