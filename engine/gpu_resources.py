@@ -27,6 +27,19 @@ def _create(info, assembled):
                                  % (ex, files)) from ex
 
 
+def _compiled_once(build):
+    """Cache a shader builder's result per arguments until free()."""
+    def get(*args):
+        key = (build.__name__,) + args
+        sh = _shaders.get(key)
+        if sh is None:
+            info, assembled = build(*args)
+            sh = _shaders[key] = _create(info, assembled)
+        return sh
+    get.__doc__ = build.__doc__
+    return get
+
+
 def _params_info():
     import gpu
     info = gpu.types.GPUShaderCreateInfo()
@@ -35,14 +48,8 @@ def _params_info():
     return info
 
 
-def trace_shader(fractal, stage, cache=None, sdf=False):
-    """The compiled trace shader for one fractal, stage, temporal-cache mode
-    (None, 'SEED', 'REPROJECT') and baked SDF (on/off); each variant is
-    compiled once."""
-    key = ('trace', fractal, stage, cache, sdf)
-    sh = _shaders.get(key)
-    if sh is not None:
-        return sh
+@_compiled_once
+def _trace(fractal, stage, cache, sdf):
     import gpu
     assembled = shaders.trace_source(fractal, stage, cache, sdf)
     info = _params_info()
@@ -76,50 +83,43 @@ def trace_shader(fractal, stage, cache=None, sdf=False):
         info.fragment_out(2, 'VEC4', "out_info")
         info.vertex_source(shaders.read("fullscreen_vert.glsl"))
         info.fragment_source(assembled.source)
-    sh = _create(info, assembled)
-    _shaders[key] = sh
-    return sh
+    return info, assembled
 
 
+def trace_shader(fractal, stage, cache=None, sdf=False):
+    """The compiled trace shader for one fractal, stage, temporal-cache mode
+    (None, 'SEED', 'REPROJECT') and baked SDF (on/off); each variant is
+    compiled once."""
+    return _trace(fractal, stage, cache, sdf)
+
+
+@_compiled_once
 def reproject_shader():
     """Temporal cache, REPROJECT: the scatter pass."""
-    key = ('reproject',)
-    sh = _shaders.get(key)
-    if sh is not None:
-        return sh
     assembled = shaders.reproject_source()
     info = _params_info()
     info.sampler(0, 'FLOAT_2D', 'cache_in')
     info.image(0, 'R32UI', 'UINT_2D', 'reproj', qualifiers={'READ', 'WRITE'})
     info.local_group_size(8, 8)
     info.compute_source(assembled.source)
-    sh = _create(info, assembled)
-    _shaders[key] = sh
-    return sh
+    return info, assembled
 
 
+@_compiled_once
 def bake_shader(fractal):
     """SDF bake: DE and inside flag of a batch of bricks' voxel centres."""
-    key = ('bake', fractal)
-    sh = _shaders.get(key)
-    if sh is not None:
-        return sh
     assembled = shaders.bake_source(fractal)
     info = _params_info()
     info.sampler(0, 'FLOAT_2D', 'bricks')
     info.image(0, 'RG32F', 'FLOAT_2D', 'out_bake', qualifiers={'WRITE'})
     info.local_group_size(64, 1)
     info.compute_source(assembled.source)
-    sh = _create(info, assembled)
-    _shaders[key] = sh
-    return sh
+    return info, assembled
 
 
+@_compiled_once
 def display_shader():
-    key = ('display',)
-    sh = _shaders.get(key)
-    if sh is not None:
-        return sh
+    """Shows the Combined image in the viewport."""
     import gpu
     iface = gpu.types.GPUStageInterfaceInfo("ft_display_iface")
     iface.smooth('VEC2', "uv")
@@ -132,9 +132,7 @@ def display_shader():
     info.fragment_source(shaders.read("display_frag.glsl"))
     assembled = shaders.Assembled()
     assembled.files = ["display_frag.glsl"]
-    sh = _create(info, assembled)
-    _shaders[key] = sh
-    return sh
+    return info, assembled
 
 
 def fullscreen_batch(shader):
