@@ -7,7 +7,8 @@ set -euo pipefail
 ROOT=${FT_CHROOT:-/var/cache/fractal-tracer/trixie}
 MIRROR=$(awk '/^URIs:/{print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null || true)
 MIRROR=${MIRROR:-http://deb.debian.org/debian}
-PKGS="blender xvfb xauth libgl1-mesa-dri libegl-mesa0 x11-apps imagemagick python3-openvdb"
+# libegl1: blender -b renders through EGL (no X display).
+PKGS="blender xvfb xauth libgl1-mesa-dri libegl-mesa0 libegl1 x11-apps imagemagick python3-openvdb"
 SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 
 fail() { echo "ui-chroot: $*" >&2; exit 1; }
@@ -26,7 +27,8 @@ unmounts() {
 }
 
 build() {
-  if [ -x "$ROOT/usr/bin/blender" ] && [ -x "$ROOT/usr/bin/Xvfb" ] && [ -f "$ROOT/.ft-ready" ]; then
+  # Reuse the cached chroot if it holds exactly this package list.
+  if [ -x "$ROOT/usr/bin/blender" ] && [ "$(cat "$ROOT/.ft-ready" 2>/dev/null)" = "$PKGS" ]; then
     echo "ui-chroot: reusing $ROOT"; return 0
   fi
   command -v debootstrap >/dev/null || { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq debootstrap; } \
@@ -44,13 +46,13 @@ build() {
   mounts
   $SUDO chroot "$ROOT" /bin/sh -c "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $PKGS" \
     >/tmp/ft-chroot-apt.log 2>&1 || fail "installing Blender in the chroot failed (see /tmp/ft-chroot-apt.log)"
-  $SUDO touch "$ROOT/.ft-ready"
+  echo "$PKGS" | $SUDO tee "$ROOT/.ft-ready" >/dev/null
   unmounts; trap - EXIT
   echo "ui-chroot: built $ROOT"
 }
 
 run() {
-  [ -f "$ROOT/.ft-ready" ] || fail "no chroot at $ROOT: run '$0 build' first"
+  [ -s "$ROOT/.ft-ready" ] || fail "no chroot at $ROOT: run '$0 build' first"
   local work=$1; shift
   trap unmounts EXIT
   mounts

@@ -18,6 +18,8 @@ bash $HERE/chroot.sh run "$PWD" "
   DISPLAY=:99 timeout 240 blender -noaudio --enable-event-simulate --window-geometry 0 0 1280 720 --python $HERE/viewport_check.py \
      > $HERE/out/blender.log 2>&1 || true
   kill \$XVFB 2>/dev/null || true
+  [ -f $HERE/out/flight.blend ] && blender -b $HERE/out/flight.blend -s 2 -e 4 -a > $HERE/out/anim.log 2>&1
+  true
 "
 .venv/bin/python - <<'PY'
 import json, sys
@@ -27,14 +29,20 @@ try:
 except FileNotFoundError:
     print("ui stage: no results (Blender did not finish); see tests/ui/out/blender.log")
     sys.exit(1)
-bad = [k for k, v in r["checks"].items() if not v["ok"]]
 for k, v in r["checks"].items():
     print("ui %-32s %s  %s" % (k, "ok" if v["ok"] else "FAILED", v["detail"]))
 for e in r["errors"]:
     print("ui error:", e)
 expected = {"viewport_matches_f12", "rotation_redraws", "view_rotation_changes_image", "setting_change_redraws",
-            "cache_still_view_equals_none", "cache_saving_in_stats", "walk_navigation_draws",
+            "cache_still_view_equals_none", "cache_saving_in_stats", "walk_navigation_draws", "key_current_view",
             "sdf_bake_exports_vdb", "f12_render_with_sdf"}
+import glob, os
+frames = sorted(os.path.basename(p) for p in glob.glob("tests/ui/out/anim/f_*.png"))
+log = glob.glob("tests/ui/out/anim/fractal_tracer_perf_0002-0004.csv")
+ok = frames == ["f_0002.png", "f_0003.png", "f_0004.png"] and bool(log)
+r["checks"]["blender_b_s_e_a_renders_frames"] = {"ok": ok, "detail": "%s, log %s" % (frames, bool(log))}
+print("ui %-32s %s  %s" % ("blender_b_s_e_a_renders_frames", "ok" if ok else "FAILED", r["checks"]["blender_b_s_e_a_renders_frames"]["detail"]))
+bad = [k for k, v in r["checks"].items() if not v["ok"]]
 missing = expected - set(r["checks"])
 if missing:
     print("ui stage: checks not reached:", sorted(missing))

@@ -263,6 +263,19 @@ def after_walk():
     draws = ft().engine.viewport.draw_count - STATE["walk_draws"]
     capture("viewport_walked")
     check("walk_navigation_draws", moved > 1e-3 and draws >= 3, "moved %.4f, %d draws while walking" % (moved, draws))
+    # Key Current View: the scene camera keyed where the viewport is.
+    scene = bpy.context.scene
+    scene.frame_set(7)
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        result = bpy.ops.fractal_tracer.key_current_view()
+    eye = area.spaces.active.region_3d.view_matrix.inverted().translation
+    cam = scene.camera
+    keyed = cam.animation_data is not None and cam.animation_data.action is not None
+    check("key_current_view", result == {'FINISHED'} and keyed and (cam.location - eye).length < 1e-4,
+          "camera at %s, view at %s" % (tuple(round(x, 4) for x in cam.location), tuple(round(x, 4) for x in eye)))
+    cam.animation_data_clear()
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
     bake_and_render()
 
 
@@ -285,6 +298,13 @@ def bake_and_render():
     px = np.empty(img.size[0] * img.size[1] * 4, np.float32)
     img.pixels.foreach_get(px)
     check("f12_render_with_sdf", hit_mask(px.reshape(img.size[1], img.size[0], 4)[..., :3]).mean() > 0.05)
+    # A short flythrough saved for the command-line animation render (blender -b -s -e -a).
+    s.acceleration = 'NONE'
+    bpy.ops.fractal_tracer.seed_animation(animation='FLYTHROUGH', time_scale=0.01)
+    scene.render.resolution_x, scene.render.resolution_y = 96, 54
+    s.log_performance = True
+    scene.render.filepath = os.path.join(OUT, "anim", "f_####")
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(OUT, "flight.blend"))
     finish()
 
 
