@@ -14,7 +14,18 @@ float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
   return length(q);
 }
 
-float ft_sdf_lower_bound(vec3 p)
+/* Distance along dir from p (inside the box) to where it leaves the box. */
+float ft_box_exit(vec3 p, vec3 dir, vec3 lo, vec3 hi)
+{
+  vec3 inv = 1.0 / max(abs(dir), vec3(1e-20));
+  vec3 t = mix((p - lo), (hi - p), greaterThan(dir, vec3(0.0))) * inv;
+  return min(min(t.x, t.y), t.z);
+}
+
+/* How far the ray may safely step from p: the grid's lower bound, or, in a
+ * brick whose bound is positive (no surface anywhere in it), to the brick's
+ * far side, whichever is further. */
+float ft_sdf_lower_bound(vec3 p, vec3 dir)
 {
   float h = P.sdf_origin.w;
   ivec3 bricks = P.sdf_dims.xyz;
@@ -33,7 +44,11 @@ float ft_sdf_lower_bound(vec3 p)
   ivec3 b = v >> 3;
   vec2 cell = texelFetch(sdf_index, b, 0).rg;
   if (cell.r < 0.0) {
-    return cell.g; /* empty brick: its lower bound (0 means "ask the DE") */
+    if (cell.g <= 0.0) {
+      return 0.0; /* the surface may be here: ask the DE */
+    }
+    vec3 blo = lo + vec3(b * 8) * h;
+    return max(cell.g, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
   }
   int slot = int(cell.r);
   int ax = P.sdf_dims.w;

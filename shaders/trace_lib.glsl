@@ -110,7 +110,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
 #ifdef ACCEL_SDF
     /* The seed's hybrid: step through the baked field while it is further
      * than the hand-over distance, then let the DE resolve the detail. */
-    float g = ft_sdf_lower_bound(p);
+    float g = ft_sdf_lower_bound(p, ray.dir);
     if (g > P.sdf_info.y) {
       t += g;
       grid_steps += 1.0;
