@@ -146,10 +146,6 @@ def fullscreen_batch(shader):
     return b
 
 
-def compiled_variants():
-    return sorted(k for k in _shaders)
-
-
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
     sdf_grid.free()

@@ -69,17 +69,6 @@ class View:
         """Size of one pixel: radians (perspective) or world units (orthographic)."""
         return 2.0 * self.frustum[1] / self.height
 
-    def ray_directions(self):
-        """(H, W, 3) float64 unit directions, row 0 = bottom, as the shader builds them."""
-        sx, sy, ox, oy = self.frustum
-        xs = ((np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0) * sx + ox
-        ys = ((np.arange(self.height) + 0.5) / self.height * 2.0 - 1.0) * sy + oy
-        X, Y = np.meshgrid(xs, ys)
-        if self.ortho:
-            return np.broadcast_to(self.forward, (self.height, self.width, 3)).copy()
-        d = self.forward + X[..., None] * self.right + Y[..., None] * self.up
-        return d / np.linalg.norm(d, axis=-1, keepdims=True)
-
 
 def _unit(v):
     v = np.asarray(v, dtype=np.float64)
