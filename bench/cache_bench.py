@@ -72,6 +72,8 @@ def main(argv=None):
     ap.add_argument("--scenarios", nargs="+", default=["static", "flythrough", "flythrough_10x", "slide"])
     ap.add_argument("--margin", type=float, default=None, help="REPROJECT margin in footprints (default: the setting's)")
     ap.add_argument("--dilation", type=int, default=None, help="REPROJECT dilation in pixels")
+    ap.add_argument("--preset", default=None, help="apply a shipped quality preset (presets/quality/NAME.py) "
+                    "instead of the seed's termination rules")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
@@ -104,6 +106,9 @@ def main(argv=None):
         scene.render.resolution_percentage = 100
         scene.fractal_tracer.shading = 'SEED'
         scene.fractal_tracer.float32_guard = args.float32_guard
+        if args.preset:
+            bpy.ops.script.execute_preset(filepath=os.path.join(session.ROOT, "presets", "quality", args.preset + ".py"),
+                                          menu_idname="FRACTAL_TRACER_MT_quality_presets")
         if args.margin is not None:
             scene.fractal_tracer.reproject_margin = args.margin
         if args.dilation is not None:
