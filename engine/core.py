@@ -121,6 +121,11 @@ class DrawCore:
         return w * h * 16 * len(PASS_SLOTS) + (self.cache.gpu_bytes() if self.cache else 0)
 
     @property
+    def info(self):
+        """The last trace's info pass, already read for its stats."""
+        return self._info
+
+    @property
     def colour_texture(self):
         return self._textures[0] if self._textures else None
 

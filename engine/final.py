@@ -60,7 +60,7 @@ class FinalRender:
             if self.reference is None:
                 self.reference = DrawCore()
             reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals)
-            artefacts = metrics.artefact_rate(self.reference.read_pass('info'), passes['info'],
+            artefacts = metrics.artefact_rate(self.reference.info, passes['info'],
                                               view.footprint(), view.ortho)
 
         engine.add_pass(STEPS_PASS, 1, "X")
