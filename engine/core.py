@@ -86,6 +86,7 @@ class DrawCore:
         self._ubo = None
         self._fb = None
         self._info = None
+        self._sums = None
         self.cache = None
         self.last_stats = None
 
@@ -107,6 +108,7 @@ class DrawCore:
         self._free_cache()
         self._fb = None
         self._info = None
+        self._sums = None
         self._textures = None
         self._ubo = None
         self._size = None
@@ -130,11 +132,13 @@ class DrawCore:
         return self._textures[0] if self._textures else None
 
     # -- tracing ---------------------------------------------------------------
-    def trace(self, settings, view, need_normals=False):
+    def trace(self, settings, view, need_normals=False, read_info=True):
         """Trace `view` with `settings` into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
-        that waits for the GPU) and mean DE evaluations per pixel."""
+        that waits for the GPU) and mean DE evaluations per pixel. With
+        read_info=False (the viewport) the mean comes from per-tile sums on
+        the GPU and the info pass stays there."""
         import gpu
         mode = cache_mode(settings)
         frame = None
@@ -194,14 +198,34 @@ class DrawCore:
         ms = (time.perf_counter() - t0) * 1000.0
         if frame is not None:
             self.cache.end()
-        # The info pass is read once per trace: for the stats and the result.
-        self._info = self.read_pass('info')
-        evaluations = self._info[..., 0]
+        if read_info:
+            # The info pass is read once per trace: for the stats and the result.
+            self._info = self.read_pass('info')
+            mean_evaluations = float(self._info[..., 0].mean())
+        else:
+            self._info = None
+            mean_evaluations = self._mean_on_gpu(w, h)
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
-        stats = FrameStats(ms, float(evaluations.mean()), w, h, backend, cache_state,
+        stats = FrameStats(ms, mean_evaluations, w, h, backend, cache_state,
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note)
         self.last_stats = stats
         return stats
+
+    def _mean_on_gpu(self, w, h):
+        import gpu
+        tw, th = (w + 15) // 16, (h + 15) // 16
+        if self._sums is None or (self._sums.width, self._sums.height) != (tw, th):
+            self._sums = gpu.types.GPUTexture((tw, th), format='R32F')
+        sh = gpu_resources.reduce_shader()
+        sh.bind()
+        sh.uniform_sampler('info_pass', self._textures[PASS_SLOTS['info']])
+        sh.image('out_sums', self._sums)
+        gpu.compute.dispatch(sh, (tw + 7) // 8, (th + 7) // 8, 1)
+        sums = np.empty(tw * th, dtype=np.float32)
+        fb = gpu.types.GPUFrameBuffer(color_slots=(self._sums,))
+        with fb.bind():
+            fb.read_color(0, 0, tw, th, 1, 0, 'FLOAT', data=gpu.types.Buffer('FLOAT', sums.size, sums))
+        return float(sums.sum(dtype=np.float64) / (w * h))
 
     def read_pass(self, name):
         """(H, W, 4) float32 array of one pass image of the last trace; row 0

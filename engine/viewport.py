@@ -25,7 +25,7 @@ class ViewportRender:
             return None  # A collapsed region draws nothing.
         scene = depsgraph.scene
         view = camera.view_from_region(context, depsgraph, width, height)
-        stats = self.core.trace(scene.fractal_tracer, view)
+        stats = self.core.trace(scene.fractal_tracer, view, read_info=False)
 
         shader = gpu_resources.display_shader()
         gpu.state.blend_set('ALPHA_PREMULT')

@@ -99,6 +99,12 @@ def bake_source(fractal):
     return a
 
 
+def reduce_source():
+    a = Assembled()
+    a.add("reduce_comp.glsl")
+    return a
+
+
 def reproject_source():
     a = Assembled()
     a.add("camera_lib.glsl")

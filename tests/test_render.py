@@ -154,3 +154,23 @@ def test_zero_size_viewport_region_draws_nothing(ft):
     ctx = SimpleNamespace(region=SimpleNamespace(width=0, height=37))
     assert vp.draw(engine=None, context=ctx, depsgraph=None) is None
     assert vp.core.colour_texture is None
+
+
+def test_viewport_stats_from_gpu_tile_sums_match_full_readback(scene, ft):
+    """view_draw takes its mean DE evaluations from per-tile sums on the GPU;
+    they equal the mean of the whole info pass read back."""
+    from helpers import in_gpu_context
+    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    camera = ft.engine.camera
+
+    def run(depsgraph):
+        core = ft.engine.core.DrawCore()
+        view = camera.view_from_scene_camera(scene, depsgraph, 83, 41)  # not multiples of 16
+        full = core.trace(scene.fractal_tracer, view).mean_evaluations
+        tiles = core.trace(scene.fractal_tracer, view, read_info=False).mean_evaluations
+        core.free()
+        return full, tiles
+
+    full, tiles = in_gpu_context(scene, run)
+    assert full > 10.0
+    assert tiles == pytest.approx(full, rel=1e-5)
