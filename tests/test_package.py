@@ -40,3 +40,15 @@ def test_register_unregister_cycles_cleanly(scene, ft):
 
 def np_any_hit(passes):
     return (passes["Steps"][..., 0] > 0).any()
+
+
+def test_only_applicable_builtin_panels_show(ft):
+    ours = [p for p in bpy.types.Panel.__subclasses__()
+            if 'FRACTAL_TRACER' in (getattr(p, "COMPAT_ENGINES", None) or ())]
+    names = {getattr(p, "bl_idname", None) or p.__name__ for p in ours}
+    assert "RENDER_PT_format" in names and "RENDER_PT_fractal_tracer_quality" in names
+    prefixes = ft.ui.panels.BUILTIN_PANEL_PREFIXES + ("RENDER_PT_fractal_tracer", "VIEWLAYER_PT_fractal_tracer")
+    odd = sorted(n for n in names if not n.startswith(prefixes) and n not in ft.ui.panels.BUILTIN_PANEL_NAMES)
+    assert not odd, odd
+    # Sampling, light paths, world and material panels of other engines are not ours.
+    assert not any("sampling" in n.lower() or "light" in n.lower() for n in names)

@@ -17,8 +17,9 @@ BUILTIN_PANEL_PREFIXES = (
     "RENDER_PT_encoding", "RENDER_PT_color_management", "RENDER_PT_stamp", "RENDER_PT_post_processing",
     "DATA_PT_context_camera", "DATA_PT_lens", "DATA_PT_camera", "DATA_PT_camera_display",
     "DATA_PT_camera_safe_areas", "DATA_PT_custom_props_camera",
-    "VIEWLAYER_PT_layer",
 )
+# Exact names: their sub-panels (passes, light groups) belong to other engines.
+BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer"}
 
 
 def builtin_panels():
@@ -26,7 +27,7 @@ def builtin_panels():
     for panel in bpy.types.Panel.__subclasses__():
         engines = getattr(panel, "COMPAT_ENGINES", None)
         name = getattr(panel, "bl_idname", None) or panel.__name__
-        if isinstance(engines, set) and name.startswith(BUILTIN_PANEL_PREFIXES):
+        if isinstance(engines, set) and (name.startswith(BUILTIN_PANEL_PREFIXES) or name in BUILTIN_PANEL_NAMES):
             out.append(panel)
     return out
 
