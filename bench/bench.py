@@ -9,14 +9,9 @@ waits for the GPU), never Blender's file or UI overhead. Prints a table with
 min/median/max and writes CSV."""
 
 import argparse
-import csv
 import os
-import statistics
-import sys
-import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tools import session  # noqa: E402
+import measure
 
 
 def main(argv=None):
@@ -30,40 +25,26 @@ def main(argv=None):
     ap.add_argument("--csv", default=os.path.join("bench", "results", "baseline.csv"))
     args = ap.parse_args(argv)
 
-    user = tempfile.mkdtemp(prefix="ft-bench-")
-    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
-    import gpu_info  # noqa: F401  (bench/gpu_info.py: renderer name, read inside a render)
-    import measure
+    bpy, ft, scene, user = measure.start("ft-bench-")
     views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
-
-    scene = bpy.context.scene
-    scene.render.engine = 'FRACTAL_TRACER'
     scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
     rows = []
-    renderer = None
     for view in views:
         bpy.ops.fractal_tracer.seed_view(view=view)
         scene.fractal_tracer.shading = args.shading
         for backend in args.backend:
             scene.fractal_tracer.backend = backend
             ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, args.warmup, args.frames, user)
-            ms = [ms_min, ms_med, ms_max]
-            evals = [stats.mean_evaluations]
-            renderer = renderer or gpu_info.renderer
             row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
-                       frames=args.frames, ms_min=round(ms[0], 4), ms_median=round(ms[1], 4),
-                       ms_max=round(ms[2], 4),
-                       de_per_pixel=round(statistics.mean(evals), 3), renderer=renderer)
+                       frames=args.frames, ms_min=round(ms_min, 4), ms_median=round(ms_med, 4),
+                       ms_max=round(ms_max, 4), de_per_pixel=round(stats.mean_evaluations, 3),
+                       renderer=measure.renderer())
             rows.append(row)
             print("%-40s %-8s  ms min %9.2f  median %9.2f  max %9.2f   DE/px %7.1f" % (
                 view, backend, row["ms_min"], row["ms_median"], row["ms_max"], row["de_per_pixel"]), flush=True)
-    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    print("renderer: %s\nwrote %s" % (renderer, args.csv))
+    measure.write_csv(args.csv, rows)
+    print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 
 
 if __name__ == "__main__":

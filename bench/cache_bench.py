@@ -16,11 +16,8 @@ import csv
 import glob
 import os
 import statistics
-import sys
-import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tools import session  # noqa: E402
+import measure
 
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
@@ -83,13 +80,9 @@ def main(argv=None):
                     help="DE-evaluation maps, NONE and cached, of the last still frame of each view")
     args = ap.parse_args(argv)
 
-    user = tempfile.mkdtemp(prefix="ft-cache-bench-")
-    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
-    import gpu_info
+    bpy, ft, scene, user = measure.start("ft-cache-bench-")
     out_dir = os.path.join(user, "frames")
     os.makedirs(out_dir)
-    scene = bpy.context.scene
-    scene.render.engine = 'FRACTAL_TRACER'
     results = []
     per_frame = []
     heatmaps = {}
@@ -107,7 +100,7 @@ def main(argv=None):
         scene.fractal_tracer.shading = 'SEED'
         scene.fractal_tracer.float32_guard = args.float32_guard
         if args.preset:
-            bpy.ops.script.execute_preset(filepath=os.path.join(session.ROOT, "presets", "quality", args.preset + ".py"),
+            bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", args.preset + ".py"),
                                           menu_idname="FRACTAL_TRACER_MT_quality_presets")
         if args.margin is not None:
             scene.fractal_tracer.reproject_margin = args.margin
@@ -129,7 +122,7 @@ def main(argv=None):
             for method in args.methods:
                 setup(view=view, frames=args.static_warmup + args.static_frames)
                 rows = run_job(bpy, scene, method, out_dir)
-                report(summarise("static " + view, method, rows, args.static_warmup, gpu_info.renderer))
+                report(summarise("static " + view, method, rows, args.static_warmup, measure.renderer()))
                 heatmaps["%s|%s" % (view, method)] = ft.engine.final.last_frame[2]["info"][..., 0].copy()
             scene.fractal_tracer.acceleration = 'NONE'
             scene.fractal_tracer.log_performance = False
@@ -143,27 +136,21 @@ def main(argv=None):
         for method in args.methods:
             setup(animation=animation, time_scale=scale, frames=args.anim_frames)
             rows = run_job(bpy, scene, method, out_dir)
-            report(summarise(name, method, rows, 0, gpu_info.renderer))
+            # Frame 0 is cold by definition and pays the shader compile: not summed.
+            report(summarise(name, method, rows, 1, measure.renderer()))
             for r in rows:
                 per_frame.append(dict(scenario=name, method=method, frame=r["frame"], ms=r["ms_median"],
                                       none_ms=r["reference_ms"], de_per_px=r["de_per_pixel"],
                                       none_de_per_px=r["reference_de_per_pixel"], artefact_rate=r["artefact_rate"]))
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(results)
+    measure.write_csv(args.csv, results, FIELDS)
     if per_frame:
-        with open(args.frames_csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(per_frame[0]))
-            w.writeheader()
-            w.writerows(per_frame)
+        measure.write_csv(args.frames_csv, per_frame)
     if heatmaps:
         import numpy as np
         # Quarter resolution, float16: small enough to come back from a GPU machine.
         np.savez_compressed(args.heatmap, **{k: v[::4, ::4].astype(np.float16) for k, v in heatmaps.items()})
-    print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
+    print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 
 
 if __name__ == "__main__":

@@ -1,11 +1,42 @@
-"""Fenced timing the way every bench script takes it: one final render in
-which the engine's drawing core traces warm-up + measured times (the
-performance log's repeats), so no per-render set-up (new engine instance,
-new GPU images, shader binding) is timed; then min/median/max."""
+"""What every bench script shares: starting Blender with the extension
+installed from a fresh zip, fenced timing, writing CSV.
+
+Fenced timing is one final render in which the engine's drawing core traces
+warm-up + measured times (the performance log's repeats), so no per-render
+set-up (new engine instance, new GPU images, shader binding) is timed; then
+min/median/max."""
 
 import csv
 import glob
 import os
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from tools import session  # noqa: E402
+
+
+def start(prefix):
+    """(bpy, extension package, scene, scratch folder), engine selected."""
+    user = tempfile.mkdtemp(prefix=prefix)
+    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
+    import gpu_info  # noqa: F401  (records the renderer's name at the first render)
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    return bpy, ft, scene, user
+
+
+def renderer():
+    import gpu_info
+    return gpu_info.renderer
+
+
+def write_csv(path, rows, fields=None):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(fields or rows[0]))
+        w.writeheader()
+        w.writerows(rows)
 
 
 def fenced(bpy, ft, scene, warmup, frames, folder):

@@ -12,17 +12,12 @@ cost relative to the Seed rules. Writes CSV and a Pareto plot per view
 (PNG; matplotlib from bench/requirements.txt)."""
 
 import argparse
-import csv
 import math
 import os
-import statistics
-import sys
-import tempfile
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tools import session  # noqa: E402
+import measure
 
 REFERENCE = dict(epsilon_mode='PIXEL', epsilon_pixels=0.05, max_steps=5000, float32_guard=True, step_scale=1.0)
 SWEEP = {
@@ -37,7 +32,7 @@ for px in (0.25, 0.5, 1.0, 2.0):
 
 
 def preset_path(name):
-    return os.path.join(session.ROOT, "presets", "quality", name + ".py")
+    return os.path.join(measure.session.ROOT, "presets", "quality", name + ".py")
 
 
 def psnr(a, b):
@@ -56,12 +51,7 @@ def main(argv=None):
     ap.add_argument("--plot", default=os.path.join("bench", "results", "pareto.png"))
     args = ap.parse_args(argv)
 
-    user = tempfile.mkdtemp(prefix="ft-quality-")
-    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
-    import gpu_info
-    import measure
-    scene = bpy.context.scene
-    scene.render.engine = 'FRACTAL_TRACER'
+    bpy, ft, scene, user = measure.start("ft-quality-")
     views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
     # A shipped preset runs through Blender's preset operator, as in the menu.
     candidates = ({n: preset_path(n) for n in args.candidates} if args.candidates else SWEEP)
@@ -96,7 +86,7 @@ def main(argv=None):
                        artefact_rate=round(flips + off, 6), hit_flip_rate=round(flips, 6),
                        depth_off_rate=round(off, 6),
                        psnr=round(psnr(ref["colour"][..., :3], p["colour"][..., :3]), 2),
-                       reference_de_per_px=round(ref_de, 3), renderer=gpu_info.renderer)
+                       reference_de_per_px=round(ref_de, 3), renderer=measure.renderer())
             rows.append(row)
         for r in rows:
             if r["view"] == view:
@@ -105,12 +95,7 @@ def main(argv=None):
                       "PSNR %6.2f" % (view, r["candidate"], r["de_per_px"], r["cost_vs_seed"] or 0, r["ms"],
                                       100 * r["hit_flip_rate"], 100 * r["depth_off_rate"], r["psnr"]), flush=True)
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
-    fields = list(rows[0])
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
+    measure.write_csv(args.csv, rows)
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -132,14 +117,14 @@ def main(argv=None):
             ax.set_ylabel("hit/miss flips % (vs Reference)")
         for ax in axes.ravel()[n:]:
             ax.axis("off")
-        fig.suptitle("Speed vs accuracy, %dx%d, %s" % (args.resolution[0], args.resolution[1], gpu_info.renderer),
+        fig.suptitle("Speed vs accuracy, %dx%d, %s" % (args.resolution[0], args.resolution[1], measure.renderer()),
                      fontsize=9)
         fig.tight_layout()
         fig.savefig(args.plot, dpi=110)
         print("wrote", args.plot)
     except ImportError:
         print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
-    print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
+    print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 
 
 if __name__ == "__main__":

@@ -123,6 +123,7 @@ def make_plots(res, seed_dir):
                    if r["animation"] == "hall_of_pillars_flythrough"]
     if frames:
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+        rs, f, none = [], [], None
         for method in sorted({r["method"] for r in frames if r["scenario"] == "flythrough"}):
             rs = [r for r in frames if r["scenario"] == "flythrough" and r["method"] == method]
             f = [int(r["frame"]) for r in rs]
@@ -131,7 +132,7 @@ def make_plots(res, seed_dir):
             a2.plot(f, (none - ms) / none * 100, label="ours %s" % method, lw=0.8)
         if rs:
             a1.plot(f, none, label="ours NONE", lw=0.8, c="k")
-        n = len(f) if frames else 0
+        n = len(f)
         if seed_series:
             sf = [int(r["frame"]) for r in seed_series][:max(n, 1)]
             su = np.array([float(r["unoptimised_median_ns"]) for r in seed_series][:len(sf)]) / 1e6

@@ -11,13 +11,9 @@ ms, min/median/max, DE evaluations per pixel) and reports bake seconds,
 resolution. Prints a table and writes CSV."""
 
 import argparse
-import csv
 import os
-import sys
-import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tools import session  # noqa: E402
+import measure
 
 FIELDS = ("view", "de_iterations", "levels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
           "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
@@ -35,12 +31,7 @@ def main(argv=None):
     ap.add_argument("--csv", default=os.path.join("bench", "results", "sdf.csv"))
     args = ap.parse_args(argv)
 
-    user = tempfile.mkdtemp(prefix="ft-sdf-bench-")
-    bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
-    import gpu_info
-    import measure
-    scene = bpy.context.scene
-    scene.render.engine = 'FRACTAL_TRACER'
+    bpy, ft, scene, user = measure.start("ft-sdf-bench-")
     rows = []
 
     def run_case(view, iterations):
@@ -73,7 +64,7 @@ def main(argv=None):
                    memory_share=round(gpu_bytes / dense, 4),
                    sdf_ms_min=round(ms['SDF'][0], 4), sdf_ms_max=round(ms['SDF'][2], 4),
                    none_ms_min=round(ms['NONE'][0], 4), none_ms_max=round(ms['NONE'][2], 4),
-                   renderer=gpu_info.renderer)
+                   renderer=measure.renderer())
         rows.append(row)
         print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px)  x%.2f  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
@@ -97,12 +88,8 @@ def main(argv=None):
         scene.frame_start = scene.frame_end = scene.frame_current
         run_case(view, s.pillars_iterations)
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
-    with open(args.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(rows)
-    print("renderer: %s\nwrote %s" % (gpu_info.renderer, args.csv))
+    measure.write_csv(args.csv, rows, FIELDS)
+    print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 
 
 if __name__ == "__main__":

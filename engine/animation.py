@@ -54,10 +54,10 @@ def ensure_camera(scene, name="Fractal Camera"):
     return cam
 
 
-def key_camera(cam, eye, front, frame, previous_quaternion=None):
+def key_camera(cam, eye, front, frame, previous_quaternion=None, up=(0.0, 1.0, 0.0)):
     """Key location and rotation (quaternion, kept in the hemisphere of the
     previous key so linear interpolation never flips the long way round)."""
-    m = seed_scenes.look_matrix(eye, front)
+    m = seed_scenes.look_matrix(eye, front, up)
     q = m.to_quaternion()
     if previous_quaternion is not None and q.dot(previous_quaternion) < 0.0:
         q.negate()

@@ -129,20 +129,10 @@ class FRACTAL_TRACER_OT_key_current_view(bpy.types.Operator):
         scene = context.scene
         cam = animation.ensure_camera(scene)
         world = context.region_data.view_matrix.inverted()
-        eye = world.translation
-        front = -world.col[2].xyz
-        up = world.col[1].xyz
-        cam.rotation_mode = 'QUATERNION'
-        prev = cam.rotation_quaternion.copy()
-        m = seed_scenes.look_matrix(eye, front, up)
-        q = m.to_quaternion()
-        if q.dot(prev) < 0.0:
-            q.negate()
-        cam.location = eye
-        cam.rotation_quaternion = q
+        previous = cam.rotation_quaternion.copy() if cam.rotation_mode == 'QUATERNION' else None
         with animation.linear_keys():
-            cam.keyframe_insert("location", frame=scene.frame_current)
-            cam.keyframe_insert("rotation_quaternion", frame=scene.frame_current)
+            animation.key_camera(cam, tuple(world.translation), tuple(-world.col[2].xyz), scene.frame_current,
+                                 previous, up=tuple(world.col[1].xyz))
         self.report({'INFO'}, "Keyed camera at frame %d" % scene.frame_current)
         return {'FINISHED'}
 
