@@ -26,8 +26,10 @@ FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_rat
 
 def run_job(bpy, scene, method, out_dir):
     s = scene.fractal_tracer
-    s.acceleration = 'TEMPORAL_CACHE'
-    s.cache_mode = method
+    # NONE: no cache, only what else is set (the secant finish) against the plain reference.
+    s.acceleration = 'NONE' if method == 'NONE' else 'TEMPORAL_CACHE'
+    if method != 'NONE':
+        s.cache_mode = method
     s.log_performance = True
     s.log_reference = True
     s.log_warmup = 0
@@ -65,12 +67,16 @@ def main(argv=None):
     ap.add_argument("--static-warmup", type=int, default=5, help="still frames before measuring")
     ap.add_argument("--static-frames", type=int, default=10, help="measured still frames")
     ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
-    ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("SEED", "REPROJECT"))
+    ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("NONE", "SEED", "REPROJECT"),
+                    help="NONE: no cache (with --secant: the secant finish alone)")
     ap.add_argument("--scenarios", nargs="+", default=["static", "flythrough", "flythrough_10x", "slide"])
     ap.add_argument("--margin", type=float, default=None, help="REPROJECT margin in footprints (default: the setting's)")
     ap.add_argument("--dilation", type=int, default=None, help="REPROJECT dilation in pixels")
     ap.add_argument("--preset", default=None, help="apply a shipped quality preset (presets/quality/NAME.py) "
                     "instead of the seed's termination rules")
+    ap.add_argument("--secant", action="store_true",
+                    help="trace with the secant finish on (the NONE reference stays plain)")
+    ap.add_argument("--secant-reach", type=float, default=None, help="secant reach in footprints")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
@@ -102,6 +108,9 @@ def main(argv=None):
         if args.preset:
             bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", args.preset + ".py"),
                                           menu_idname="FRACTAL_TRACER_MT_quality_presets")
+        scene.fractal_tracer.secant_finish = args.secant
+        if args.secant_reach is not None:
+            scene.fractal_tracer.secant_reach = args.secant_reach
         if args.margin is not None:
             scene.fractal_tracer.reproject_margin = args.margin
         if args.dilation is not None:

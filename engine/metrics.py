@@ -30,12 +30,16 @@ def artefact_rate(reference_info, info, footprint, ortho=False):
 
 
 class WithoutAcceleration:
-    """Settings as given, but traced with acceleration 'NONE' (the reference)."""
+    """Settings as given, but traced plainly (the reference): acceleration
+    'NONE' and no secant finish, so every shortcut is measured against the
+    plain sphere trace of the same termination rule."""
+
+    _PLAIN = {"acceleration": 'NONE', "secant_finish": False}
 
     def __init__(self, settings):
         self._settings = settings
 
     def __getattr__(self, name):
-        if name == "acceleration":
-            return 'NONE'
+        if name in self._PLAIN:
+            return self._PLAIN[name]
         return getattr(self._settings, name)

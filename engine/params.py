@@ -109,11 +109,12 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
                     settings.pillars_fold, settings.mandelbrot_start),
         'pillars': (1.0, 1.0, 1.3, 0.027),
         'light': tuple(light) + (settings.fog_density,),
-        'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, 0.0),
+        'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, settings.secant_reach),
         'resolution': (view.width, view.height, bake_voxel, 0.0),
         'iparams': (settings.max_steps, fractal_iterations(settings),
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
-        'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0, 0, 0),
+        'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,
+                  1 if settings.secant_finish else 0, 0),
     }
     prev = cache.prev_view if cache is not None else view
     static = cache is not None and cache.static
@@ -134,7 +135,7 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         values.update({
             'sdf_origin': tuple(r.lo) + (r.voxel,),
             # Hand over to the DE within a voxel's half diagonal, as the seed.
-            'sdf_info': (sdf.lipschitz * half_diag, half_diag, 1.0 if r.contains_fractal else 0.0, 0.0),
+            'sdf_info': (sdf.lipschitz * half_diag, half_diag, 1.0 if r.contains_fractal else 0.0, sdf.band),
             'sdf_dims': tuple(r.bricks) + (sdf.atlas_bricks[0],),
             'sdf_atlas': (sdf.atlas_bricks[1], 0, 0, 0),
         })

@@ -72,6 +72,7 @@ def apply_seed_termination(settings, fractal=None):
     settings.epsilon_mode = 'ABSOLUTE'
     settings.step_scale = 1.0
     settings.float32_guard = False
+    settings.secant_finish = False
     for name, value in SEED_TERMINATION[fractal].items():
         setattr(settings, name, value)
 
@@ -118,6 +119,16 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         description="Never stop at less than a few float32 rounding steps of the position: far from the origin "
                     "an absolute epsilon is below float32 resolution and rays stall until Max Steps "
                     "(off in the seed's rules, which had this stall)")
+    secant_finish: BoolProperty(
+        name="Secant Finish", default=False,
+        description="Near a surface the estimate shrinks geometrically and a ray spends most of its steps there: "
+                    "jump to where the last two estimates extrapolate to zero and take it as the hit only if the "
+                    "estimate there is below the epsilon (a hit the plain trace would also find); otherwise step "
+                    "on as usual. Same termination rule, fewer steps")
+    secant_reach: FloatProperty(
+        name="Secant Reach", default=1.0, min=0.01, max=4.0,
+        description="Longest secant jump, in pixel footprints: bounds how far the hit can lie behind a surface "
+                    "the jump stepped over")
     step_scale: FloatProperty(
         name="Step Scale", description="Multiplier of each step; below 1 trades speed for safety",
         default=1.0, min=0.05, max=1.0)

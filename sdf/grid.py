@@ -34,8 +34,55 @@ def stale_reason(meta, settings):
     return None
 
 
+QUANT_LEVELS = 255
+
+
+def quantize(values, band):
+    """Narrow-band distances in [-band, band] to 8-bit codes (nearest)."""
+    q = np.rint((np.clip(values, -band, band) + band) * (QUANT_LEVELS / (2.0 * band)))
+    return q.astype(np.uint8)
+
+
+# Margin of a stored band value, as a share of the band: half an 8-bit step
+# of the atlas plus the half-float rounding of the .vdb (2^-11 relative).
+ROUNDING_MARGIN = 1.0 / QUANT_LEVELS + 1.0 / 2048.0
+
+
+def dequantized_lower_bound(codes, band):
+    """What the sampler reads back from a code, minus the worst rounding of
+    the file and the atlas: never above the baked value
+    (shaders/sdf_lib.glsl does the same)."""
+    step = 2.0 * band / QUANT_LEVELS
+    return codes.astype(np.float64) * step - band - ROUNDING_MARGIN * band
+
+
+# Largest 3D texture side every GL 4.5 driver must give, in bricks.
+_MAX_SIDE = 2048 // BRICK
+
+
+def atlas_shape(n):
+    """(ax, ay, az) bricks along the atlas axes holding n bricks with the
+    fewest empty slots (each side within the GL 3D texture limit)."""
+    n = max(int(n), 1)
+    best = None
+    for az in range(1, min(n, _MAX_SIDE) + 1):
+        for ay in range(1, min(int(math.ceil(n / az)), _MAX_SIDE) + 1):
+            ax = int(math.ceil(n / (az * ay)))
+            if ax > _MAX_SIDE:
+                continue
+            waste = ax * ay * az - n
+            key = (waste, max(ax, ay, az))
+            if best is None or key < best[0]:
+                best = (key, (ax, ay, az))
+            if waste == 0:
+                break
+    if best is None:
+        raise ValueError("%d bricks do not fit one 3D texture" % n)
+    return best[1]
+
+
 class GPUGrid:
-    """Atlas (R16F, active bricks side by side) and index (RG32F per brick:
+    """Atlas (R8, active bricks side by side) and index (RG32F per brick:
     atlas slot or -1, and the brick's lower bound) for the tracer."""
 
     def __init__(self, result, meta):
@@ -43,30 +90,35 @@ class GPUGrid:
         region = result.region
         bx, by, bz = region.bricks
         keys = sorted(result.bricks)
-        n = max(len(keys), 1)
-        ax = int(math.ceil(n ** (1.0 / 3.0)))
-        ay = ax
-        az = int(math.ceil(n / (ax * ay)))
-        atlas = np.zeros((az * BRICK, ay * BRICK, ax * BRICK), dtype=np.float32)
+        ax, ay, az = atlas_shape(len(keys))
+        band = result.background
+        atlas = np.zeros((az * BRICK, ay * BRICK, ax * BRICK), dtype=np.uint8)
         index = np.zeros((bz, by, bx, 2), dtype=np.float32)
         index[..., 0] = -1.0
         index[..., 1] = result.coarse
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
-                result.bricks[key]
+                quantize(result.bricks[key], band)
             index[key[2], key[1], key[0], 0] = slot
-        # Half floats: the band's values need no more (their rounding, at
-        # most |v| x 2^-11, is subtracted by the sampler), at half the memory.
-        self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R16F',
-                                          data=gpu.types.Buffer('FLOAT', atlas.size, atlas.ravel()))
+        # 8 bits a voxel: inside the narrow band a value only decides where
+        # the DE takes over, so 1/255 of the band is precision enough; the
+        # sampler takes the rounding off, so a sample still never exceeds
+        # the DE. A quarter of float32, in line with OpenVDB's own
+        # quantised codecs.
+        # Blender's Python takes float buffers only: the driver's unorm
+        # conversion rounds code / 255 back to the code (tests/test_sdf.py).
+        codes = atlas.ravel().astype(np.float32) / np.float32(QUANT_LEVELS)
+        self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R8',
+                                          data=gpu.types.Buffer('FLOAT', codes.size, codes))
         self.index = gpu.types.GPUTexture((bx, by, bz), format='RG32F',
                                           data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
         self.atlas_bricks = (ax, ay)
         self.region = region
         self.lipschitz = float(result.lipschitz)
         self.meta = meta
-        self.gpu_bytes = atlas.size * 2 + index.nbytes
+        self.band = band
+        self.gpu_bytes = atlas.nbytes + index.nbytes
         self.active_bricks = len(keys)
 
 

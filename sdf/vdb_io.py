@@ -12,7 +12,8 @@ from .bake import BRICK, BakeResult, Region
 
 FORMAT = "fractal_tracer_sdf_1"
 GUARANTEE = ("sample = value at voxel centre - lipschitz x voxel half diagonal; lipschitz = largest measured DE "
-             "change between neighbouring voxels per unit length x 1.25")
+             "change between neighbouring voxels per unit length x 1.25; minus the rounding of half-float "
+             "storage and 8-bit GPU codes over the band (band x (1/255 + 1/2048))")
 
 
 class VDBError(ValueError):
@@ -62,6 +63,9 @@ def write(path, result, fractal_meta, overwrite=False):
     g.signedFloodFill()
     g.prune()
     g.gridClass = vdb.GridClass.LEVEL_SET
+    # Half floats on disk (OpenVDB's own option): band values need no more;
+    # their rounding, at most band x 2^-11, is part of the sampler's margin.
+    g.saveFloatAsHalf = True
     g.name = "sdf"
     g.transform = _transform(vdb, region)
     meta = dict(fractal_meta)

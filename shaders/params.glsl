@@ -12,10 +12,10 @@ struct FractalParams {
   vec4 fractal;    /* x: Mandelbulb power, y: Mandelbulb escape radius, z: pillars fold, w: Mandelbrot start */
   vec4 pillars;    /* xyz: size clamp, w: k floor */
   vec4 light;      /* xyz: unit direction towards the key light, w: fog density */
-  vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: unused */
+  vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: secant reach in pixel footprints */
   vec4 resolution; /* xy: image size in pixels (bake: 512 x bricks), z: bake voxel size, w: unused */
   ivec4 iparams;   /* x: max steps, y: DE iterations, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
-  ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, zw: unused */
+  ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, z: 1 for the secant finish, w: unused */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
   vec4 prev_eye;   /* xyz: previous camera position, w: its clip start */
   vec4 prev_right;
@@ -26,7 +26,7 @@ struct FractalParams {
   ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
   /* Baked SDF (acceleration 'SDF'). */
   vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
-  vec4 sdf_info;   /* x: lipschitz x voxel half diagonal, y: hand-over distance, z: 1 if the grid holds the whole fractal */
+  vec4 sdf_info;   /* x: lipschitz x voxel half diagonal, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
   ivec4 sdf_dims;  /* xyz: bricks per axis, w: atlas bricks along x */
   ivec4 sdf_atlas; /* x: atlas bricks along y, yzw: unused */
 };

@@ -5,7 +5,7 @@
  * atlas of the active bricks' voxel-centre values. Every sample is a lower
  * bound of the DE: the centre value minus lipschitz x the voxel's half
  * diagonal (the seed's rule, with the DE's measured slope), minus the
- * half-float rounding of the stored value.
+ * 8-bit rounding of the stored value.
  * Returns < 0 where the grid knows nothing (outside it): use the DE. */
 
 float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
@@ -54,8 +54,11 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir)
   int ax = P.sdf_dims.w;
   int ay = P.sdf_atlas.x;
   ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
-  float value = texelFetch(sdf_atlas, origin + (v & 7), 0).r;
-  /* Half-float storage rounds by at most |v| x 2^-11: take that off too. */
-  return value - abs(value) * (1.0 / 2048.0) - P.sdf_info.x;
+  /* 8-bit codes over [-band, band] (sdf/grid.py quantize): the nearest
+   * code is at most half a step of 2 band / 255 above the value, which the
+   * .vdb's half floats rounded by at most band x 2^-11; take both off. */
+  float band = P.sdf_info.w;
+  float value = (2.0 * texelFetch(sdf_atlas, origin + (v & 7), 0).r - 1.0) * band;
+  return value - band * (1.0 / 255.0 + 1.0 / 2048.0) - P.sdf_info.x;
 }
 #endif

@@ -105,6 +105,8 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
   int max_steps = P.iparams.x;
   float step_scale = P.trace.z;
   float d = 0.0;
+  float d_prev = 1e30; /* the estimate before, and where: the secant's other end */
+  float t_prev = t;
   for (int i = steps_before; i <= max_steps; i++) {
     vec3 p = ray.origin + ray.dir * t;
 #ifdef ACCEL_SDF
@@ -114,6 +116,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     if (g > P.sdf_info.y) {
       t += g;
       grid_steps += 1.0;
+      d_prev = 1e30; /* no secant across grid steps */
       if (t >= ray.t_max) {
         break;
       }
@@ -123,11 +126,46 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     t_last = t;
     d = fractal_de(p);
     steps += 1.0;
+    float t_here = t;
     t += d * step_scale;
     if (d < ft_hit_epsilon(p, t)) {
       status = 1.0;
       break;
     }
+    if (P.imode.z == 1 && d < d_prev && i < max_steps) {
+      /* Secant finish. The estimate falls along the ray about linearly
+       * near a surface, so where the last two extrapolate to zero is close
+       * to the hit, which plain steps reach only geometrically. Aim a little
+       * past it (the root is then bracketed) and accept the point only if
+       * it passes the same hit test: the plain trace could not have passed
+       * a point where the estimate is below epsilon either. The jump is
+       * capped so that a surface it stepped over lies within `reach`
+       * footprints of the hit reported. */
+      float jump = 1.05 * d * (t_here - t_prev) / (d_prev - d);
+      if (jump > 2.0 * d * step_scale && jump <= P.shade.w * ft_footprint(t_here)) {
+        float tj = t_here + jump;
+        vec3 pj = ray.origin + ray.dir * tj;
+        float dj = fractal_de(pj);
+        steps += 1.0;
+        i++;
+        if (dj < ft_hit_epsilon(pj, tj)) {
+          t = tj;
+          t_last = tj;
+          status = 1.0;
+          break;
+        }
+        if (jump <= (d + dj) * step_scale) {
+          /* The two spheres overlap: nothing between them, go on from tj. */
+          t_here = tj;
+          t_last = tj;
+          d = dj;
+          t = tj + dj * step_scale;
+        }
+        /* else: the jump missed and proves nothing; one estimate wasted. */
+      }
+    }
+    t_prev = t_here;
+    d_prev = d;
     if (t >= ray.t_max) {
       break;
     }

@@ -52,7 +52,7 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     assert g.activeVoxelCount() < 0.5 * np.prod(meta["ft_dims"])
 
 
-def _sample(result, p):
+def _sample(ft, result, p):
     """The engine's sampling rule, from the read-back bake: centre value minus
     lipschitz x half diagonal in active bricks, the brick bound elsewhere."""
     r = result.region
@@ -66,7 +66,8 @@ def _sample(result, p):
             out[i] = result.coarse[bi[2], bi[1], bi[0]]
         else:
             v = qi - bi * 8
-            out[i] = brick[v[2], v[1], v[0]] - result.lipschitz * half
+            code = ft.sdf.grid.quantize(brick[v[2], v[1], v[0]], result.background)
+            out[i] = ft.sdf.grid.dequantized_lower_bound(code, result.background) - result.lipschitz * half
     return out
 
 
@@ -78,7 +79,7 @@ def test_sampled_distance_never_exceeds_the_de(scene, tmp_path, ft):
     p = r.lo + rng.random((4000, 3)) * (r.hi - r.lo) * 0.999
     d = ref.mandelbulb_de(p)
     inside = d < 0
-    s = _sample(result, p)
+    s = _sample(ft, result, p)
     assert (s[~inside] <= d[~inside] + 1e-6).all(), "sample above the DE at %d points" % (s[~inside] > d[~inside]).sum()
     assert (s > 0).mean() > 0.3  # and it is not trivially zero
 
@@ -212,3 +213,49 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     b = np.stack([gpu.bricks[k] for k in sorted(cpu.bricks)])
     # float32 on the GPU: a few voxels on the set's boundary classify differently.
     assert (np.abs(a - b) <= 1e-4).mean() > 0.995
+
+
+def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
+    """The GPU atlas holds exactly the 8-bit codes the sampler's margin was
+    computed for: read the real texture back."""
+    from helpers import in_gpu_context
+    path = _bake(scene, tmp_path)
+    result, meta = ft.sdf.vdb_io.read(path)
+
+    def run(_depsgraph):
+        g = ft.sdf.grid.GPUGrid(result, meta)
+        return np.array(g.atlas.read().to_list(), dtype=np.float64).ravel(), g
+
+    back, g = in_gpu_context(scene, run)
+    ax, ay, az = ft.sdf.grid.atlas_shape(len(result.bricks))
+    assert g.atlas_bricks == (ax, ay)
+    # read() gives the first z layer of a 3D texture: layer 0 of every brick
+    # in the atlas's first slab of slots.
+    assert back.size == ax * ay * 64
+    codes = back.reshape(ay * 8, ax * 8)  # read() of an R8 texture gives the bytes
+    keys = sorted(result.bricks)
+    for slot in range(min(ax * ay, len(keys))):
+        sx, sy = slot % ax, slot // ax
+        expected = ft.sdf.grid.quantize(result.bricks[keys[slot]][0], result.background)
+        assert (codes[sy * 8:sy * 8 + 8, sx * 8:sx * 8 + 8] == expected).all(), "slot %d" % slot
+    # 8 bits a voxel plus the brick index: well under a dense float32 grid.
+    assert g.gpu_bytes < 0.25 * ft.sdf.bake.dense_bytes(result.region)
+
+
+def test_quantised_band_never_rises_above_the_baked_value(ft):
+    rng = np.random.default_rng(3)
+    band = 0.037
+    # Baked bricks hold values clipped to the band (sdf/bake.py).
+    v = np.clip(rng.uniform(-2 * band, 2 * band, 100000), -band, band).astype(np.float32)
+    half = v.astype(np.float16).astype(np.float64)  # what the .vdb gives back
+    low = ft.sdf.grid.dequantized_lower_bound(ft.sdf.grid.quantize(half, band), band)
+    assert (low <= v).all()
+    # and gives away no more than its rounding: half a step, the margin, the half float.
+    assert np.abs(low - v).max() < 2.5 * band / 255
+
+
+@pytest.mark.parametrize("n", [1, 7, 64, 257, 1601, 40000])
+def test_atlas_shape_fits_and_wastes_little(ft, n):
+    ax, ay, az = ft.sdf.grid.atlas_shape(n)
+    assert ax * ay * az >= n and max(ax, ay, az) <= 256
+    assert ax * ay * az - n <= max(2, 0.02 * n)
