@@ -14,7 +14,8 @@ import numpy as np
 SURFACE_SETTINGS = (
     "fractal", "mandelbulb_power", "mandelbulb_iterations", "mandelbulb_escape_radius", "pillars_fold",
     "pillars_iterations", "mandelbrot_start", "mandelbrot_iterations", "max_steps", "hit_epsilon", "epsilon_mode",
-    "epsilon_pixels", "step_scale", "view_distance", "float32_guard", "cache_mode", "cache_history",
+    "epsilon_pixels", "step_scale", "view_distance", "float32_guard", "secant_finish", "secant_reach", "cache_mode",
+    "cache_history",
 )
 
 def surface_key(settings):

@@ -68,11 +68,14 @@ def _fcurves(ob):
     return animation.fcurves(ob)
 
 
-def test_near_surface_sliding_over_far_never_shows_through(scene, ft, tmp_path):
+@pytest.mark.parametrize("secant", [False, True])
+def test_near_surface_sliding_over_far_never_shows_through(scene, ft, tmp_path, secant):
     """Hall of Pillars, simple geometry: near pillar edges slide sideways over
     the far hall, 1.5 pixels a frame. REPROJECT must match NONE's hit mask
-    and keep every near pixel near."""
+    and keep every near pixel near (with the secant finish too: its jumps
+    start from the reprojected distance)."""
     _setup(scene, "hall_of_pillars/simple_geometry", frames=12)
+    scene.fractal_tracer.secant_finish = secant
     eye = np.array(scene.camera.location)
     right = np.array(scene.camera.matrix_world.col[0][:3])
     _slide(scene, eye, eye + right * 0.6, 12)

@@ -84,7 +84,7 @@ class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
     preset_subdir = PRESET_SUBDIR
     preset_defines = ["s = bpy.context.scene.fractal_tracer"]
     preset_values = ["s.epsilon_mode", "s.hit_epsilon", "s.epsilon_pixels", "s.max_steps", "s.step_scale",
-                     "s.view_distance", "s.float32_guard"]
+                     "s.view_distance", "s.float32_guard", "s.secant_finish", "s.secant_reach"]
 
 
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
@@ -109,6 +109,11 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         layout.prop(s, "step_scale")
         layout.prop(s, "view_distance")
         layout.prop(s, "float32_guard")
+        row = layout.row(heading="Secant Finish")
+        row.prop(s, "secant_finish", text="")
+        sub = row.row()
+        sub.active = s.secant_finish
+        sub.prop(s, "secant_reach", text="Reach")
         layout.prop(s, "acceleration")
         if s.acceleration == 'TEMPORAL_CACHE':
             col = layout.column()

@@ -5,3 +5,5 @@ s.epsilon_pixels = 1.0
 s.max_steps = 150
 s.step_scale = 1.0
 s.float32_guard = True
+s.secant_finish = True
+s.secant_reach = 1.0

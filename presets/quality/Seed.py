@@ -11,3 +11,5 @@ if s.fractal == 'MANDELBULB':
     s.mandelbulb_iterations = 4
 elif s.fractal == 'HALL_OF_PILLARS':
     s.pillars_iterations = 12
+s.secant_finish = False
+s.secant_reach = 1.0
