@@ -161,7 +161,9 @@ class DrawCore:
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
         t0 = time.perf_counter()
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
-        if frame is not None and mode == 'REPROJECT' and frame.warm and not frame.static:
+        moving = frame is not None and mode == 'REPROJECT' and frame.warm and not frame.static
+        if moving:
+            self.cache.cold_count.clear(format='UINT', value=(0,))
             # +inf bits: above every finite distance, so atomicMin keeps the nearest.
             self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
             scatter = gpu_resources.reproject_shader()
@@ -170,21 +172,19 @@ class DrawCore:
             scatter.uniform_sampler('cache_in', self.cache.images[0])
             scatter.image('reproj', self.cache.reproj)
             gpu.compute.dispatch(scatter, *groups)
-        shader.bind()
-        if grid is not None:
-            shader.uniform_sampler('sdf_atlas', grid.atlas)
-            shader.uniform_sampler('sdf_index', grid.index)
         if backend == 'COMPUTE':
-            shader.uniform_block('P', self._ubo)
-            for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
-                shader.image(name, tex)
-            if frame is not None:
-                shader.uniform_sampler('cache_in', self.cache.images[0])
-                shader.image('cache_out', self.cache.images[1])
-                if mode == 'REPROJECT':
-                    shader.image('reproj', self.cache.reproj)
+            self._bind_compute(shader, grid, frame, mode)
             gpu.compute.dispatch(shader, *groups)
+            if moving:
+                # The deferred pixels, packed (shaders/trace_comp.glsl says why).
+                cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', grid is not None)
+                self._bind_compute(cold, grid, frame, mode)
+                gpu.compute.dispatch(cold, *groups)
         else:
+            shader.bind()
+            if grid is not None:
+                shader.uniform_sampler('sdf_atlas', grid.atlas)
+                shader.uniform_sampler('sdf_index', grid.index)
             with fb.bind():
                 gpu.state.viewport_set(0, 0, w, h)
                 gpu.state.blend_set('NONE')
@@ -210,6 +210,22 @@ class DrawCore:
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note)
         self.last_stats = stats
         return stats
+
+    def _bind_compute(self, shader, grid, frame, mode):
+        shader.bind()
+        if grid is not None:
+            shader.uniform_sampler('sdf_atlas', grid.atlas)
+            shader.uniform_sampler('sdf_index', grid.index)
+        shader.uniform_block('P', self._ubo)
+        for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
+            shader.image(name, tex)
+        if frame is not None:
+            shader.uniform_sampler('cache_in', self.cache.images[0])
+            shader.image('cache_out', self.cache.images[1])
+            if mode == 'REPROJECT':
+                shader.image('reproj', self.cache.reproj)
+                shader.image('cold_list', self.cache.cold_list)
+                shader.image('cold_count', self.cache.cold_count)
 
     def _mean_on_gpu(self, w, h):
         import gpu

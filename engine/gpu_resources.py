@@ -69,8 +69,11 @@ def _trace(fractal, stage, cache, sdf):
         if cache is not None:
             info.sampler(0, 'FLOAT_2D', 'cache_in')
             info.image(3, 'RGBA32F', 'FLOAT_2D', 'cache_out', qualifiers={'WRITE'})
-        if cache == 'REPROJECT':
+        if cache in ('REPROJECT', 'REPROJECT_COLD'):
             info.image(4, 'R32UI', 'UINT_2D', 'reproj', qualifiers={'READ'})
+            # Deferred pixels (RG: pixel index, DE evaluations spent) and their count.
+            info.image(5, 'RG32UI', 'UINT_2D', 'cold_list', qualifiers={'READ', 'WRITE'})
+            info.image(6, 'R32UI', 'UINT_2D', 'cold_count', qualifiers={'READ', 'WRITE'})
         info.local_group_size(8, 8)
         info.compute_source(assembled.source)
     else:
@@ -88,7 +91,7 @@ def _trace(fractal, stage, cache, sdf):
 
 def trace_shader(fractal, stage, cache=None, sdf=False):
     """The compiled trace shader for one fractal, stage, temporal-cache mode
-    (None, 'SEED', 'REPROJECT') and baked SDF (on/off); each variant is
+    (None, 'SEED', 'REPROJECT', 'REPROJECT_COLD': its deferred-pixel pass) and baked SDF (on/off); each variant is
     compiled once."""
     return _trace(fractal, stage, cache, sdf)
 

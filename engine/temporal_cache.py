@@ -48,6 +48,8 @@ class TemporalCache:
         self.mode = None
         self.images = None      # [read, write]
         self.reproj = None
+        self.cold_list = None
+        self.cold_count = None
         self.prev_view = None
         self.prev_key = None
         self.cold_frames = 0
@@ -56,7 +58,12 @@ class TemporalCache:
     def _allocate(self, width, height, mode):
         import gpu
         self.images = [gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in range(2)]
-        self.reproj = gpu.types.GPUTexture((width, height), format='R32UI') if mode == 'REPROJECT' else None
+        self.reproj = self.cold_list = self.cold_count = None
+        if mode == 'REPROJECT':
+            self.reproj = gpu.types.GPUTexture((width, height), format='R32UI')
+            # Pixels deferred to the packed second pass, and how many.
+            self.cold_list = gpu.types.GPUTexture((width, height), format='RG32UI')
+            self.cold_count = gpu.types.GPUTexture((1, 1), format='R32UI')
         self.size = (width, height)
         self.mode = mode
         self.prev_view = None
@@ -65,7 +72,7 @@ class TemporalCache:
         if self.size is None:
             return 0
         w, h = self.size
-        return w * h * (2 * 16 + (4 if self.reproj is not None else 0))
+        return w * h * (2 * 16 + (4 + 8 if self.reproj is not None else 0)) + (4 if self.reproj is not None else 0)
 
     def begin(self, settings, view, clearance):
         """Decide warm or cold for this frame; (re)allocate as needed."""
@@ -93,6 +100,6 @@ class TemporalCache:
 
     def free(self):
         self.images = None
-        self.reproj = None
+        self.reproj = self.cold_list = self.cold_count = None
         self.size = None
         self.prev_view = None

@@ -63,14 +63,17 @@ class Assembled:
 
 
 # Temporal-cache variants of the compute trace: the define each one sets.
-CACHE_DEFINES = {'SEED': "ACCEL_CACHE_SEED", 'REPROJECT': "ACCEL_CACHE_REPROJECT"}
+# REPROJECT_COLD: the second REPROJECT pass, tracing from the camera the
+# pixels the first deferred (packed densely, see trace_comp.glsl).
+CACHE_DEFINES = {'SEED': ("ACCEL_CACHE_SEED",), 'REPROJECT': ("ACCEL_CACHE_REPROJECT",),
+                 'REPROJECT_COLD': ("ACCEL_CACHE_REPROJECT", "FT_COLD_PASS")}
 
 
 def trace_source(fractal, stage, cache=None, sdf=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
-    stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED' or 'REPROJECT'
-    (compute only). Defines are returned with the source (`defines`)."""
+    stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
+    'REPROJECT_COLD' (compute only). Defines are returned with the source (`defines`)."""
     if fractal not in FRACTAL_LIBS:
         raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -85,7 +88,7 @@ def trace_source(fractal, stage, cache=None, sdf=False):
     a.add("trace_lib.glsl")
     if cache is not None:
         a.add("cache_lib.glsl")
-        a.defines.append(CACHE_DEFINES[cache])
+        a.defines.extend(CACHE_DEFINES[cache])
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

@@ -1,6 +1,52 @@
 /* Compute entry: one invocation per pixel, writing the pass images; with a
  * temporal cache (ACCEL_CACHE_SEED / ACCEL_CACHE_REPROJECT) it starts each
- * ray where the cache allows and stores what the next frame needs. */
+ * ray where the cache allows and stores what the next frame needs.
+ *
+ * REPROJECT under motion runs in two passes. The first traces the pixels
+ * with a usable start and defers the rest (no start, or a start that hit at
+ * once) to a list; the second (FT_COLD_PASS) traces the list from the
+ * camera. A GPU runs 32-64 pixels in lockstep: traced in place, the ~8 % of
+ * deferred pixels, scattered along silhouettes, would put a full-length ray
+ * into most groups and the frame would cost what an uncached one does;
+ * packed, they fill few groups. */
+void ft_store(ivec2 px, vec4 colour, vec4 geom, vec4 info)
+{
+  imageStore(out_colour, px, colour);
+  imageStore(out_geom, px, geom);
+  imageStore(out_info, px, info);
+}
+
+#if defined(ACCEL_CACHE_REPROJECT)
+/* Put a pixel on the list for the second pass, with the DE evaluations it
+ * has spent so far. */
+void ft_defer(ivec2 px, float spent)
+{
+  uint k = imageAtomicAdd(cold_count, ivec2(0), 1u);
+  int w = int(P.resolution.x);
+  imageStore(cold_list, ivec2(int(k) % w, int(k) / w), uvec4(uint(px.y * w + px.x), uint(spent), 0u, 0u));
+}
+#endif
+
+#if defined(FT_COLD_PASS)
+void main()
+{
+  /* Invocation k takes list entry k; the rest of the grid returns at once. */
+  uint k = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
+  if (k >= imageLoad(cold_count, ivec2(0)).x) {
+    return;
+  }
+  int w = int(P.resolution.x);
+  uvec4 entry = imageLoad(cold_list, ivec2(int(k) % w, int(k) / w));
+  ivec2 px = ivec2(int(entry.x) % w, int(entry.x) / w);
+  FtRay ray = ft_camera_ray(vec2(px) + 0.5);
+  vec4 colour, geom, info;
+  float t_last;
+  ft_trace_pixel(ray, -1.0, 0, colour, geom, info, t_last);
+  info.x += float(entry.y);
+  ft_store(px, colour, geom, info);
+  imageStore(cache_out, px, vec4(t_last, info.w, 0.0, 1.0));
+}
+#else
 void main()
 {
   ivec2 px = ivec2(gl_GlobalInvocationID.xy);
@@ -45,6 +91,13 @@ void main()
     }
   }
 #endif
+#if defined(ACCEL_CACHE_REPROJECT)
+  bool moving = P.icache.y == 1 && P.icache.w == 0;
+  if (moving && t_start < 0.0) {
+    ft_defer(px, 0.0);
+    return;
+  }
+#endif
   vec4 colour, geom, info;
   float t_last;
   ft_trace_pixel(ray, t_start, steps_before, colour, geom, info, t_last);
@@ -52,16 +105,12 @@ void main()
   /* A reprojected start under motion that hits at its very first step may
    * have started past the surface (a neighbour's distance on a surface seen
    * at a grazing angle): trace that pixel again from the camera. */
-  if (P.icache.w == 0 && t_start >= 0.0 && info.z == 1.0 && info.w <= 1.0) {
-    float spent = info.x;
-    steps_before = 0;
-    ft_trace_pixel(ray, -1.0, 0, colour, geom, info, t_last);
-    info.x += spent;
+  if (moving && info.z == 1.0 && info.w <= 1.0) {
+    ft_defer(px, info.x);
+    return;
   }
 #endif
-  imageStore(out_colour, px, colour);
-  imageStore(out_geom, px, geom);
-  imageStore(out_info, px, info);
+  ft_store(px, colour, geom, info);
 #if defined(ACCEL_CACHE_SEED)
   /* Shift the history and put this frame's distance first (no copy pass:
    * cache_in and cache_out swap every frame). */
@@ -72,3 +121,4 @@ void main()
   imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, 0.0, 1.0));
 #endif
 }
+#endif
