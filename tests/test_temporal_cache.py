@@ -95,6 +95,31 @@ def test_near_surface_sliding_over_far_never_shows_through(scene, ft, tmp_path, 
     assert saved < full
 
 
+def test_disoccluded_surface_is_not_skipped(scene, ft, tmp_path):
+    """The seed's flythrough at 10x its speed, frames 40-44: pillars hidden
+    last frame come into view in front of surfaces seen before. A start
+    taken only because the skipped stretch lay inside the previous view
+    jumps past them (2.7 % of the pixels by frame 44, growing, as each wrong
+    distance is reprojected again); the empty-space test must keep the far
+    surface from showing through."""
+    bpy.ops.fractal_tracer.seed_animation(animation='FLYTHROUGH', time_scale=0.1)
+    scene.render.resolution_x, scene.render.resolution_y = 160, 90
+    scene.fractal_tracer.secant_finish = True
+    scene.frame_start, scene.frame_end = 40, 44
+    scene.render.filepath = str(tmp_path / "c_####")
+    cached = _job(scene, ft, 'TEMPORAL_CACHE', 'REPROJECT')
+    scene.fractal_tracer.secant_finish = False
+    scene.render.filepath = str(tmp_path / "n_####")
+    ref = _job(scene, ft, 'NONE')
+    angle = 2.0 * np.tan(scene.camera.data.angle_y / 2.0) / 90
+    assert all(c[1].cache.endswith("warm") for c in cached[1:])
+    for (f, _s, r), (_f, _st, c) in zip(ref, cached):
+        t_ref, t = r["info"][..., 1], c["info"][..., 1]
+        both = (r["info"][..., 2] > 0) & (c["info"][..., 2] > 0)
+        behind = both & ((t - t_ref) > np.maximum(t_ref * angle, 1e-6))
+        assert behind.mean() <= 0.001, "frame %d: %.2f%% of pixels end behind" % (f, 100 * behind.mean())
+
+
 def test_setting_change_invalidates(scene, ft, tmp_path):
     _setup(scene, "mandelbulb/default")
     s = scene.fractal_tracer
