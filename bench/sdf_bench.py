@@ -16,6 +16,7 @@ import os
 import measure
 
 FIELDS = ("view", "de_iterations", "levels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
+          "sdf_grid_steps_per_px",
           "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
           "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
@@ -43,12 +44,14 @@ def main(argv=None):
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         s.shading = 'SEED'
-        ms, de = {}, {}
+        ms, de, grid_steps = {}, {}, {}
         gpu_bytes = 0
         for acc in ('NONE', 'SDF'):
             s.acceleration = acc
-            lo, med, hi, st, _p = measure.fenced(bpy, ft, scene, 2, args.frames, user)
+            lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
             ms[acc], de[acc] = (lo, med, hi), st.mean_evaluations
+            # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
+            grid_steps[acc] = float((passes["info"][..., 3] - passes["info"][..., 0]).mean())
             if acc == 'SDF':
                 if st.sdf != "on":
                     raise RuntimeError("SDF not used: %s" % st.sdf)
@@ -58,6 +61,7 @@ def main(argv=None):
                    none_ms=round(ms['NONE'][1], 4), sdf_ms=round(ms['SDF'][1], 4),
                    speedup=round(ms['NONE'][1] / ms['SDF'][1], 3),
                    none_de_per_px=round(de['NONE'], 3), sdf_de_per_px=round(de['SDF'], 3),
+                   sdf_grid_steps_per_px=round(grid_steps['SDF'], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
                    vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
@@ -66,9 +70,11 @@ def main(argv=None):
                    none_ms_min=round(ms['NONE'][0], 4), none_ms_max=round(ms['NONE'][2], 4),
                    renderer=measure.renderer())
         rows.append(row)
-        print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px)  x%.2f  bake %.1fs %s  "
+        print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  "
+              "bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   view, iterations, row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
+                  row["sdf_grid_steps_per_px"],
                   row["speedup"], row["bake_s"], row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6,
                   100 * row["memory_share"]), flush=True)
 
