@@ -72,7 +72,10 @@ class TemporalCache:
         if self.size is None:
             return 0
         w, h = self.size
-        return w * h * (2 * 16 + (4 + 8 if self.reproj is not None else 0)) + (4 if self.reproj is not None else 0)
+        ping_pong = 2 * 16 * w * h
+        if self.reproj is None:
+            return ping_pong
+        return ping_pong + 4 * w * h + 8 * w * h + 4  # scatter, deferred list, its count
 
     def begin(self, settings, view, clearance):
         """Decide warm or cold for this frame; (re)allocate as needed."""
