@@ -181,15 +181,12 @@ class DrawCore:
                 self._bind_compute(cold, grid, frame, mode)
                 gpu.compute.dispatch(cold, *groups)
         else:
-            shader.bind()
-            if grid is not None:
-                shader.uniform_sampler('sdf_atlas', grid.atlas)
-                shader.uniform_sampler('sdf_index', grid.index)
             with fb.bind():
                 gpu.state.viewport_set(0, 0, w, h)
                 gpu.state.blend_set('NONE')
                 gpu.state.depth_test_set('NONE')
                 shader.bind()
+                self._bind_grid(shader, grid)
                 shader.uniform_block('P', self._ubo)
                 gpu_resources.fullscreen_batch(shader).draw(shader)
         # The fence: a one-pixel read blocks until the GPU has finished.
@@ -211,11 +208,15 @@ class DrawCore:
         self.last_stats = stats
         return stats
 
-    def _bind_compute(self, shader, grid, frame, mode):
-        shader.bind()
+    @staticmethod
+    def _bind_grid(shader, grid):
         if grid is not None:
             shader.uniform_sampler('sdf_atlas', grid.atlas)
             shader.uniform_sampler('sdf_index', grid.index)
+
+    def _bind_compute(self, shader, grid, frame, mode):
+        shader.bind()
+        self._bind_grid(shader, grid)
         shader.uniform_block('P', self._ubo)
         for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
             shader.image(name, tex)
