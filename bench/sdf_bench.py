@@ -2,10 +2,12 @@
 
     .venv/bin/python bench/sdf_bench.py                     # 1280x720, levels 8
     .venv/bin/python bench/sdf_bench.py --resolution 320 180 --levels 7 --iterations 4 12
+    .venv/bin/python bench/sdf_bench.py --levels 8 9 --handover 0.5 0.866 --pillars-views
 
 For the Mandelbulb (seed default view) at each DE iteration count, and for
 the Hall of Pillars seed views (region: what the camera sees up to
---pillars-limit), it bakes, then renders NONE and SDF alternately (fenced
+--pillars-limit), it renders NONE, then for each --levels bakes and renders
+SDF at each --handover (fenced
 ms, min/median/max, DE evaluations per pixel) and reports bake seconds,
 .vdb bytes and GPU bytes against a dense float32 grid of the same
 resolution. Prints a table and writes CSV."""
@@ -15,7 +17,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "de_iterations", "levels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
+FIELDS = ("view", "de_iterations", "levels", "handover_voxels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
           "sdf_grid_steps_per_px",
           "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
           "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
@@ -24,7 +26,9 @@ FIELDS = ("view", "de_iterations", "levels", "none_ms", "sdf_ms", "speedup", "no
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
-    ap.add_argument("--levels", type=int, default=8)
+    ap.add_argument("--levels", type=int, nargs="+", default=[8])
+    ap.add_argument("--handover", type=float, nargs="+", default=None,
+                    help="grid-to-DE hand-over distances in voxels to compare (default: the engine's)")
     ap.add_argument("--iterations", type=int, nargs="+", default=[4, 8, 12, 16])
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
@@ -35,48 +39,55 @@ def main(argv=None):
     bpy, ft, scene, user = measure.start("ft-sdf-bench-")
     rows = []
 
+    def fenced(acc):
+        scene.fractal_tracer.acceleration = acc
+        lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
+        # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
+        grid_steps = float((passes["info"][..., 3] - passes["info"][..., 0]).mean())
+        return (lo, med, hi), st, grid_steps
+
     def run_case(view, iterations):
         s = scene.fractal_tracer
-        s.sdf_levels = args.levels
-        s.sdf_filepath = os.path.join(user, "bench.vdb")
-        bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
-        result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         s.shading = 'SEED'
-        ms, de, grid_steps = {}, {}, {}
-        gpu_bytes = 0
-        for acc in ('NONE', 'SDF'):
-            s.acceleration = acc
-            lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
-            ms[acc], de[acc] = (lo, med, hi), st.mean_evaluations
-            # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
-            grid_steps[acc] = float((passes["info"][..., 3] - passes["info"][..., 0]).mean())
-            if acc == 'SDF':
+        none_ms, none_st, _ = fenced('NONE')
+        for levels in args.levels:
+            s.sdf_levels = levels
+            s.sdf_filepath = os.path.join(user, "bench.vdb")
+            bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
+            result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
+            for handover in args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]:
+                ft.engine.params.SDF_HANDOVER_VOXELS = handover
+                sdf_ms, st, grid_steps = fenced('SDF')
                 if st.sdf != "on":
                     raise RuntimeError("SDF not used: %s" % st.sdf)
                 gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
+                report(view, iterations, levels, handover, none_ms, none_st, sdf_ms, st, grid_steps, gpu_bytes,
+                       result, meta)
+
+    def report(view, iterations, levels, handover, none_ms, none_st, sdf_ms, st, grid_steps, gpu_bytes, result, meta):
+        s = scene.fractal_tracer
         dense = ft.sdf.bake.dense_bytes(result.region)
-        row = dict(view=view, de_iterations=iterations, levels=args.levels,
-                   none_ms=round(ms['NONE'][1], 4), sdf_ms=round(ms['SDF'][1], 4),
-                   speedup=round(ms['NONE'][1] / ms['SDF'][1], 3),
-                   none_de_per_px=round(de['NONE'], 3), sdf_de_per_px=round(de['SDF'], 3),
-                   sdf_grid_steps_per_px=round(grid_steps['SDF'], 3),
+        row = dict(view=view, de_iterations=iterations, levels=levels, handover_voxels=handover,
+                   none_ms=round(none_ms[1], 4), sdf_ms=round(sdf_ms[1], 4),
+                   speedup=round(none_ms[1] / sdf_ms[1], 3),
+                   none_de_per_px=round(none_st.mean_evaluations, 3), sdf_de_per_px=round(st.mean_evaluations, 3),
+                   sdf_grid_steps_per_px=round(grid_steps, 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
                    vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
                    memory_share=round(gpu_bytes / dense, 4),
-                   sdf_ms_min=round(ms['SDF'][0], 4), sdf_ms_max=round(ms['SDF'][2], 4),
-                   none_ms_min=round(ms['NONE'][0], 4), none_ms_max=round(ms['NONE'][2], 4),
+                   sdf_ms_min=round(sdf_ms[0], 4), sdf_ms_max=round(sdf_ms[2], 4),
+                   none_ms_min=round(none_ms[0], 4), none_ms_max=round(none_ms[2], 4),
                    renderer=measure.renderer())
         rows.append(row)
-        print("%-36s it %2d  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  "
-              "bake %.1fs %s  "
-              "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
-                  view, iterations, row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
-                  row["sdf_grid_steps_per_px"],
-                  row["speedup"], row["bake_s"], row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6,
-                  100 * row["memory_share"]), flush=True)
+        print("%-36s it %2d  L%d h%.2f  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)"
+              "  x%.2f  bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
+                  view, iterations, levels, handover, row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
+                  row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"],
+                  row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6, 100 * row["memory_share"]),
+              flush=True)
 
     for it in args.iterations:
         bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")

@@ -17,6 +17,10 @@ _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*;', re.M)
 
 # float32 epsilon: rounding of a float32 position relative to its size.
 FLOAT32_FLOOR = 2.0 * 1.1920929e-07
+# The baked grid hands over to the DE once its bound is below this many
+# voxels: closer, its steps shrink geometrically while the DE's do not.
+# (bench/sdf_bench.py --handover measures others.)
+SDF_HANDOVER_VOXELS = 0.5
 
 SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 
@@ -131,11 +135,9 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
     })
     if sdf is not None:
         r = sdf.region
-        half_diag = 0.5 * math.sqrt(3.0) * r.voxel
         values.update({
             'sdf_origin': tuple(r.lo) + (r.voxel,),
-            # Hand over to the DE within a voxel's half diagonal, as the seed.
-            'sdf_info': (sdf.lipschitz * half_diag, half_diag, 1.0 if r.contains_fractal else 0.0, sdf.band),
+            'sdf_info': (sdf.lipschitz, SDF_HANDOVER_VOXELS * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
             'sdf_dims': tuple(r.bricks) + (sdf.atlas_bricks[0],),
             'sdf_atlas': (sdf.atlas_bricks[1], 0, 0, 0),
         })

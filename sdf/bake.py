@@ -6,10 +6,12 @@ the narrow band of one of its voxels; every brick, active or not, gets a
 lower bound of the distance from any of its points to the surface (the
 coarse grid), which the tracer steps by through empty space.
 
-The stored values are DE values at voxel centres; the sampler subtracts
-lipschitz x the voxel's half diagonal, where lipschitz is measured during
-the bake (largest DE change between neighbouring voxels per unit length,
-with a safety factor), so a sample never exceeds the DE inside its voxel."""
+The stored values are DE values at voxel centres, clamped to the narrow
+band (a level set's background). The sampler takes,
+over the 8 voxel centres around a point, the largest value minus lipschitz x
+the distance to that centre; lipschitz is measured during the bake (largest
+DE change between neighbouring voxels per unit length, with a safety
+factor), so each term, and so the sample, never exceeds the DE there."""
 
 import math
 
@@ -129,12 +131,40 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
             bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
         yield min(1.0, (start + len(part)) / total)
     lipschitz *= LIPSCHITZ_SAFETY
-    # Coarse lower bounds: the distance from any point of a brick to the surface.
-    coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0)
-    coarse = coarse.reshape(bx, by, bz).transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     # Bricks whose narrow band turned out empty need not be stored.
     bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
+    # Coarse lower bounds: the distance from any point of a brick to the surface.
+    coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
+    if lipschitz * 0.5 * math.sqrt(3.0) < band:
+        # A surface point lies within half a diagonal of a voxel centre, whose
+        # DE is then below lipschitz x half diagonal < band: only stored
+        # bricks can hold surface, so an outside brick is at least as far from
+        # it as from the nearest stored brick.
+        gap = brick_gap(bricks.keys(), (bx, by, bz)) * BRICK * h
+        coarse = np.where(inside_c.reshape(bx, by, bz), coarse, np.maximum(coarse, gap))
+    coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)
+
+
+def brick_gap(active, shape, reach=4):
+    """(bx, by, bz) distances, in bricks, from each brick to the nearest
+    brick in `active` (box to box: 0 for neighbours), capped at reach - 1."""
+    mask = np.zeros(shape, dtype=bool)
+    for key in active:
+        mask[key] = True
+    gap = np.full(shape, float(reach - 1))
+    pad = np.pad(mask, reach)
+    n = np.array(shape)
+    for dx in range(-reach, reach + 1):
+        for dy in range(-reach, reach + 1):
+            for dz in range(-reach, reach + 1):
+                dist = math.sqrt(max(abs(dx) - 1, 0) ** 2 + max(abs(dy) - 1, 0) ** 2 + max(abs(dz) - 1, 0) ** 2)
+                if dist >= reach - 1:
+                    continue
+                o = np.array((dx, dy, dz)) + reach
+                shifted = pad[o[0]:o[0] + n[0], o[1]:o[1] + n[1], o[2]:o[2] + n[2]]
+                gap[shifted] = np.minimum(gap[shifted], dist)
+    return gap
 
 
 def bake(de_bounded, region, band=2.0, **kwargs):

@@ -26,7 +26,7 @@ struct FractalParams {
   ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
   /* Baked SDF (acceleration 'SDF'). */
   vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
-  vec4 sdf_info;   /* x: lipschitz x voxel half diagonal, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
+  vec4 sdf_info;   /* x: lipschitz, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
   ivec4 sdf_dims;  /* xyz: bricks per axis, w: atlas bricks along x */
   ivec4 sdf_atlas; /* x: atlas bricks along y, yzw: unused */
 };

@@ -107,20 +107,25 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
   float d = 0.0;
   float d_prev = 1e30; /* the estimate before, and where: the secant's other end */
   float t_prev = t;
+#ifdef ACCEL_SDF
+  bool grid_useful = true;
+#endif
   for (int i = steps_before; i <= max_steps; i++) {
     vec3 p = ray.origin + ray.dir * t;
 #ifdef ACCEL_SDF
     /* The seed's hybrid: step through the baked field while it is further
      * than the hand-over distance, then let the DE resolve the detail. */
-    float g = ft_sdf_lower_bound(p, ray.dir);
-    if (g > P.sdf_info.y) {
-      t += g;
-      grid_steps += 1.0;
-      d_prev = 1e30; /* no secant across grid steps */
-      if (t >= ray.t_max) {
-        break;
+    if (grid_useful) {
+      float g = ft_sdf_lower_bound(p, ray.dir);
+      if (g > P.sdf_info.y) {
+        t = min(t + g, ray.t_max);
+        grid_steps += 1.0;
+        d_prev = 1e30; /* no secant across grid steps */
+        if (t >= ray.t_max) {
+          break;
+        }
+        continue;
       }
-      continue;
     }
 #endif
     t_last = t;
@@ -164,6 +169,13 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
         /* else: the jump missed and proves nothing; one estimate wasted. */
       }
     }
+#ifdef ACCEL_SDF
+    /* The grid's bound never exceeds the DE, and the DE at the next point
+     * (t_here + d step_scale) is at most d (1 + lipschitz step_scale):
+     * while that is below the hand-over distance the grid would only hand
+     * back, so skip its fetches. */
+    grid_useful = d * (1.0 + P.sdf_info.x * step_scale) > P.sdf_info.y;
+#endif
     t_prev = t_here;
     d_prev = d;
     if (t >= ray.t_max) {
