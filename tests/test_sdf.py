@@ -80,12 +80,39 @@ def test_sampled_distance_never_exceeds_the_de(scene, tmp_path, ft):
     result, _meta = ft.sdf.vdb_io.read(path)
     rng = np.random.default_rng(7)
     r = result.region
-    p = r.lo + rng.random((4000, 3)) * (r.hi - r.lo) * 0.999
+    p = r.lo + rng.random((20000, 3)) * (r.hi - r.lo) * 0.999
+    stored = np.array([tuple(b) in result.bricks for b in ((p - r.lo) / r.voxel).astype(int) // 8])
+    p = p[stored][:4000]
     d = ref.mandelbulb_de(p)
     inside = d < 0
     s = _sample(ft, result, p)
     assert (s[~inside] <= d[~inside] + 1e-6).all(), "sample above the DE at %d points" % (s[~inside] > d[~inside]).sum()
     assert (s > 0).mean() > 0.3  # and it is not trivially zero
+
+
+def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
+    """Outside the stored bricks the tracer steps by the brick's bound, which
+    may exceed the DE (it is the gap to the nearest stored brick): no point
+    the DE calls a hit may lie within it."""
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    r = result.region
+    # Hits for any epsilon up to a tenth of a voxel, on a lattice 2x finer.
+    n = 2 * np.array(r.dims)
+    axes = [r.lo[i] + (np.arange(n[i]) + 0.5) * r.voxel / 2 for i in range(3)]
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    hits = lattice[ref.mandelbulb_de(lattice) < 0.1 * r.voxel]
+    rng = np.random.default_rng(11)
+    p = r.lo + rng.random((20000, 3)) * (r.hi - r.lo) * 0.999
+    b = ((p - r.lo) / r.voxel).astype(int) // 8
+    bound = result.coarse[b[:, 2], b[:, 1], b[:, 0]]
+    empty = np.array([tuple(x) not in result.bricks for x in b]) & (bound > 0)
+    p, bound = p[empty][:1000], bound[empty][:1000]
+    assert len(p) == 1000 and len(hits) > 1000 and (bound >= 2 * r.voxel).mean() > 0.3  # not trivially small
+    nearest = np.full(len(p), np.inf)
+    for part in np.array_split(hits, max(1, len(hits) // 2000)):
+        nearest = np.minimum(nearest, np.sqrt(((p[:, None, :] - part[None]) ** 2).sum(-1)).min(1))
+    assert (bound <= nearest).all(), "%d steps reach a hit" % (bound > nearest).sum()
 
 
 def test_volume_object_loads_its_grid(scene, tmp_path):
