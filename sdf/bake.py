@@ -7,11 +7,10 @@ lower bound of the distance from any of its points to the surface (the
 coarse grid), which the tracer steps by through empty space.
 
 The stored values are DE values at voxel centres, clamped to the narrow
-band (a level set's background). The sampler takes,
-over the 8 voxel centres around a point, the largest value minus lipschitz x
-the distance to that centre; lipschitz is measured during the bake (largest
-DE change between neighbouring voxels per unit length, with a safety
-factor), so each term, and so the sample, never exceeds the DE there."""
+band (a level set's background). The sampler takes the nearest centre's
+value minus lipschitz x the distance to that centre; lipschitz is measured
+during the bake (largest DE change between neighbouring voxels per unit
+length, with a safety factor), so a sample never exceeds the DE there."""
 
 import math
 

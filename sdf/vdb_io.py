@@ -11,9 +11,8 @@ import numpy as np
 from .bake import BRICK, BakeResult, Region
 
 FORMAT = "fractal_tracer_sdf_1"
-GUARANTEE = ("sample = max over the 8 voxel centres around the point of (value at the centre - lipschitz x "
-             "distance to it); lipschitz = largest measured DE change between neighbouring voxels per unit "
-             "length x 1.25; minus the rounding of half-float storage and 8-bit GPU codes over the band "
+GUARANTEE = ("sample = value at the nearest voxel centre - lipschitz x distance to it; lipschitz = largest "
+             "measured DE change between neighbouring voxels per unit length x 1.25; minus the rounding of half-float storage and 8-bit GPU codes over the band "
              "(band x (1/255 + 1/2048)). Outside the band: the brick's DE at its centre - lipschitz x its half "
              "diagonal, or the gap to the nearest stored brick (only stored bricks hold surface when "
              "lipschitz x voxel half diagonal < band)")

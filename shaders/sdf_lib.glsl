@@ -4,11 +4,8 @@
  * and a lower bound of the distance from anywhere in the brick) and an
  * atlas of the active bricks' voxel-centre values. Every sample is a lower
  * bound of the DE: the DE is lipschitz-continuous (slope measured by the
- * bake), so each stored centre value minus lipschitz x the distance to it
- * bounds the DE at p from below, and so does the largest of them. Over the
- * 8 centres around p this is much tighter than the seed's single centre
- * minus the half diagonal: the centre that lies towards the surface gives
- * nearly the distance itself. Less the 8-bit rounding of the stored value.
+ * bake), so a stored centre value minus lipschitz x the distance to that
+ * centre bounds the DE at p from below; less the 8-bit rounding.
  * Returns < 0 where the grid knows nothing (outside it): use the DE. */
 
 float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
@@ -72,17 +69,13 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir)
   int ax = P.sdf_dims.w;
   int ay = P.sdf_atlas.x;
   ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
-  /* The 8 centres around p, within this brick (a subset of centres still
-   * gives a bound: fewer terms in the max). */
-  vec3 local = q - vec3(b * 8);
-  ivec3 c0 = clamp(ivec3(floor(local - 0.5)), ivec3(0), ivec3(6));
-  float lipschitz = P.sdf_info.x;
-  float best = -1e30;
-  for (int k = 0; k < 8; k++) {
-    ivec3 c = c0 + ivec3(k & 1, (k >> 1) & 1, k >> 2);
-    float code = texelFetch(sdf_atlas, origin + c, 0).r;
-    best = max(best, code - lipschitz * length(local - (vec3(c) + 0.5)) * (h / (2.0 * P.sdf_info.w)));
-  }
+  /* The nearest centre, less lipschitz x the distance to it (not the
+   * seed's whole half diagonal: on average half of it). The largest such
+   * term over the 8 centres around p is tighter still, but traced no
+   * fewer DE evaluations for 8 fetches instead of 1. */
+  ivec3 c = v & 7;
+  float code = texelFetch(sdf_atlas, origin + c, 0).r;
+  float best = code - P.sdf_info.x * length(q - (vec3(v) + 0.5)) * (h / (2.0 * P.sdf_info.w));
   /* 8-bit codes over [-band, band] (sdf/grid.py quantize): the nearest
    * code is at most half a step of 2 band / 255 above the value, which the
    * .vdb's half floats rounded by at most band x 2^-11; take both off. */

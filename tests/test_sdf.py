@@ -54,24 +54,22 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
 
 def _sample(ft, result, p):
     """The engine's sampling rule, from the read-back bake: in an active
-    brick, over the 8 voxel centres around p (within the brick), the largest
-    of (centre value - lipschitz x distance to it); the brick bound
-    elsewhere."""
+    brick, the nearest voxel centre's value minus lipschitz x the distance
+    to it; the brick bound elsewhere."""
     r = result.region
     q = (p - r.lo) / r.voxel
-    b = q.astype(int) // 8
+    v = q.astype(int)
+    b = v // 8
     out = np.empty(len(p))
-    corners = np.array([[k & 1, (k >> 1) & 1, k >> 2] for k in range(8)])
-    for i, (qi, bi) in enumerate(zip(q, b)):
+    for i, (qi, vi, bi) in enumerate(zip(q, v, b)):
         brick = result.bricks.get(tuple(bi))
         if brick is None:
             out[i] = result.coarse[bi[2], bi[1], bi[0]]
             continue
-        local = qi - bi * 8
-        c = np.clip(np.floor(local - 0.5).astype(int), 0, 6) + corners
-        code = ft.sdf.grid.quantize(brick[c[:, 2], c[:, 1], c[:, 0]], result.background)
+        c = vi - bi * 8
+        code = ft.sdf.grid.quantize(brick[c[2], c[1], c[0]], result.background)
         value = ft.sdf.grid.dequantized_lower_bound(code, result.background)
-        out[i] = (value - result.lipschitz * np.linalg.norm(local - (c + 0.5), axis=1) * r.voxel).max()
+        out[i] = value - result.lipschitz * np.linalg.norm(qi - (vi + 0.5)) * r.voxel
     return out
 
 
