@@ -17,7 +17,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
           "sdf_grid_steps_per_px",
           "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
           "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
@@ -32,6 +32,9 @@ def main(argv=None):
     ap.add_argument("--iterations", type=int, nargs="+", default=[4, 8, 12, 16])
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
+    ap.add_argument("--reentry", nargs="+", choices=("off", "on"), default=None,
+                    help="back to the grid where the DE finds the ray far from the surface again "
+                         "(default: the engine's)")
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
@@ -70,19 +73,22 @@ def main(argv=None):
                     else:
                         s.pillars_iterations = iterations
                 none_ms, none_st, _ = fenced('NONE')
-                for handover in args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]:
+                variants = [(h, r) for h in args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
+                            for r in args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]]
+                for handover, reentry in variants:
                     ft.engine.params.SDF_HANDOVER_VOXELS = handover
+                    ft.engine.params.SDF_REENTRY = reentry == "on"
                     sdf_ms, st, grid_steps = fenced('SDF')
                     if st.sdf != "on":
                         raise RuntimeError("SDF not used: %s" % st.sdf)
                     gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
-                    report(view, preset or "seed view", iterations, levels, handover, none_ms, none_st, sdf_ms, st,
-                           grid_steps, gpu_bytes, result, meta)
+                    report(view, preset or "seed view", iterations, levels, handover, reentry, none_ms, none_st,
+                           sdf_ms, st, grid_steps, gpu_bytes, result, meta)
 
-    def report(view, rules, iterations, levels, handover, none_ms, none_st, sdf_ms, st, grid_steps, gpu_bytes, result, meta):
+    def report(view, rules, iterations, levels, handover, reentry, none_ms, none_st, sdf_ms, st, grid_steps, gpu_bytes, result, meta):
         s = scene.fractal_tracer
         dense = ft.sdf.bake.dense_bytes(result.region)
-        row = dict(view=view, rules=rules, de_iterations=iterations, levels=levels, handover_voxels=handover,
+        row = dict(view=view, rules=rules, de_iterations=iterations, levels=levels, handover_voxels=handover, reentry=reentry,
                    none_ms=round(none_ms[1], 4), sdf_ms=round(sdf_ms[1], 4),
                    speedup=round(none_ms[1] / sdf_ms[1], 3),
                    none_de_per_px=round(none_st.mean_evaluations, 3), sdf_de_per_px=round(st.mean_evaluations, 3),
@@ -95,9 +101,9 @@ def main(argv=None):
                    none_ms_min=round(none_ms[0], 4), none_ms_max=round(none_ms[2], 4),
                    renderer=measure.renderer())
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)"
+        print("%-30s %-9s it %2d  L%d h%.2f re %-3s  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)"
               "  x%.2f  bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
-                  view, rules, iterations, levels, handover, row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
+                  view, rules, iterations, levels, handover, reentry, row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"],
                   row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6, 100 * row["memory_share"]),
               flush=True)

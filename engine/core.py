@@ -155,7 +155,8 @@ class DrawCore:
         self._ensure(w, h)
         self._upload(block)
         backend = settings.backend
-        shader = gpu_resources.trace_shader(settings.fractal, backend, mode, grid is not None)
+        sdf = grid is not None and ('REENTRY' if params_mod.SDF_REENTRY else True)
+        shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
@@ -177,7 +178,7 @@ class DrawCore:
             gpu.compute.dispatch(shader, *groups)
             if moving:
                 # The deferred pixels, packed (shaders/trace_comp.glsl says why).
-                cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', grid is not None)
+                cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', sdf)
                 self._bind_compute(cold, grid, frame, mode)
                 gpu.compute.dispatch(cold, *groups)
         else:

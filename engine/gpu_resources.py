@@ -92,7 +92,8 @@ def _trace(fractal, stage, cache, sdf):
 def trace_shader(fractal, stage, cache=None, sdf=False):
     """The compiled trace shader for one fractal, stage, temporal-cache mode
     (None, 'SEED', 'REPROJECT', 'REPROJECT_COLD': REPROJECT's pass over the
-    deferred pixels) and baked SDF (on/off); each variant is compiled once."""
+    deferred pixels) and baked SDF (False, True, 'REENTRY': shaders.trace_source);
+    each variant is compiled once."""
     return _trace(fractal, stage, cache, sdf)
 
 

@@ -21,6 +21,9 @@ FLOAT32_FLOOR = 2.0 * 1.1920929e-07
 # voxels: closer, its steps shrink geometrically while the DE's do not.
 # (bench/sdf_bench.py --handover measures others.)
 SDF_HANDOVER_VOXELS = 0.5
+# Whether a ray the DE finds far from the surface again goes back to the
+# grid (shaders/trace_lib.glsl FT_SDF_REENTRY; bench/sdf_bench.py --reentry).
+SDF_REENTRY = False
 
 SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 

@@ -73,7 +73,9 @@ def trace_source(fractal, stage, cache=None, sdf=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
-    'REPROJECT_COLD' (compute only). Defines are returned with the source (`defines`)."""
+    'REPROJECT_COLD' (compute only); sdf False, True (march the baked grid, then
+    the DE) or 'REENTRY' (and back to the grid where the DE finds the ray far
+    from the surface again). Defines are returned with the source (`defines`)."""
     if fractal not in FRACTAL_LIBS:
         raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -85,6 +87,8 @@ def trace_source(fractal, stage, cache=None, sdf=False):
     if sdf:
         a.add("sdf_lib.glsl")
         a.defines.append("ACCEL_SDF")
+        if sdf == 'REENTRY':
+            a.defines.append("FT_SDF_REENTRY")
     a.add("trace_lib.glsl")
     if cache is not None:
         a.add("cache_lib.glsl")

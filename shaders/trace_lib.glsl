@@ -68,6 +68,23 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
   return mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
 }
 
+#ifdef ACCEL_SDF
+/* From t, where the DE takes over from the baked grid along the ray (the
+ * view distance if the grid proves a miss); grid_steps counts its samples. */
+float ft_sdf_march(FtRay ray, float t, inout float grid_steps)
+{
+  for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
+    float g = ft_sdf_lower_bound(ray.origin + ray.dir * t, ray.dir);
+    if (g <= P.sdf_info.y) {
+      break;
+    }
+    t += g;
+    grid_steps += 1.0;
+  }
+  return min(t, ray.t_max);
+}
+#endif
+
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
  * cache's conservative start distance along the ray. steps_before: steps a
  * cached ray already spent reaching t_start (they count against Max Steps,
@@ -75,12 +92,22 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
 void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour, out vec4 geom, out vec4 info,
                     out float t_last)
 {
+  float grid_steps = 0.0;
+#ifdef ACCEL_SDF
+  /* The seed's hybrid, in two phases: march the baked field while it is
+   * further than the hand-over distance, then trace with the DE from there.
+   * Kept apart, the DE loop is exactly the one without a grid (in one loop
+   * the grid's code slowed every DE step), and a warp runs each phase
+   * together. A ray that leaves the surface's neighbourhood again goes on
+   * with the DE, cheap and nearly exact far from the surface, or, with
+   * FT_SDF_REENTRY, through the grid again (see reentry below). */
+  t_start = ft_sdf_march(ray, ray.t_min, grid_steps);
+#endif
   float t = max(ray.t_min, t_start);
   t_last = t; /* where the last DE was evaluated: restarting there repeats it exactly */
   float status = 0.0;
   float evaluations = 0.0;
   float steps = 0.0;
-  float grid_steps = 0.0;
   vec3 normal = vec3(0.0);
 
 #ifdef FRACTAL_2D
@@ -107,27 +134,24 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
   float d = 0.0;
   float d_prev = 1e30; /* the estimate before, and where: the secant's other end */
   float t_prev = t;
-#ifdef ACCEL_SDF
-  bool grid_useful = true;
-#endif
-  for (int i = steps_before; i <= max_steps; i++) {
-    vec3 p = ray.origin + ray.dir * t;
-#ifdef ACCEL_SDF
-    /* The seed's hybrid: step through the baked field while it is further
-     * than the hand-over distance, then let the DE resolve the detail. */
-    if (grid_useful) {
-      float g = ft_sdf_lower_bound(p, ray.dir);
-      if (g > P.sdf_info.y) {
-        t = min(t + g, ray.t_max);
-        grid_steps += 1.0;
-        d_prev = 1e30; /* no secant across grid steps */
-        if (t >= ray.t_max) {
-          break;
-        }
-        continue;
-      }
+  int i = steps_before;
+#ifdef FT_SDF_REENTRY
+  /* Back to the grid once the DE is this far from the surface: well above
+   * anything the DE can read where the grid handed over (hand-over +
+   * lipschitz x half diagonal), so the two do not take turns. */
+  float reentry = 2.0 * (P.sdf_info.y + P.sdf_info.x * 0.8660254 * P.sdf_origin.w);
+  for (int phase = 0; phase < 16; phase++) {
+    if (phase > 0) {
+      t = ft_sdf_march(ray, t, grid_steps);
+      d_prev = 1e30; /* no secant across grid steps */
     }
-#endif
+    bool back_to_grid = false;
+#endif /* FT_SDF_REENTRY */
+  for (; i <= max_steps; i++) {
+    if (t >= ray.t_max) {
+      break; /* a start at or past the view distance (the baked grid's miss) */
+    }
+    vec3 p = ray.origin + ray.dir * t;
     t_last = t;
     d = fractal_de(p);
     steps += 1.0;
@@ -169,19 +193,25 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
         /* else: the jump missed and proves nothing; one estimate wasted. */
       }
     }
-#ifdef ACCEL_SDF
-    /* The grid's bound never exceeds the DE, and the DE at the next point
-     * (t_here + d step_scale) is at most d (1 + lipschitz step_scale):
-     * while that is below the hand-over distance the grid would only hand
-     * back, so skip its fetches. */
-    grid_useful = d * (1.0 + P.sdf_info.x * step_scale) > P.sdf_info.y;
-#endif
     t_prev = t_here;
     d_prev = d;
     if (t >= ray.t_max) {
       break;
     }
+#ifdef FT_SDF_REENTRY
+    if (d > reentry) {
+      back_to_grid = true;
+      i++;
+      break;
+    }
+#endif
   }
+#ifdef FT_SDF_REENTRY
+    if (!back_to_grid) {
+      break;
+    }
+  }
+#endif
   if (status == 0.0 && t < ray.t_max) {
     /* Out of steps (in the DE or the baked grid) short of the view
      * distance: counted as a hit, as the seed did. */
