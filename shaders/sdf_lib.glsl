@@ -36,6 +36,14 @@ float ft_box_enter(vec3 p, vec3 dir, vec3 lo, vec3 hi)
   return (t_far >= t_near) ? t_near : -1.0;
 }
 
+/* Whether the grid says anything at p (inside its box, or the box holds
+ * the whole fractal). */
+bool ft_sdf_covers(vec3 p)
+{
+  vec3 q = (p - P.sdf_origin.xyz) / P.sdf_origin.w;
+  return P.sdf_info.z > 0.5 || (all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(P.sdf_dims.xyz * 8))));
+}
+
 /* How far the ray may safely step from p: the grid's lower bound, or, in a
  * brick whose bound is positive (no surface anywhere in it), to the brick's
  * far side, whichever is further. */

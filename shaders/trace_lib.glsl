@@ -140,7 +140,8 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
    * anything the DE can read where the grid handed over (hand-over +
    * lipschitz x half diagonal), so the two do not take turns. */
   float reentry = 2.0 * (P.sdf_info.y + P.sdf_info.x * 0.8660254 * P.sdf_origin.w);
-  for (int phase = 0; phase < 16; phase++) {
+  /* Every phase takes at least one DE step (i), so Max Steps bounds them. */
+  for (int phase = 0; phase <= max_steps; phase++) {
     if (phase > 0) {
       t = ft_sdf_march(ray, t, grid_steps);
       d_prev = 1e30; /* no secant across grid steps */
@@ -199,7 +200,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
       break;
     }
 #ifdef FT_SDF_REENTRY
-    if (d > reentry) {
+    if (d > reentry && ft_sdf_covers(ray.origin + ray.dir * t)) {
       back_to_grid = true;
       i++;
       break;
