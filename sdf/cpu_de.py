@@ -5,14 +5,17 @@ flight paths, and bakes where compute shaders are missing."""
 import numpy as np
 
 
-def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False):
+def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False, counts=False):
     """Distance estimates; with bounded=True also the mask of points whose
-    orbit never escaped (inside the set, where the DE is no distance)."""
+    orbit never escaped (inside the set, where the DE is no distance); with
+    counts=True also how many iterations each point's estimate ran (its cost,
+    bench/sdf_headroom.py)."""
     p = np.atleast_2d(np.asarray(p, dtype=np.float64))
     z = p.copy()
     dr = np.ones(len(p))
     r = np.zeros(len(p))
     alive = np.ones(len(p), dtype=bool)
+    ran = np.zeros(len(p), dtype=np.int32)
     with np.errstate(all="ignore"):
         for _ in range(iterations):
             rn = np.linalg.norm(z, axis=1)
@@ -20,6 +23,7 @@ def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False):
             alive &= rn <= escape
             if not alive.any():
                 break
+            ran += alive
             rs = np.maximum(rn, 1e-300)
             theta = np.arctan2(np.hypot(z[:, 0], z[:, 1]), z[:, 2]) * power
             phi = np.arctan2(z[:, 1], z[:, 0]) * power
@@ -29,9 +33,12 @@ def mandelbulb(p, power=8.0, iterations=4, escape=2.0, bounded=False):
             z = np.where(alive[:, None], zn, z)
         d = 0.5 * np.log(np.maximum(r, 1e-300)) * r / dr
     d = np.where(np.isfinite(d), d, 0.5 * np.maximum(np.linalg.norm(p, axis=1) - 1.2, 0.0))
+    out = (d,)
     if bounded:
-        return d, alive & (np.linalg.norm(z, axis=1) <= escape)
-    return d
+        out += (alive & (np.linalg.norm(z, axis=1) <= escape),)
+    if counts:
+        out += (ran,)
+    return out if len(out) > 1 else d
 
 
 def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_floor=0.027):
