@@ -28,16 +28,19 @@ def mandelbulb_half_size(power, escape):
 class Region:
     """Box [lo, lo + dims * voxel] with dims a multiple of BRICK."""
 
-    def __init__(self, lo, voxel, dims, contains_fractal):
+    def __init__(self, lo, voxel, dims, contains_fractal, seen=None):
         self.lo = np.asarray(lo, dtype=np.float64)
         self.voxel = float(voxel)
         self.dims = tuple(int(d) for d in dims)
         if self.voxel <= 0 or any(d <= 0 or d % BRICK for d in self.dims):
             raise ValueError("bad SDF region: voxel %r dims %r" % (voxel, dims))
         self.contains_fractal = bool(contains_fractal)
+        # seen(centres, radius) -> mask of the bricks a camera can see (None:
+        # all). The others are not baked; they stay "surface may be here".
+        self.seen = seen
 
     @classmethod
-    def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False):
+    def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False, seen=None):
         """A box resolved by octree levels (2^levels voxels on its longest
         side, as the seed's 8 = 256^3) or by a voxel size."""
         lo = np.asarray(lo, dtype=np.float64)
@@ -50,7 +53,7 @@ class Region:
                 raise ValueError("give levels or a voxel size")
             voxel = float(size.max()) / (2 ** int(levels))
         dims = [int(math.ceil(s / voxel / BRICK)) * BRICK for s in size]
-        return cls(lo, voxel, dims, contains_fractal)
+        return cls(lo, voxel, dims, contains_fractal, seen)
 
     @property
     def bricks(self):
@@ -109,7 +112,10 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
     centres = region.lo + (idx + 0.5) * BRICK * h
     d_c, inside_c = de_bounded(centres)
     near = np.abs(d_c) <= 1.5 * brick_half_diag + band * h
-    active = idx[near]
+    unseen = np.zeros(len(idx), dtype=bool)
+    if region.seen is not None:
+        unseen = near & ~region.seen(centres, brick_half_diag)
+    active = idx[near & ~unseen]
     bricks = {}
     lipschitz = 1.0
     total = max(len(active), 1)
@@ -139,7 +145,9 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         # DE is then below lipschitz x half diagonal < band: only stored
         # bricks can hold surface, so an outside brick is at least as far from
         # it as from the nearest stored brick.
-        gap = brick_gap(bricks.keys(), (bx, by, bz)) * BRICK * h
+        # Unseen bricks near the surface were not baked: they may hold it.
+        gap = brick_gap(list(bricks.keys()) + [tuple(int(x) for x in b) for b in idx[unseen]],
+                        (bx, by, bz)) * BRICK * h
         coarse = np.where(inside_c.reshape(bx, by, bz), coarse, np.maximum(coarse, gap))
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)

@@ -28,7 +28,8 @@ def region_for_scene(scene):
             local = [tuple(c) for c in ob.bound_box]
         pts = np.array([tuple(ob.matrix_world @ _vec(c)) for c in local])
         return Region.from_box(pts.min(0), pts.max(0), levels=s.sdf_levels)
-    return Region.from_box(*camera_bounds(scene, s.sdf_distance_limit), levels=s.sdf_levels)
+    lo, hi, frusta = camera_bounds(scene, s.sdf_distance_limit)
+    return Region.from_box(lo, hi, levels=s.sdf_levels, seen=frusta_test(frusta) if frusta else None)
 
 
 def _vec(c):
@@ -38,7 +39,8 @@ def _vec(c):
 
 def camera_bounds(scene, limit):
     """Box around everything the scene camera sees up to `limit` over the
-    frame range (frustum corners at sampled frames)."""
+    frame range (frustum corners at sampled frames), and the frusta
+    [(eye, corner points at the limit)] (none for an orthographic camera)."""
     cam = scene.camera
     if cam is None:
         raise ValueError("Camera View needs a scene camera")
@@ -46,16 +48,61 @@ def camera_bounds(scene, limit):
                                    min(MAX_CAMERA_SAMPLES, scene.frame_end - scene.frame_start + 1)).round())
     current = scene.frame_current
     pts = []
+    frusta = []
     try:
         for f in frames:
             scene.frame_set(int(f))
             m = cam.matrix_world
             pts.append(tuple(m.translation))
+            corners = []
             for c in cam.data.view_frame(scene=scene):
                 # view_frame corners lie on a plane in front of the camera: scale to the limit.
                 scale = limit / max(abs(c.z), 1e-9)
-                pts.append(tuple(m @ (c * scale)))
+                corners.append(tuple(m @ (c * scale)))
+            pts.extend(corners)
+            frusta.append((np.array(m.translation), np.array(corners)))
     finally:
         scene.frame_set(current)
     pts = np.array(pts)
-    return pts.min(0), pts.max(0)
+    if cam.data.type != 'PERSP':
+        frusta = []
+    return pts.min(0), pts.max(0), frusta
+
+
+def frusta_test(frusta, sag=1.0):
+    """seen(centres, radius): whether a ball of `radius` around each centre
+    meets at least one of the frusta (the pyramid from the eye through the
+    corners, out to the limit). Between the sampled frames the camera moves
+    on: each pyramid is widened by `sag` x the largest distance between
+    neighbouring samples' eyes. A ball that is not seen is only left out of
+    the bake (the tracer then asks the DE there), so a miss costs speed,
+    never correctness."""
+    eyes = np.array([e for e, _c in frusta])
+    step = float(np.max(np.linalg.norm(np.diff(eyes, axis=0), axis=1))) if len(eyes) > 1 else 0.0
+    planes = []
+    for eye, corners in frusta:
+        centre = corners.mean(0)
+        for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+            n = np.cross(a - eye, b - eye)
+            n /= np.linalg.norm(n)
+            if np.dot(centre - eye, n) < 0:
+                n = -n
+            planes.append((eye, n))
+        n = np.cross(corners[1] - corners[0], corners[2] - corners[0])
+        n /= np.linalg.norm(n)
+        if np.dot(eye - corners[0], n) < 0:
+            n = -n
+        planes.append((eye, -n))                     # in front of the eye
+        planes.append((corners[0], n))               # not beyond the limit
+    normals = np.array([n for _o, n in planes]).reshape(len(frusta), 6, 3)
+    offsets = np.array([np.dot(o, n) for o, n in planes]).reshape(len(frusta), 6)
+
+    def seen(centres, radius):
+        c = np.asarray(centres, dtype=np.float64)
+        out = np.zeros(len(c), dtype=bool)
+        for k in range(len(frusta)):
+            signed = c @ normals[k].T - offsets[k]          # (n, 6), >= 0 inside
+            out |= (signed >= -(radius + sag * step)).all(1)
+        return out
+
+    return seen

@@ -229,8 +229,11 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.sdf_levels = 5
-    region = ft.sdf.scene_region.region_for_scene(scene)
-    de = ft.sdf.cpu_de.bounded_for_settings(s)
+    import importlib
+    scene_region = importlib.import_module(ft.__name__ + ".sdf.scene_region")
+    cpu_de = importlib.import_module(ft.__name__ + ".sdf.cpu_de")
+    region = scene_region.region_for_scene(scene)
+    de = cpu_de.bounded_for_settings(s)
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
@@ -288,3 +291,37 @@ def test_atlas_shape_fits_and_wastes_little(ft, n):
     ax, ay, az = ft.sdf.grid.atlas_shape(n)
     assert ax * ay * az >= n and max(ax, ay, az) <= 256
     assert ax * ay * az - n <= max(2, 0.02 * n)
+
+
+def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
+    """The Camera View region is the box around the frusta; inside it only
+    the bricks a frustum meets are baked, and the render is still the DE's."""
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    s = scene.fractal_tracer
+    s.sdf_region = 'CAMERA'
+    s.sdf_distance_limit = 60.0
+    s.sdf_levels = 6
+    scene.frame_start = scene.frame_end = scene.frame_current
+    import importlib
+    scene_region = importlib.import_module(ft.__name__ + ".sdf.scene_region")
+    cpu_de = importlib.import_module(ft.__name__ + ".sdf.cpu_de")
+    region = scene_region.region_for_scene(scene)
+    de = cpu_de.bounded_for_settings(s)
+    seen = ft.sdf.bake.bake(de, region)
+    region.seen = None
+    every = ft.sdf.bake.bake(de, region)
+    assert set(seen.bricks) < set(every.bricks) and len(seen.bricks) < 0.7 * len(every.bricks)
+    s.sdf_levels = 7
+    s.sdf_filepath = str(tmp_path / "hall.vdb")
+    assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
+    s.acceleration = 'NONE'
+    a = render_passes(scene, "none")
+    s.acceleration = 'SDF'
+    b = render_passes(scene, "sdf")
+    assert ft.engine.final.last_frame[1].sdf == "on"
+    ha, hb = a["Depth"][..., 0] < 1e9, b["Depth"][..., 0] < 1e9
+    assert ha.mean() > 0.5 and (ha == hb).mean() >= 0.995
+    both = ha & hb
+    da, db = a["Depth"][..., 0][both], b["Depth"][..., 0][both]
+    assert (np.abs(da - db) <= da * PIXEL_ANGLE).mean() >= 0.99
