@@ -2,15 +2,18 @@
 
     .venv/bin/python bench/sdf_bench.py                     # 1280x720, levels 8
     .venv/bin/python bench/sdf_bench.py --resolution 320 180 --levels 7 --iterations 4 12
-    .venv/bin/python bench/sdf_bench.py --levels 8 9 --handover 0.5 0.866 --presets Seed Final --pillars-views
+    .venv/bin/python bench/sdf_bench.py --levels 8 9 --handover 0.5 0.866 --presets Seed Final \
+        --reentry off on --pillars-views
 
 For the Mandelbulb (seed default view) at each DE iteration count, and for
 the Hall of Pillars seed views (region: what the camera sees up to
---pillars-limit), it renders NONE, then for each --levels bakes and renders
-SDF at each --handover (fenced
-ms, min/median/max, DE evaluations per pixel) and reports bake seconds,
-.vdb bytes and GPU bytes against a dense float32 grid of the same
-resolution. Prints a table and writes CSV."""
+--pillars-limit), it bakes at each --levels, then under each --presets
+renders NONE and SDF at each --handover and --reentry (fenced ms,
+min/median/max, DE evaluations and grid steps per pixel) and reports bake
+seconds, .vdb bytes and GPU bytes against a dense float32 grid of the same
+resolution. The warp-max columns: the mean over 8x4 pixel tiles of the
+tile's largest count, what a GPU warp (32 threads of an 8x8 group) waits
+for. Prints a table and writes CSV."""
 
 import argparse
 import os
@@ -18,7 +21,7 @@ import os
 import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
-          "sdf_grid_steps_per_px",
+          "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max", "sdf_steps_warp_max",
           "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
           "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
@@ -45,11 +48,21 @@ def main(argv=None):
     bpy, ft, scene, user = measure.start("ft-sdf-bench-")
     rows = []
 
+    def warp_max(per_pixel):
+        """Mean over 8x4 tiles (a 32-thread warp of the 8x8 compute groups)
+        of the tile's largest value: a GPU runs a warp's rays in lock step."""
+        h, w = per_pixel.shape
+        tiles = per_pixel[:h - h % 4, :w - w % 8].reshape(h // 4, 4, w // 8, 8)
+        return float(tiles.max(axis=(1, 3)).mean())
+
     def fenced(acc):
         scene.fractal_tracer.acceleration = acc
         lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
-        grid_steps = float((passes["info"][..., 3] - passes["info"][..., 0]).mean())
+        info = passes["info"]
+        grid_steps = float((info[..., 3] - info[..., 0]).mean())
+        st.warp_max_de = warp_max(info[..., 0])
+        st.warp_max_steps = warp_max(info[..., 3])
         return (lo, med, hi), st, grid_steps
 
     def run_case(view, iterations):
@@ -93,6 +106,8 @@ def main(argv=None):
                    speedup=round(none_ms[1] / sdf_ms[1], 3),
                    none_de_per_px=round(none_st.mean_evaluations, 3), sdf_de_per_px=round(st.mean_evaluations, 3),
                    sdf_grid_steps_per_px=round(grid_steps, 3),
+                   none_de_warp_max=round(none_st.warp_max_de, 3), sdf_de_warp_max=round(st.warp_max_de, 3),
+                   sdf_steps_warp_max=round(st.warp_max_steps, 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
                    vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
