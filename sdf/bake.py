@@ -114,7 +114,9 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
     near = np.abs(d_c) <= 1.5 * brick_half_diag + band * h
     unseen = np.zeros(len(idx), dtype=bool)
     if region.seen is not None:
-        unseen = near & ~region.seen(centres, brick_half_diag)
+        # One brick of margin: an empty brick just inside a frustum then
+        # keeps its gap (unseen bricks count as "surface may be here").
+        unseen = near & ~region.seen(centres, brick_half_diag + BRICK * h)
     active = idx[near & ~unseen]
     bricks = {}
     lipschitz = 1.0
@@ -144,11 +146,13 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         # A surface point lies within half a diagonal of a voxel centre, whose
         # DE is then below lipschitz x half diagonal < band: only stored
         # bricks can hold surface, so an outside brick is at least as far from
-        # it as from the nearest stored brick.
-        # Unseen bricks near the surface were not baked: they may hold it.
+        # it as from the nearest stored brick, and it is empty: the tracer
+        # may cross it to its far side (a bound > 0 says so; 0 means "ask the
+        # DE"). Unseen bricks near the surface were not baked: they may hold it.
         gap = brick_gap(list(bricks.keys()) + [tuple(int(x) for x in b) for b in idx[unseen]],
                         (bx, by, bz)) * BRICK * h
-        coarse = np.where(inside_c.reshape(bx, by, bz), coarse, np.maximum(coarse, gap))
+        empty = ~(inside_c | unseen).reshape(bx, by, bz)
+        coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)
 

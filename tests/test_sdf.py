@@ -106,7 +106,11 @@ def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
     bound = result.coarse[b[:, 2], b[:, 1], b[:, 0]]
     empty = np.array([tuple(x) not in result.bricks for x in b]) & (bound > 0)
     p, bound = p[empty][:1000], bound[empty][:1000]
-    assert len(p) == 1000 and len(hits) > 1000 and (bound >= 2 * r.voxel).mean() > 0.3  # not trivially small
+    assert len(p) == 1000 and len(hits) > 1000 and (bound >= 2 * r.voxel).mean() > 0.1  # not trivially small
+    # A bound > 0 also lets the tracer cross the brick to its far side: no hit inside.
+    hit_bricks = set(map(tuple, ((hits - r.lo) / r.voxel).astype(int) // 8))
+    crossed = set(map(tuple, b[empty]))
+    assert crossed and not (crossed & hit_bricks), "%d bricks crossed hold a hit" % len(crossed & hit_bricks)
     nearest = np.full(len(p), np.inf)
     for part in np.array_split(hits, max(1, len(hits) // 2000)):
         nearest = np.minimum(nearest, np.sqrt(((p[:, None, :] - part[None]) ** 2).sum(-1)).min(1))
@@ -301,7 +305,7 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     s = scene.fractal_tracer
     s.sdf_region = 'CAMERA'
     s.sdf_distance_limit = 60.0
-    s.sdf_levels = 6
+    s.sdf_levels = 7
     scene.frame_start = scene.frame_end = scene.frame_current
     import importlib
     scene_region = importlib.import_module(ft.__name__ + ".sdf.scene_region")
@@ -311,8 +315,8 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     seen = ft.sdf.bake.bake(de, region)
     region.seen = None
     every = ft.sdf.bake.bake(de, region)
-    assert set(seen.bricks) < set(every.bricks) and len(seen.bricks) < 0.7 * len(every.bricks)
-    s.sdf_levels = 7
+    assert set(seen.bricks) < set(every.bricks) and len(seen.bricks) < 0.7 * len(every.bricks), (
+        len(seen.bricks), len(every.bricks))
     s.sdf_filepath = str(tmp_path / "hall.vdb")
     assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
     s.acceleration = 'NONE'
@@ -325,3 +329,4 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     both = ha & hb
     da, db = a["Depth"][..., 0][both], b["Depth"][..., 0][both]
     assert (np.abs(da - db) <= da * PIXEL_ANGLE).mean() >= 0.99
+    assert b["Steps"].mean() < 0.95 * a["Steps"].mean()  # the grid is used: fewer DE evaluations
