@@ -12,10 +12,11 @@ from .bake import BRICK, BakeResult, Region
 
 FORMAT = "fractal_tracer_sdf_1"
 GUARANTEE = ("sample = value at the nearest voxel centre - lipschitz x distance to it; lipschitz = largest "
-             "measured DE change between neighbouring voxels per unit length x 1.25; minus the rounding of half-float storage and 8-bit GPU codes over the band "
-             "(band x (1/255 + 1/2048)). Outside the band: the brick's DE at its centre - lipschitz x its half "
-             "diagonal, or the gap to the nearest stored brick (only stored bricks hold surface when "
-             "lipschitz x voxel half diagonal < band)")
+             "measured DE change between neighbouring voxels per unit length x 1.25; minus the rounding of "
+             "half-float storage and 8-bit GPU codes over the band (band x (1/255 + 1/2048)). Bricks not stored: "
+             "the DE at the brick's centre - lipschitz x its half diagonal; when lipschitz x voxel half diagonal "
+             "< band only stored bricks hold surface, so a baked brick with nothing in its band is crossed and "
+             "steps at least by its gap to the nearest stored or unbaked brick (sdf_coarse > 0)")
 
 
 class VDBError(ValueError):

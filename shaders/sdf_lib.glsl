@@ -8,12 +8,6 @@
  * centre bounds the DE at p from below; less the 8-bit rounding.
  * Returns < 0 where the grid knows nothing (outside it): use the DE. */
 
-float ft_box_distance(vec3 p, vec3 lo, vec3 hi)
-{
-  vec3 q = max(max(lo - p, p - hi), vec3(0.0));
-  return length(q);
-}
-
 /* Distance along dir from p (inside the box) to where it leaves the box. */
 float ft_box_exit(vec3 p, vec3 dir, vec3 lo, vec3 hi)
 {
@@ -79,15 +73,14 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir)
   ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
   /* The nearest centre, less lipschitz x the distance to it (not the
    * seed's whole half diagonal: on average half of it). The largest such
-   * term over the 8 centres around p is tighter still, but traced no
-   * fewer DE evaluations for 8 fetches instead of 1. */
-  ivec3 c = v & 7;
-  float code = texelFetch(sdf_atlas, origin + c, 0).r;
-  float best = code - P.sdf_info.x * length(q - (vec3(v) + 0.5)) * (h / (2.0 * P.sdf_info.w));
+   * term over the 8 centres around p is tighter still, but in a float64
+   * model of the trace it saved no DE evaluations, for 8 fetches, not 1. */
+  float code = texelFetch(sdf_atlas, origin + (v & 7), 0).r;
+  code -= P.sdf_info.x * length(q - (vec3(v) + 0.5)) * (h / (2.0 * P.sdf_info.w));
   /* 8-bit codes over [-band, band] (sdf/grid.py quantize): the nearest
    * code is at most half a step of 2 band / 255 above the value, which the
    * .vdb's half floats rounded by at most band x 2^-11; take both off. */
   float band = P.sdf_info.w;
-  return (2.0 * best - 1.0) * band - band * (1.0 / 255.0 + 1.0 / 2048.0);
+  return (2.0 * code - 1.0) * band - band * (1.0 / 255.0 + 1.0 / 2048.0);
 }
 #endif
