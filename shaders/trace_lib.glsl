@@ -101,7 +101,7 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
    * together. A ray that leaves the surface's neighbourhood again goes on
    * with the DE, cheap and nearly exact far from the surface, or, with
    * FT_SDF_REENTRY, through the grid again (see reentry below). */
-  t_start = ft_sdf_march(ray, ray.t_min, grid_steps);
+  t_start = ft_sdf_march(ray, max(ray.t_min, t_start), grid_steps);
 #endif
   float t = max(ray.t_min, t_start);
   t_last = t; /* where the last DE was evaluated: restarting there repeats it exactly */
