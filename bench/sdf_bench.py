@@ -20,10 +20,10 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "none_ms", "sdf_ms", "speedup", "none_de_per_px", "sdf_de_per_px",
-          "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max", "sdf_steps_warp_max",
-          "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes", "dense_bytes",
-          "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "none_ms", "sdf_ms", "speedup",
+          "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
+          "sdf_steps_warp_max", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
+          "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
 def main(argv=None):
@@ -56,14 +56,21 @@ def main(argv=None):
         return float(tiles.max(axis=(1, 3)).mean())
 
     def fenced(acc):
+        """One fenced measurement: ms (min, median, max), per-pixel and
+        slowest-in-warp counts, GPU bytes of the grid, the SDF state."""
         scene.fractal_tracer.acceleration = acc
         lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
         info = passes["info"]
-        grid_steps = float((info[..., 3] - info[..., 0]).mean())
-        st.warp_max_de = warp_max(info[..., 0])
-        st.warp_max_steps = warp_max(info[..., 3])
-        return (lo, med, hi), st, grid_steps
+        w, h = args.resolution
+        return dict(ms=(lo, med, hi), de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
+                    warp_de=warp_max(info[..., 0]), warp_steps=warp_max(info[..., 3]),
+                    gpu_bytes=st.gpu_bytes - 3 * 16 * w * h,  # less the three pass images
+                    sdf=st.sdf)
+
+    # The engine's own hand-over and re-entry, before the variants change them.
+    handovers = args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
+    reentries = args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]
 
     def run_case(view, iterations):
         s = scene.fractal_tracer
@@ -85,42 +92,42 @@ def main(argv=None):
                         s.mandelbulb_iterations = iterations
                     else:
                         s.pillars_iterations = iterations
-                none_ms, none_st, _ = fenced('NONE')
-                variants = [(h, r) for h in args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
-                            for r in args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]]
-                for handover, reentry in variants:
-                    ft.engine.params.SDF_HANDOVER_VOXELS = handover
-                    ft.engine.params.SDF_REENTRY = reentry == "on"
-                    sdf_ms, st, grid_steps = fenced('SDF')
-                    if st.sdf != "on":
-                        raise RuntimeError("SDF not used: %s" % st.sdf)
-                    gpu_bytes = st.gpu_bytes - 3 * 16 * args.resolution[0] * args.resolution[1]
-                    report(view, preset or "seed view", iterations, levels, handover, reentry, none_ms, none_st,
-                           sdf_ms, st, grid_steps, gpu_bytes, result, meta)
+                none = fenced('NONE')
+                for handover in handovers:
+                    for reentry in reentries:
+                        ft.engine.params.SDF_HANDOVER_VOXELS = handover
+                        ft.engine.params.SDF_REENTRY = reentry == "on"
+                        sdf = fenced('SDF')
+                        if sdf["sdf"] != "on":
+                            raise RuntimeError("SDF not used: %s" % sdf["sdf"])
+                        case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
+                                    levels=levels, handover_voxels=handover, reentry=reentry)
+                        report(case, none, sdf, result, meta)
 
-    def report(view, rules, iterations, levels, handover, reentry, none_ms, none_st, sdf_ms, st, grid_steps, gpu_bytes, result, meta):
-        s = scene.fractal_tracer
+    def report(case, none, sdf, result, meta):
         dense = ft.sdf.bake.dense_bytes(result.region)
-        row = dict(view=view, rules=rules, de_iterations=iterations, levels=levels, handover_voxels=handover, reentry=reentry,
-                   none_ms=round(none_ms[1], 4), sdf_ms=round(sdf_ms[1], 4),
-                   speedup=round(none_ms[1] / sdf_ms[1], 3),
-                   none_de_per_px=round(none_st.mean_evaluations, 3), sdf_de_per_px=round(st.mean_evaluations, 3),
-                   sdf_grid_steps_per_px=round(grid_steps, 3),
-                   none_de_warp_max=round(none_st.warp_max_de, 3), sdf_de_warp_max=round(st.warp_max_de, 3),
-                   sdf_steps_warp_max=round(st.warp_max_steps, 3),
+        row = dict(case,
+                   none_ms=round(none["ms"][1], 4), sdf_ms=round(sdf["ms"][1], 4),
+                   speedup=round(none["ms"][1] / sdf["ms"][1], 3),
+                   none_de_per_px=round(none["de"], 3), sdf_de_per_px=round(sdf["de"], 3),
+                   sdf_grid_steps_per_px=round(sdf["grid"], 3),
+                   none_de_warp_max=round(none["warp_de"], 3), sdf_de_warp_max=round(sdf["warp_de"], 3),
+                   sdf_steps_warp_max=round(sdf["warp_steps"], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
-                   vdb_bytes=os.path.getsize(s.sdf_filepath), gpu_bytes=gpu_bytes, dense_bytes=dense,
-                   memory_share=round(gpu_bytes / dense, 4),
-                   sdf_ms_min=round(sdf_ms[0], 4), sdf_ms_max=round(sdf_ms[2], 4),
-                   none_ms_min=round(none_ms[0], 4), none_ms_max=round(none_ms[2], 4),
+                   vdb_bytes=os.path.getsize(scene.fractal_tracer.sdf_filepath), gpu_bytes=sdf["gpu_bytes"],
+                   dense_bytes=dense, memory_share=round(sdf["gpu_bytes"] / dense, 4),
+                   sdf_ms_min=round(sdf["ms"][0], 4), sdf_ms_max=round(sdf["ms"][2], 4),
+                   none_ms_min=round(none["ms"][0], 4), none_ms_max=round(none["ms"][2], 4),
                    renderer=measure.renderer())
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f re %-3s  NONE %9.2f ms (%6.1f DE/px)  SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)"
-              "  x%.2f  bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
-                  view, rules, iterations, levels, handover, reentry, row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
-                  row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"],
-                  row["bake_backend"], row["vdb_bytes"] / 1e6, gpu_bytes / 1e6, 100 * row["memory_share"]),
+        print("%-30s %-9s it %2d  L%d h%.2f re %-3s  NONE %9.2f ms (%6.1f DE/px)  "
+              "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  bake %.1fs %s  "
+              "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
+                  row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
+                  row["reentry"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
+                  row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"], row["bake_backend"],
+                  row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
 
     for it in args.iterations:
