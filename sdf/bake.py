@@ -149,23 +149,23 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         # it as from the nearest stored brick, and it is empty: the tracer
         # may cross it to its far side (a bound > 0 says so; 0 means "ask the
         # DE"). Unseen bricks near the surface were not baked: they may hold it.
-        gap = brick_gap(list(bricks.keys()) + [tuple(int(x) for x in b) for b in idx[unseen]],
-                        (bx, by, bz)) * BRICK * h
+        may_hold = unseen.reshape(bx, by, bz).copy()
+        for key in bricks:
+            may_hold[key] = True
+        gap = brick_gap(may_hold) * BRICK * h
         empty = ~(inside_c | unseen).reshape(bx, by, bz)
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)
 
 
-def brick_gap(active, shape, reach=4):
+def brick_gap(mask, reach=4):
     """(bx, by, bz) distances, in bricks, from each brick to the nearest
-    brick in `active` (box to box: 0 for neighbours), capped at reach - 1."""
-    mask = np.zeros(shape, dtype=bool)
-    for key in active:
-        mask[key] = True
-    gap = np.full(shape, float(reach - 1))
+    brick where `mask` is set (box to box: 0 for neighbours), capped at
+    reach - 1."""
+    gap = np.full(mask.shape, float(reach - 1))
     pad = np.pad(mask, reach)
-    n = np.array(shape)
+    n = np.array(mask.shape)
     for dx in range(-reach, reach + 1):
         for dy in range(-reach, reach + 1):
             for dz in range(-reach, reach + 1):

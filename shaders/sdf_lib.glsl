@@ -30,12 +30,22 @@ float ft_box_enter(vec3 p, vec3 dir, vec3 lo, vec3 hi)
   return (t_far >= t_near) ? t_near : -1.0;
 }
 
+/* p in voxel units of the grid, and whether that lies inside its box. */
+vec3 ft_sdf_voxel(vec3 p)
+{
+  return (p - P.sdf_origin.xyz) / P.sdf_origin.w;
+}
+
+bool ft_sdf_in_box(vec3 q)
+{
+  return all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(P.sdf_dims.xyz * 8)));
+}
+
 /* Whether the grid says anything at p (inside its box, or the box holds
  * the whole fractal). */
 bool ft_sdf_covers(vec3 p)
 {
-  vec3 q = (p - P.sdf_origin.xyz) / P.sdf_origin.w;
-  return P.sdf_info.z > 0.5 || (all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(P.sdf_dims.xyz * 8))));
+  return P.sdf_info.z > 0.5 || ft_sdf_in_box(ft_sdf_voxel(p));
 }
 
 /* How far the ray may safely step from p: the grid's lower bound, or, in a
@@ -47,8 +57,8 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir)
   ivec3 bricks = P.sdf_dims.xyz;
   vec3 lo = P.sdf_origin.xyz;
   vec3 hi = lo + vec3(bricks * 8) * h;
-  vec3 q = (p - lo) / h;
-  if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(bricks * 8)))) {
+  vec3 q = ft_sdf_voxel(p);
+  if (!ft_sdf_in_box(q)) {
     if (P.sdf_info.z > 0.5) {
       /* The whole fractal is inside: step just into the box, or, if the
        * ray never enters it, past the view distance (a miss). */
