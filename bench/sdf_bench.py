@@ -20,7 +20,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "none_ms", "sdf_ms", "speedup",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms", "speedup",
           "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
@@ -38,6 +38,9 @@ def main(argv=None):
     ap.add_argument("--reentry", nargs="+", choices=("off", "on"), default=None,
                     help="back to the grid where the DE finds the ray far from the surface again "
                          "(default: the engine's)")
+    ap.add_argument("--rounds", nargs="+", default=None,
+                    help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such as "
+                         "8,4,4,4,4,8,16 (engine/rounds.py; default: the engine's); NONE and SDF alike")
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
@@ -62,15 +65,15 @@ def main(argv=None):
         lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
         info = passes["info"]
-        w, h = args.resolution
         return dict(ms=(lo, med, hi), de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
                     warp_de=warp_max(info[..., 0]), warp_steps=warp_max(info[..., 3]),
-                    gpu_bytes=st.gpu_bytes - 3 * 16 * w * h,  # less the three pass images
+                    gpu_bytes=st.grid_bytes,
                     sdf=st.sdf)
 
     # The engine's own hand-over and re-entry, before the variants change them.
     handovers = args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
     reentries = args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]
+    schedules = [ft.engine.rounds.parse(r) for r in args.rounds] if args.rounds else [ft.engine.rounds.BUDGETS]
 
     def run_case(view, iterations):
         s = scene.fractal_tracer
@@ -92,17 +95,20 @@ def main(argv=None):
                         s.mandelbulb_iterations = iterations
                     else:
                         s.pillars_iterations = iterations
-                none = fenced('NONE')
-                for handover in handovers:
-                    for reentry in reentries:
-                        ft.engine.params.SDF_HANDOVER_VOXELS = handover
-                        ft.engine.params.SDF_REENTRY = reentry == "on"
-                        sdf = fenced('SDF')
-                        if sdf["sdf"] != "on":
-                            raise RuntimeError("SDF not used: %s" % sdf["sdf"])
-                        case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
-                                    levels=levels, handover_voxels=handover, reentry=reentry)
-                        report(case, none, sdf, result, meta)
+                for budgets in schedules:
+                    ft.engine.rounds.BUDGETS = budgets
+                    none = fenced('NONE')
+                    for handover in handovers:
+                        for reentry in reentries:
+                            ft.engine.params.SDF_HANDOVER_VOXELS = handover
+                            ft.engine.params.SDF_REENTRY = reentry == "on"
+                            sdf = fenced('SDF')
+                            if sdf["sdf"] != "on":
+                                raise RuntimeError("SDF not used: %s" % sdf["sdf"])
+                            case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
+                                        levels=levels, handover_voxels=handover, reentry=reentry,
+                                        rounds=",".join(map(str, budgets)) or "off")
+                            report(case, none, sdf, result, meta)
 
     def report(case, none, sdf, result, meta):
         dense = ft.sdf.bake.dense_bytes(result.region)
@@ -121,11 +127,11 @@ def main(argv=None):
                    none_ms_min=round(none["ms"][0], 4), none_ms_max=round(none["ms"][2], 4),
                    renderer=measure.renderer())
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f re %-3s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-9s it %2d  L%d h%.2f re %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
-                  row["reentry"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
+                  row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
                   row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"], row["bake_backend"],
                   row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import gpu_resources
 from . import params as params_mod
+from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
 
 PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
@@ -20,11 +21,14 @@ PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
 class FrameStats:
     """What one traced frame cost."""
 
-    def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None):
+    def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None,
+                 grid_bytes=0, rounds=1):
         self.ms = ms
+        self.rounds = rounds  # dispatches of the trace (engine/rounds.py)
         # None (SDF off), 'on', or why the bake was not used this frame.
         self.sdf = sdf
         self.gpu_bytes = gpu_bytes
+        self.grid_bytes = grid_bytes  # of gpu_bytes, the baked SDF's
         self.mean_evaluations = mean_evaluations
         self.width = width
         self.height = height
@@ -39,6 +43,8 @@ class FrameStats:
             text += " | cache %s" % self.cache
         if self.sdf:
             text += " | sdf %s" % self.sdf
+        if self.rounds > 1:
+            text += " | %d rounds" % self.rounds
         return text
 
 
@@ -88,6 +94,7 @@ class DrawCore:
         self._info = None
         self._sums = None
         self.cache = None
+        self.rounds = None
         self.last_stats = None
 
     # -- GPU objects owned by this consumer ------------------------------------
@@ -106,6 +113,7 @@ class DrawCore:
 
     def free(self):
         self._free_cache()
+        self._free_rounds()
         self._fb = None
         self._info = None
         self._sums = None
@@ -118,9 +126,15 @@ class DrawCore:
             self.cache.free()
             self.cache = None
 
+    def _free_rounds(self):
+        if self.rounds is not None:
+            self.rounds.free()
+            self.rounds = None
+
     def gpu_bytes(self):
         w, h = self._size or (0, 0)
-        return w * h * 16 * len(PASS_SLOTS) + (self.cache.gpu_bytes() if self.cache else 0)
+        return (w * h * 16 * len(PASS_SLOTS) + (self.cache.gpu_bytes() if self.cache else 0)
+                + (self.rounds.gpu_bytes() if self.rounds else 0))
 
     @property
     def info(self):
@@ -156,7 +170,11 @@ class DrawCore:
         self._upload(block)
         backend = settings.backend
         sdf = grid is not None and ('REENTRY' if params_mod.SDF_REENTRY else True)
-        shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)
+        budgets = rounds_mod.BUDGETS if (backend == 'COMPUTE' and mode is None
+                                         and settings.fractal != 'MANDELBROT') else ()
+        if not budgets:
+            self._free_rounds()
+            shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
@@ -173,7 +191,9 @@ class DrawCore:
             scatter.uniform_sampler('cache_in', self.cache.images[0])
             scatter.image('reproj', self.cache.reproj)
             gpu.compute.dispatch(scatter, *groups)
-        if backend == 'COMPUTE':
+        if budgets:
+            self._trace_rounds(settings, grid, sdf, budgets, groups)
+        elif backend == 'COMPUTE':
             self._bind_compute(shader, grid, frame, mode)
             gpu.compute.dispatch(shader, *groups)
             if moving:
@@ -205,9 +225,32 @@ class DrawCore:
             mean_evaluations = self._mean_on_gpu(w, h)
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
         stats = FrameStats(ms, mean_evaluations, w, h, backend, cache_state,
-                           self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note)
+                           self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note,
+                           grid.gpu_bytes if grid is not None else 0, len(budgets) + 1 if budgets else 1)
         self.last_stats = stats
         return stats
+
+    def _trace_rounds(self, settings, grid, sdf, budgets, groups):
+        """The frame in rounds (engine/rounds.py): each round's budget of DE
+        steps, then a last round that runs the rays still going to the end."""
+        import gpu
+        if self.rounds is None:
+            self.rounds = rounds_mod.RoundLists()
+        lists = self.rounds
+        lists.ensure(*self._size)
+        # Max Steps + 1 more steps end every ray (ft_march's loop index).
+        for r, budget in enumerate(tuple(budgets) + (settings.max_steps + 1,)):
+            out, into = r % 2, 1 - r % 2
+            lists.counts[out].clear(format='UINT', value=(0,))
+            shader = gpu_resources.trace_shader(settings.fractal, 'COMPUTE', None, sdf, 'LIST' if r else 'FIRST')
+            self._bind_compute(shader, grid, None, None)
+            shader.image('round_out', lists.lists[out])
+            shader.image('round_count_out', lists.counts[out])
+            if r:
+                shader.image('round_in', lists.lists[into])
+                shader.image('round_count_in', lists.counts[into])
+            shader.uniform_int('round_budget', budget)
+            gpu.compute.dispatch(shader, *groups)
 
     @staticmethod
     def _bind_grid(shader, grid):

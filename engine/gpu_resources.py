@@ -49,9 +49,9 @@ def _params_info():
 
 
 @_compiled_once
-def _trace(fractal, stage, cache, sdf):
+def _trace(fractal, stage, cache, sdf, rounds):
     import gpu
-    assembled = shaders.trace_source(fractal, stage, cache, sdf)
+    assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
@@ -74,6 +74,15 @@ def _trace(fractal, stage, cache, sdf):
             # Deferred pixels (RG: pixel index, DE evaluations spent) and their count.
             info.image(5, 'RG32UI', 'UINT_2D', 'cold_list', qualifiers={'READ', 'WRITE'})
             info.image(6, 'R32UI', 'UINT_2D', 'cold_count', qualifiers={'READ', 'WRITE'})
+        if rounds is not None:
+            # Rays still going (engine/rounds.py: two rows of uvec4 an entry)
+            # and their count: written by every round, read by the next.
+            info.image(3, 'RGBA32UI', 'UINT_2D', 'round_out', qualifiers={'WRITE'})
+            info.image(4, 'R32UI', 'UINT_2D', 'round_count_out', qualifiers={'READ', 'WRITE'})
+            info.push_constant('INT', 'round_budget')
+        if rounds == 'LIST':
+            info.image(5, 'RGBA32UI', 'UINT_2D', 'round_in', qualifiers={'READ'})
+            info.image(6, 'R32UI', 'UINT_2D', 'round_count_in', qualifiers={'READ'})
         info.local_group_size(8, 8)
         info.compute_source(assembled.source)
     else:
@@ -89,12 +98,13 @@ def _trace(fractal, stage, cache, sdf):
     return info, assembled
 
 
-def trace_shader(fractal, stage, cache=None, sdf=False):
+def trace_shader(fractal, stage, cache=None, sdf=False, rounds=None):
     """The compiled trace shader for one fractal, stage, temporal-cache mode
     (None, 'SEED', 'REPROJECT', 'REPROJECT_COLD': REPROJECT's pass over the
-    deferred pixels) and baked SDF (False, True, 'REENTRY': shaders.trace_source);
-    each variant is compiled once."""
-    return _trace(fractal, stage, cache, sdf)
+    deferred pixels), baked SDF (False, True, 'REENTRY') and compute round
+    (None, 'FIRST', 'LIST'): shaders.trace_source; each variant is compiled
+    once."""
+    return _trace(fractal, stage, cache, sdf, rounds)
 
 
 @_compiled_once

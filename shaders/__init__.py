@@ -69,19 +69,31 @@ CACHE_DEFINES = {'SEED': ("ACCEL_CACHE_SEED",), 'REPROJECT': ("ACCEL_CACHE_REPRO
                  'REPROJECT_COLD': ("ACCEL_CACHE_REPROJECT", "FT_COLD_PASS")}
 
 
-def trace_source(fractal, stage, cache=None, sdf=False):
+# Compute rounds (trace_comp.glsl FT_ROUNDS): the first over every pixel,
+# the later ones over the list of rays still going.
+ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")}
+
+
+def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
     'REPROJECT_COLD' (compute only); sdf False, True (march the baked grid, then
     the DE) or 'REENTRY' (and back to the grid where the DE finds the ray far
-    from the surface again). Defines are returned with the source (`defines`)."""
+    from the surface again); rounds None (one pass), 'FIRST' or 'LIST'
+    (compute, no cache, a 3D fractal). Defines are returned with the source
+    (`defines`)."""
     if fractal not in FRACTAL_LIBS:
         raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
     if stage not in ('COMPUTE', 'FRAGMENT'):
         raise ValueError("unknown stage %r" % (stage,))
     if cache is not None and (stage != 'COMPUTE' or cache not in CACHE_DEFINES):
         raise ValueError("temporal cache %r needs the compute stage" % (cache,))
+    if rounds is not None:
+        if rounds not in ROUND_DEFINES:
+            raise ValueError("unknown rounds variant %r" % (rounds,))
+        if stage != 'COMPUTE' or cache is not None or fractal == 'MANDELBROT':
+            raise ValueError("compute rounds need the compute stage, no temporal cache and a 3D fractal")
     a = Assembled()
     a.add(FRACTAL_LIBS[fractal])
     if sdf:
@@ -93,6 +105,8 @@ def trace_source(fractal, stage, cache=None, sdf=False):
     if cache is not None:
         a.add("cache_lib.glsl")
         a.defines.extend(CACHE_DEFINES[cache])
+    if rounds is not None:
+        a.defines.extend(ROUND_DEFINES[rounds])
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

@@ -27,7 +27,76 @@ void ft_defer(ivec2 px, float spent)
 }
 #endif
 
-#if defined(FT_COLD_PASS)
+#if defined(FT_ROUNDS)
+/* Rounds (no temporal cache): the first round marches every pixel for
+ * round_budget DE steps; a ray still going is put, with its whole march
+ * state, on a list, and each later round (FT_ROUND_LIST) takes the list's
+ * rays for its budget, the last round until they end. A GPU runs 32-64
+ * rays in lock step, so in one pass a group waits for its slowest ray: the
+ * grazing rays along silhouettes, scattered through most groups. Packed
+ * after each round, the rays still going fill few groups, and the frame
+ * costs closer to the mean ray than to the slowest of each group. Every
+ * ray takes exactly the steps it takes in one pass (ft_march carries its
+ * whole state): only the order of the work changes.
+ *
+ * A list of n entries: entry k's first half at (k % w, k / w), its second
+ * at (k % w, k / w + h) of the 2h-row image. */
+ivec2 ft_round_slot(uint k, int half_index)
+{
+  int w = int(P.resolution.x);
+  return ivec2(int(k) % w, int(k) / w + half_index * int(P.resolution.y));
+}
+
+void ft_round_push(uint pixel, FtMarch m)
+{
+  uint k = imageAtomicAdd(round_count_out, ivec2(0), 1u);
+  imageStore(round_out, ft_round_slot(k, 0),
+             uvec4(pixel, floatBitsToUint(m.t), floatBitsToUint(m.d_prev), floatBitsToUint(m.t_prev)));
+  imageStore(round_out, ft_round_slot(k, 1),
+             uvec4(uint(m.i), floatBitsToUint(m.steps), floatBitsToUint(m.grid_steps), floatBitsToUint(m.t_last)));
+}
+
+void main()
+{
+  int w = int(P.resolution.x);
+  ivec2 px;
+  FtRay ray;
+  FtMarch m;
+#if defined(FT_ROUND_LIST)
+  /* Invocation k takes list entry k; the rest of the grid returns at once. */
+  uint k = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
+  if (k >= imageLoad(round_count_in, ivec2(0)).x) {
+    return;
+  }
+  uvec4 a = imageLoad(round_in, ft_round_slot(k, 0));
+  uvec4 b = imageLoad(round_in, ft_round_slot(k, 1));
+  px = ivec2(int(a.x) % w, int(a.x) / w);
+  ray = ft_camera_ray(vec2(px) + 0.5);
+  m.t = uintBitsToFloat(a.y);
+  m.d_prev = uintBitsToFloat(a.z);
+  m.t_prev = uintBitsToFloat(a.w);
+  m.i = int(b.x);
+  m.steps = uintBitsToFloat(b.y);
+  m.grid_steps = uintBitsToFloat(b.z);
+  m.t_last = uintBitsToFloat(b.w);
+  m.status = 0.0; /* a ray on the list has not hit yet */
+#else
+  px = ivec2(gl_GlobalInvocationID.xy);
+  if (px.x >= w || px.y >= int(P.resolution.y)) {
+    return;
+  }
+  ray = ft_camera_ray(vec2(px) + 0.5);
+  m = ft_march_begin(ray, -1.0, 0);
+#endif
+  if (!ft_march(ray, m, m.i + round_budget)) {
+    ft_round_push(uint(px.y * w + px.x), m);
+    return;
+  }
+  vec4 colour, geom, info;
+  ft_march_end(ray, m, 0, colour, geom, info);
+  ft_store(px, colour, geom, info);
+}
+#elif defined(FT_COLD_PASS)
 void main()
 {
   /* Invocation k takes list entry k; the rest of the grid returns at once. */

@@ -85,14 +85,29 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps)
 }
 #endif
 
+/* A ray's march, as it stands between steps: everything the DE loop
+ * carries from one step to the next, so that a compute round can stop a
+ * ray after a budget of steps and a later round go on with it exactly
+ * (trace_comp.glsl FT_ROUNDS). */
+struct FtMarch {
+  float t;          /* where the next DE is evaluated */
+  float t_last;     /* where the last DE was evaluated: restarting there repeats it exactly */
+  float d_prev;     /* the estimate before, and where: the secant's other end */
+  float t_prev;
+  float steps;      /* DE evaluations of the trace */
+  float grid_steps; /* baked-grid samples */
+  float status;     /* 0 miss (so far), 1 hit */
+  int i;            /* loop index: steps before t_start (a cached ray's) + steps */
+};
+
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
  * cache's conservative start distance along the ray. steps_before: steps a
  * cached ray already spent reaching t_start (they count against Max Steps,
  * so a reused ray stops where an uncached one would). */
-void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour, out vec4 geom, out vec4 info,
-                    out float t_last)
+FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
 {
-  float grid_steps = 0.0;
+  FtMarch m;
+  m.grid_steps = 0.0;
 #ifdef ACCEL_SDF
   /* The seed's hybrid, in two phases: march the baked field while it is
    * further than the hand-over distance, then trace with the DE from there.
@@ -100,14 +115,116 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
    * the grid's code slowed every DE step), and a warp runs each phase
    * together. A ray that leaves the surface's neighbourhood again goes on
    * with the DE, cheap and nearly exact far from the surface, or, with
-   * FT_SDF_REENTRY, through the grid again (see reentry below). */
-  t_start = ft_sdf_march(ray, max(ray.t_min, t_start), grid_steps);
+   * FT_SDF_REENTRY, through the grid again (see reentry in ft_march). */
+  t_start = ft_sdf_march(ray, max(ray.t_min, t_start), m.grid_steps);
 #endif
-  float t = max(ray.t_min, t_start);
-  t_last = t; /* where the last DE was evaluated: restarting there repeats it exactly */
-  float status = 0.0;
+  m.t = max(ray.t_min, t_start);
+  m.t_last = m.t;
+  m.d_prev = 1e30;
+  m.t_prev = m.t;
+  m.steps = 0.0;
+  m.status = 0.0;
+  m.i = steps_before;
+  return m;
+}
+
+#ifndef FRACTAL_2D
+/* Step the ray until it hits, passes the view distance or runs out of Max
+ * Steps (true: the march is over), or until its loop index reaches i_stop
+ * (false: go on later from m). */
+bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
+{
+  /* The seed's loop (figure 4.1): add the estimate, then stop when it was
+   * below the threshold or the ray has gone past the view distance. */
+  int max_steps = P.iparams.x;
+  float step_scale = P.trace.z;
+#ifdef FT_SDF_REENTRY
+  /* Back to the grid once the DE is this far from the surface: well above
+   * anything the DE can read where the grid handed over (hand-over +
+   * lipschitz x half diagonal), so the two do not take turns. */
+  float reentry = 2.0 * (P.sdf_info.y + P.sdf_info.x * 0.8660254 * P.sdf_origin.w);
+  /* Every phase takes at least one DE step (i), so Max Steps bounds them. */
+  for (int phase = 0; phase <= max_steps; phase++) {
+    bool back_to_grid = false;
+#endif /* FT_SDF_REENTRY */
+  for (; m.i <= max_steps && m.i < i_stop; m.i++) {
+    if (m.t >= ray.t_max) {
+      return true; /* a start at or past the view distance (the baked grid's miss) */
+    }
+    vec3 p = ray.origin + ray.dir * m.t;
+    m.t_last = m.t;
+    float d = fractal_de(p);
+    m.steps += 1.0;
+    float t_here = m.t;
+    m.t += d * step_scale;
+    if (d < ft_hit_epsilon(p, m.t)) {
+      m.status = 1.0;
+      return true;
+    }
+    if (P.imode.z == 1 && d < m.d_prev && m.i < max_steps) {
+      /* Secant finish. The estimate falls along the ray about linearly
+       * near a surface, so where the last two extrapolate to zero is close
+       * to the hit, which plain steps reach only geometrically. Aim a little
+       * past it (the root is then bracketed) and accept the point only if
+       * it passes the same hit test: the plain trace could not have passed
+       * a point where the estimate is below epsilon either. The jump is
+       * capped so that a surface it stepped over lies within `reach`
+       * footprints of the hit reported. */
+      float jump = 1.05 * d * (t_here - m.t_prev) / (m.d_prev - d);
+      if (jump > 2.0 * d * step_scale && jump <= P.shade.w * ft_footprint(t_here)) {
+        float tj = t_here + jump;
+        vec3 pj = ray.origin + ray.dir * tj;
+        float dj = fractal_de(pj);
+        m.steps += 1.0;
+        m.i++;
+        if (dj < ft_hit_epsilon(pj, tj)) {
+          m.t = tj;
+          m.t_last = tj;
+          m.status = 1.0;
+          return true;
+        }
+        if (jump <= (d + dj) * step_scale) {
+          /* The two spheres overlap: nothing between them, go on from tj. */
+          t_here = tj;
+          m.t_last = tj;
+          d = dj;
+          m.t = tj + dj * step_scale;
+        }
+        /* else: the jump missed and proves nothing; one estimate wasted. */
+      }
+    }
+    m.t_prev = t_here;
+    m.d_prev = d;
+    if (m.t >= ray.t_max) {
+      return true;
+    }
+#ifdef FT_SDF_REENTRY
+    if (d > reentry && ft_sdf_covers(ray.origin + ray.dir * m.t)) {
+      back_to_grid = true;
+      m.i++;
+      break;
+    }
+#endif
+  }
+#ifdef FT_SDF_REENTRY
+    if (!back_to_grid) {
+      break;
+    }
+    m.t = ft_sdf_march(ray, m.t, m.grid_steps);
+    m.d_prev = 1e30; /* no secant across grid steps */
+  }
+#endif
+  return m.i > max_steps;
+}
+#endif
+
+/* The pass values of a finished march: status, normal, shading. */
+void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out vec4 geom, out vec4 info)
+{
+  float t = m.t;
+  float status = m.status;
+  float steps = m.steps;
   float evaluations = 0.0;
-  float steps = 0.0;
   vec3 normal = vec3(0.0);
 
 #ifdef FRACTAL_2D
@@ -127,92 +244,6 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     }
   }
 #else
-  /* The seed's loop (figure 4.1): add the estimate, then stop when it was
-   * below the threshold or the ray has gone past the view distance. */
-  int max_steps = P.iparams.x;
-  float step_scale = P.trace.z;
-  float d = 0.0;
-  float d_prev = 1e30; /* the estimate before, and where: the secant's other end */
-  float t_prev = t;
-  int i = steps_before;
-#ifdef FT_SDF_REENTRY
-  /* Back to the grid once the DE is this far from the surface: well above
-   * anything the DE can read where the grid handed over (hand-over +
-   * lipschitz x half diagonal), so the two do not take turns. */
-  float reentry = 2.0 * (P.sdf_info.y + P.sdf_info.x * 0.8660254 * P.sdf_origin.w);
-  /* Every phase takes at least one DE step (i), so Max Steps bounds them. */
-  for (int phase = 0; phase <= max_steps; phase++) {
-    if (phase > 0) {
-      t = ft_sdf_march(ray, t, grid_steps);
-      d_prev = 1e30; /* no secant across grid steps */
-    }
-    bool back_to_grid = false;
-#endif /* FT_SDF_REENTRY */
-  for (; i <= max_steps; i++) {
-    if (t >= ray.t_max) {
-      break; /* a start at or past the view distance (the baked grid's miss) */
-    }
-    vec3 p = ray.origin + ray.dir * t;
-    t_last = t;
-    d = fractal_de(p);
-    steps += 1.0;
-    float t_here = t;
-    t += d * step_scale;
-    if (d < ft_hit_epsilon(p, t)) {
-      status = 1.0;
-      break;
-    }
-    if (P.imode.z == 1 && d < d_prev && i < max_steps) {
-      /* Secant finish. The estimate falls along the ray about linearly
-       * near a surface, so where the last two extrapolate to zero is close
-       * to the hit, which plain steps reach only geometrically. Aim a little
-       * past it (the root is then bracketed) and accept the point only if
-       * it passes the same hit test: the plain trace could not have passed
-       * a point where the estimate is below epsilon either. The jump is
-       * capped so that a surface it stepped over lies within `reach`
-       * footprints of the hit reported. */
-      float jump = 1.05 * d * (t_here - t_prev) / (d_prev - d);
-      if (jump > 2.0 * d * step_scale && jump <= P.shade.w * ft_footprint(t_here)) {
-        float tj = t_here + jump;
-        vec3 pj = ray.origin + ray.dir * tj;
-        float dj = fractal_de(pj);
-        steps += 1.0;
-        i++;
-        if (dj < ft_hit_epsilon(pj, tj)) {
-          t = tj;
-          t_last = tj;
-          status = 1.0;
-          break;
-        }
-        if (jump <= (d + dj) * step_scale) {
-          /* The two spheres overlap: nothing between them, go on from tj. */
-          t_here = tj;
-          t_last = tj;
-          d = dj;
-          t = tj + dj * step_scale;
-        }
-        /* else: the jump missed and proves nothing; one estimate wasted. */
-      }
-    }
-    t_prev = t_here;
-    d_prev = d;
-    if (t >= ray.t_max) {
-      break;
-    }
-#ifdef FT_SDF_REENTRY
-    if (d > reentry && ft_sdf_covers(ray.origin + ray.dir * t)) {
-      back_to_grid = true;
-      i++;
-      break;
-    }
-#endif
-  }
-#ifdef FT_SDF_REENTRY
-    if (!back_to_grid) {
-      break;
-    }
-  }
-#endif
   if (status == 0.0 && t < ray.t_max) {
     /* Out of steps (in the DE or the baked grid) short of the view
      * distance: counted as a hit, as the seed did. */
@@ -242,6 +273,18 @@ void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour,
     normal = vec3(0.0);
   }
   geom = vec4(normal, depth);
-  info = vec4(evaluations, t, status, steps + grid_steps);
+  info = vec4(evaluations, t, status, steps + m.grid_steps);
+}
+
+/* A whole trace in one go (fragment entry, temporal cache). */
+void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour, out vec4 geom, out vec4 info,
+                    out float t_last)
+{
+  FtMarch m = ft_march_begin(ray, t_start, steps_before);
+#ifndef FRACTAL_2D
+  ft_march(ray, m, P.iparams.x + 1);
+#endif
+  t_last = m.t_last;
+  ft_march_end(ray, m, steps_before, colour, geom, info);
 }
 #endif

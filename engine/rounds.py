@@ -1,0 +1,51 @@
+"""Compute rounds: a frame traced in several dispatches, each packing the
+rays still going (shaders/trace_comp.glsl FT_ROUNDS says why).
+
+One RoundLists per drawing core, allocated while rounds are in use and
+re-created on resize: two lists (a round reads one and writes the other)
+and their counts. The number of rounds and each round's budget of DE steps
+are fixed before the frame: the GPU never waits for the CPU to read a
+count back. A round's dispatch covers the whole list capacity; past the
+count its invocations return at once."""
+
+# DE steps per ray in each round but the last, which runs the rays still
+# going to the end. Empty: one pass. A short first round already ends most
+# rays (misses far from the fractal, direct hits); later rounds stay short
+# while many rays are left and grow as few are (bench/sdf_bench.py --rounds
+# measures others).
+BUDGETS = ()
+
+
+def parse(text):
+    """'8,4,4' -> (8, 4, 4); 'off' or '' -> () (one pass)."""
+    text = text.strip().lower()
+    if text in ("", "off", "none"):
+        return ()
+    budgets = tuple(int(v) for v in text.split(","))
+    if any(b < 1 for b in budgets):
+        raise ValueError("round budgets must be positive step counts, got %r" % (text,))
+    return budgets
+
+
+class RoundLists:
+    def __init__(self):
+        self.size = None
+        self.lists = None   # two RGBA32UI images, 2h rows: an entry's two halves
+        self.counts = None  # two 1x1 R32UI counters, one per list
+
+    def ensure(self, width, height):
+        import gpu
+        if self.size != (width, height):
+            self.lists = [gpu.types.GPUTexture((width, 2 * height), format='RGBA32UI') for _ in range(2)]
+            self.counts = [gpu.types.GPUTexture((1, 1), format='R32UI') for _ in range(2)]
+            self.size = (width, height)
+
+    def gpu_bytes(self):
+        if self.size is None:
+            return 0
+        w, h = self.size
+        return 2 * (2 * 16 * w * h + 4)
+
+    def free(self):
+        self.lists = self.counts = None
+        self.size = None

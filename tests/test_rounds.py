@@ -1,0 +1,89 @@
+"""Compute rounds (engine/rounds.py): a frame traced in rounds that pack the
+rays still going changes the order of the work on the GPU, never what a ray
+does. Every pass of every pixel equals the one-pass trace's, bit for bit."""
+
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+
+@pytest.fixture
+def rounds(ft):
+    saved = ft.engine.rounds.BUDGETS, ft.engine.params.SDF_REENTRY
+    yield ft.engine.rounds
+    ft.engine.rounds.BUDGETS, ft.engine.params.SDF_REENTRY = saved
+
+
+def _trace(ft, scene, budgets):
+    ft.engine.rounds.BUDGETS = budgets
+    bpy.ops.render.render()
+    _frame, stats, passes = ft.engine.final.last_frame
+    return stats, {k: v.copy() for k, v in passes.items()}
+
+
+def _preset(name):
+    bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", name + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+
+
+@pytest.mark.parametrize("view, preset, acceleration", [
+    ("mandelbulb/default", "Seed", 'NONE'),
+    ("hall_of_pillars/default", "Seed", 'SECANT_LIT'),  # secant finish, normals
+    ("mandelbulb/default", "Final", 'SDF'),  # pixel epsilon
+    ("mandelbulb/default", "Seed", 'SDF_REENTRY'),
+])
+def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    scene.render.resolution_x, scene.render.resolution_y = 96, 54
+    _preset(preset)
+    s = scene.fractal_tracer
+    if acceleration == 'SECANT_LIT':
+        s.secant_finish = True
+        s.shading = 'LIT'
+    elif acceleration != 'NONE':
+        s.sdf_levels = 6
+        s.sdf_filepath = str(tmp_path / "bulb.vdb")
+        assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
+        s.acceleration = 'SDF'
+        ft.engine.params.SDF_REENTRY = acceleration == 'SDF_REENTRY'
+    one_stats, one = _trace(ft, scene, ())
+    # Short rounds of uneven length: rays go through many lists and stop
+    # at every kind of step (first, converging, mid-secant).
+    budgets = (1, 2, 1, 3, 5, 2, 7, 3, 11)
+    many_stats, many = _trace(ft, scene, budgets)
+    assert one_stats.rounds == 1 and many_stats.rounds == len(budgets) + 1
+    if acceleration.startswith('SDF'):
+        assert many_stats.sdf == "on"
+    steps = one["info"][..., 0]
+    assert (steps > 4).mean() > 0.3, "too few rays outlast the rounds to test them"
+    for name in one:
+        assert np.array_equal(one[name], many[name]), "%s pass differs in %d pixels" % (
+            name, int((one[name] != many[name]).any(axis=-1).sum()))
+    assert many_stats.mean_evaluations == one_stats.mean_evaluations
+
+
+def test_rounds_only_where_they_apply(scene, ft, rounds):
+    """The fragment backend, the temporal cache and the 2D Mandelbrot trace
+    in one pass, whatever the budgets."""
+    rounds.BUDGETS = (4, 4)
+    s = scene.fractal_tracer
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].rounds == 3
+    for change in (dict(backend='FRAGMENT'), dict(acceleration='TEMPORAL_CACHE'), dict(fractal='MANDELBROT')):
+        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        for k, v in change.items():
+            setattr(s, k, v)
+        bpy.ops.render.render()
+        assert ft.engine.final.last_frame[1].rounds == 1, change
+
+
+def test_round_budgets_parse(ft):
+    parse = ft.engine.rounds.parse
+    assert parse("off") == () and parse("8,4, 4") == (8, 4, 4)
+    with pytest.raises(ValueError, match="positive"):
+        parse("4,0")
