@@ -47,54 +47,80 @@ ivec2 ft_round_slot(uint k, int half_index)
   return ivec2(int(k) % w, int(k) / w + half_index * int(P.resolution.y));
 }
 
-void ft_round_push(uint pixel, FtMarch m)
-{
-  uint k = imageAtomicAdd(round_count_out, ivec2(0), 1u);
-  imageStore(round_out, ft_round_slot(k, 0),
-             uvec4(pixel, floatBitsToUint(m.t), floatBitsToUint(m.d_prev), floatBitsToUint(m.t_prev)));
-  imageStore(round_out, ft_round_slot(k, 1),
-             uvec4(uint(m.i), floatBitsToUint(m.steps), floatBitsToUint(m.grid_steps), floatBitsToUint(m.t_last)));
-}
+/* The group's rays still going take one run of list entries: one atomic on
+ * the list's count per group, not per ray (one counter for a million rays
+ * would serialise on it), and a warp of the next round takes rays that lay
+ * side by side in this one. */
+shared uint ft_round_going;
+shared uint ft_round_base;
 
 void main()
 {
   int w = int(P.resolution.x);
-  ivec2 px;
+  uint local = gl_LocalInvocationIndex;
+  if (local == 0u) {
+    ft_round_going = 0u;
+  }
+  barrier();
+  ivec2 px = ivec2(0);
   FtRay ray;
   FtMarch m;
+  bool mine;
 #if defined(FT_ROUND_LIST)
-  /* Invocation k takes list entry k; the rest of the grid returns at once. */
-  uint k = gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x) + gl_GlobalInvocationID.x;
-  if (k >= imageLoad(round_count_in, ivec2(0)).x) {
+  /* Group g takes list entries 64 g .. 64 g + 63; groups past the count
+   * return at once (the whole group: no barrier waits for them). */
+  uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+  uint first = group * (gl_WorkGroupSize.x * gl_WorkGroupSize.y);
+  uint count = imageLoad(round_count_in, ivec2(0)).x;
+  if (first >= count) {
     return;
   }
-  uvec4 a = imageLoad(round_in, ft_round_slot(k, 0));
-  uvec4 b = imageLoad(round_in, ft_round_slot(k, 1));
-  px = ivec2(int(a.x) % w, int(a.x) / w);
-  ray = ft_camera_ray(vec2(px) + 0.5);
-  m.t = uintBitsToFloat(a.y);
-  m.d_prev = uintBitsToFloat(a.z);
-  m.t_prev = uintBitsToFloat(a.w);
-  m.i = int(b.x);
-  m.steps = uintBitsToFloat(b.y);
-  m.grid_steps = uintBitsToFloat(b.z);
-  m.t_last = uintBitsToFloat(b.w);
-  m.status = 0.0; /* a ray on the list has not hit yet */
+  uint k = first + local;
+  mine = k < count;
+  if (mine) {
+    uvec4 a = imageLoad(round_in, ft_round_slot(k, 0));
+    uvec4 b = imageLoad(round_in, ft_round_slot(k, 1));
+    px = ivec2(int(a.x) % w, int(a.x) / w);
+    ray = ft_camera_ray(vec2(px) + 0.5);
+    m.t = uintBitsToFloat(a.y);
+    m.d_prev = uintBitsToFloat(a.z);
+    m.t_prev = uintBitsToFloat(a.w);
+    m.i = int(b.x);
+    m.steps = uintBitsToFloat(b.y);
+    m.grid_steps = uintBitsToFloat(b.z);
+    m.t_last = uintBitsToFloat(b.w);
+    m.status = 0.0; /* a ray on the list has not hit yet */
+  }
 #else
   px = ivec2(gl_GlobalInvocationID.xy);
-  if (px.x >= w || px.y >= int(P.resolution.y)) {
-    return;
+  mine = px.x < w && px.y < int(P.resolution.y);
+  if (mine) {
+    ray = ft_camera_ray(vec2(px) + 0.5);
+    m = ft_march_begin(ray, -1.0, 0);
   }
-  ray = ft_camera_ray(vec2(px) + 0.5);
-  m = ft_march_begin(ray, -1.0, 0);
 #endif
-  if (!ft_march(ray, m, m.i + round_budget)) {
-    ft_round_push(uint(px.y * w + px.x), m);
-    return;
+  bool going = false;
+  if (mine) {
+    going = !ft_march(ray, m, m.i + round_budget);
+    if (!going) {
+      vec4 colour, geom, info;
+      ft_march_end(ray, m, 0, colour, geom, info);
+      ft_store(px, colour, geom, info);
+    }
   }
-  vec4 colour, geom, info;
-  ft_march_end(ray, m, 0, colour, geom, info);
-  ft_store(px, colour, geom, info);
+  uint slot = going ? atomicAdd(ft_round_going, 1u) : 0u;
+  barrier();
+  if (local == 0u && ft_round_going > 0u) {
+    ft_round_base = imageAtomicAdd(round_count_out, ivec2(0), ft_round_going);
+  }
+  barrier();
+  if (going) {
+    uint e = ft_round_base + slot;
+    imageStore(round_out, ft_round_slot(e, 0),
+               uvec4(uint(px.y * w + px.x), floatBitsToUint(m.t), floatBitsToUint(m.d_prev), floatBitsToUint(m.t_prev)));
+    imageStore(round_out, ft_round_slot(e, 1),
+               uvec4(uint(m.i), floatBitsToUint(m.steps), floatBitsToUint(m.grid_steps), floatBitsToUint(m.t_last)));
+  }
 }
 #elif defined(FT_COLD_PASS)
 void main()
