@@ -238,18 +238,18 @@ class DrawCore:
             self.rounds = rounds_mod.RoundLists()
         lists = self.rounds
         lists.ensure(*self._size)
+        # Once a frame; then each round zeroes the count the round after it fills.
+        lists.counts.clear(format='UINT', value=(0,))
         # Max Steps + 1 more steps end every ray (ft_march's loop index).
         for r, budget in enumerate(tuple(budgets) + (settings.max_steps + 1,)):
-            out, into = r % 2, 1 - r % 2
-            lists.counts[out].clear(format='UINT', value=(0,))
             shader = gpu_resources.trace_shader(settings.fractal, 'COMPUTE', None, sdf, 'LIST' if r else 'FIRST')
             self._bind_compute(shader, grid, None, None)
-            shader.image('round_out', lists.lists[out])
-            shader.image('round_count_out', lists.counts[out])
+            shader.image('round_out', lists.lists[r % 2])
+            shader.image('round_counts', lists.counts)
             if r:
-                shader.image('round_in', lists.lists[into])
-                shader.image('round_count_in', lists.counts[into])
+                shader.image('round_in', lists.lists[1 - r % 2])
             shader.uniform_int('round_budget', budget)
+            shader.uniform_int('round_index', r)
             gpu.compute.dispatch(shader, *groups)
 
     @staticmethod

@@ -78,11 +78,11 @@ def _trace(fractal, stage, cache, sdf, rounds):
             # Rays still going (engine/rounds.py: two rows of uvec4 an entry)
             # and their count: written by every round, read by the next.
             info.image(3, 'RGBA32UI', 'UINT_2D', 'round_out', qualifiers={'WRITE'})
-            info.image(4, 'R32UI', 'UINT_2D', 'round_count_out', qualifiers={'READ', 'WRITE'})
+            info.image(4, 'R32UI', 'UINT_2D', 'round_counts', qualifiers={'READ', 'WRITE'})
             info.push_constant('INT', 'round_budget')
+            info.push_constant('INT', 'round_index')
         if rounds == 'LIST':
             info.image(5, 'RGBA32UI', 'UINT_2D', 'round_in', qualifiers={'READ'})
-            info.image(6, 'R32UI', 'UINT_2D', 'round_count_in', qualifiers={'READ'})
         info.local_group_size(8, 8)
         info.compute_source(assembled.source)
     else:

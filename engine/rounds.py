@@ -31,20 +31,20 @@ class RoundLists:
     def __init__(self):
         self.size = None
         self.lists = None   # two RGBA32UI images, 2h rows: an entry's two halves
-        self.counts = None  # two 1x1 R32UI counters, one per list
+        self.counts = None  # 3x1 R32UI: the counts take turns (shaders/trace_comp.glsl)
 
     def ensure(self, width, height):
         import gpu
         if self.size != (width, height):
             self.lists = [gpu.types.GPUTexture((width, 2 * height), format='RGBA32UI') for _ in range(2)]
-            self.counts = [gpu.types.GPUTexture((1, 1), format='R32UI') for _ in range(2)]
+            self.counts = gpu.types.GPUTexture((3, 1), format='R32UI')
             self.size = (width, height)
 
     def gpu_bytes(self):
         if self.size is None:
             return 0
         w, h = self.size
-        return 2 * (2 * 16 * w * h + 4)
+        return 2 * 2 * 16 * w * h + 3 * 4
 
     def free(self):
         self.lists = self.counts = None

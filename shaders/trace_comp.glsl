@@ -47,6 +47,15 @@ ivec2 ft_round_slot(uint k, int half_index)
   return ivec2(int(k) % w, int(k) / w + half_index * int(P.resolution.y));
 }
 
+/* Three counts take turns (round_counts, texel x): round r reads the count
+ * of the list it takes at r % 3, counts the rays it puts on the other list
+ * at (r + 1) % 3, and zeroes (r + 2) % 3 for the round after it, which
+ * only round r - 1 had read; no clear between the dispatches. */
+ivec2 ft_round_count(int r)
+{
+  return ivec2(r % 3, 0);
+}
+
 /* The group's rays still going take one run of list entries: one atomic on
  * the list's count per group, not per ray (one counter for a million rays
  * would serialise on it), and a warp of the next round takes rays that lay
@@ -60,6 +69,9 @@ void main()
   uint local = gl_LocalInvocationIndex;
   if (local == 0u) {
     ft_round_going = 0u;
+    if (gl_WorkGroupID.x == 0u && gl_WorkGroupID.y == 0u) {
+      imageStore(round_counts, ft_round_count(round_index + 2), uvec4(0u));
+    }
   }
   barrier();
   ivec2 px = ivec2(0);
@@ -71,7 +83,7 @@ void main()
    * return at once (the whole group: no barrier waits for them). */
   uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
   uint first = group * (gl_WorkGroupSize.x * gl_WorkGroupSize.y);
-  uint count = imageLoad(round_count_in, ivec2(0)).x;
+  uint count = imageLoad(round_counts, ft_round_count(round_index)).x;
   if (first >= count) {
     return;
   }
@@ -111,7 +123,7 @@ void main()
   uint slot = going ? atomicAdd(ft_round_going, 1u) : 0u;
   barrier();
   if (local == 0u && ft_round_going > 0u) {
-    ft_round_base = imageAtomicAdd(round_count_out, ivec2(0), ft_round_going);
+    ft_round_base = imageAtomicAdd(round_counts, ft_round_count(round_index + 1), ft_round_going);
   }
   barrier();
   if (going) {
