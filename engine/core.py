@@ -78,11 +78,19 @@ def sdf_grid(settings):
     return g, "on"
 
 
-def eye_clearance(settings, eye):
-    """Float64 DE at the camera: nothing is nearer to it than this."""
+def eye_clearance(settings, view):
+    """Float64 DE at the camera: nothing is nearer to it than this. Far out
+    the Mandelbulb's estimate outgrows the distance (tests/test_bound.py),
+    so no more than the distance to its bounding ball."""
     from ..sdf import cpu_de
     de = cpu_de.for_settings(settings)
-    return float(de(np.asarray(eye)[None])[0]) if de is not None else 0.0
+    if de is None:
+        return 0.0
+    clearance = float(de(np.asarray(view.eye)[None])[0])
+    radius = params_mod.bounding_radius(settings, view)
+    if radius > 0.0:
+        clearance = min(clearance, max(float(np.linalg.norm(view.eye)) - radius, 0.0))
+    return clearance
 
 
 class DrawCore:
@@ -161,7 +169,7 @@ class DrawCore:
         else:
             if self.cache is None:
                 self.cache = TemporalCache()
-            clearance = eye_clearance(settings, view.eye) if mode == 'REPROJECT' else 0.0
+            clearance = eye_clearance(settings, view) if mode == 'REPROJECT' else 0.0
             frame = self.cache.begin(settings, view, clearance)
         grid, sdf_note = sdf_grid(settings)
         block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)

@@ -25,6 +25,10 @@ SDF_HANDOVER_VOXELS = 0.5
 # grid (shaders/trace_lib.glsl FT_SDF_REENTRY; bench/sdf_bench.py --reentry).
 SDF_REENTRY = False
 
+# Whether rays are cut to the fractal's bounding ball (bounding_radius;
+# tests compare against the uncut trace).
+BOUND_BALL = True
+
 SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 
 
@@ -93,6 +97,30 @@ def fractal_iterations(settings):
     }[settings.fractal]
 
 
+def bounding_radius(settings, view):
+    """Radius of a ball about the origin outside which no ray hits, or 0.
+
+    The Mandelbulb: outside |c| > 2^(1/(power-1)) an orbit grows at every
+    iteration (|z^p + c| >= |z|^p - |c|, and the triplex power keeps
+    |z^p| = |z|^p), and past the escape radius it has escaped; so its
+    surface lies within the smaller of the two, and within the bake's box
+    (sdf/bake.py mandelbulb_half_size), the larger of those is taken. A hit
+    is an estimate below the epsilon, not a point of the set: 2 % and four
+    epsilons (the largest the camera asks for there) more. The pillars
+    fill space: no ball."""
+    if settings.fractal != 'MANDELBULB':
+        return 0.0
+    from ..sdf.bake import mandelbulb_half_size
+    power, escape = settings.mandelbulb_power, settings.mandelbulb_escape_radius
+    radius = max(mandelbulb_half_size(power, escape), min(escape, 2.0 ** (1.0 / (power - 1.0))))
+    if settings.epsilon_mode == 'PIXEL':
+        reach = 1.0 if view.ortho else float(np.linalg.norm(view.eye)) + radius
+        epsilon = settings.epsilon_pixels * view.footprint() * reach
+    else:
+        epsilon = settings.hit_epsilon
+    return 1.02 * radius + 4.0 * epsilon
+
+
 def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0):
     """Bytes of the FractalParams block (std140) for these settings and view.
 
@@ -118,6 +146,7 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         'light': tuple(light) + (settings.fog_density,),
         'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, settings.secant_reach),
         'resolution': (view.width, view.height, bake_voxel, 0.0),
+        'bound': (bounding_radius(settings, view) if BOUND_BALL and not bake_voxel else 0.0, 0.0, 0.0, 0.0),
         'iparams': (settings.max_steps, fractal_iterations(settings),
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,

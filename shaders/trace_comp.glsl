@@ -93,7 +93,7 @@ void main()
     uvec4 a = imageLoad(round_in, ft_round_slot(k, 0));
     uvec4 b = imageLoad(round_in, ft_round_slot(k, 1));
     px = ivec2(int(a.x) % w, int(a.x) / w);
-    ray = ft_camera_ray(vec2(px) + 0.5);
+    ray = ft_trace_ray(vec2(px) + 0.5);
     m.t = uintBitsToFloat(a.y);
     m.d_prev = uintBitsToFloat(a.z);
     m.t_prev = uintBitsToFloat(a.w);
@@ -107,7 +107,7 @@ void main()
   px = ivec2(gl_GlobalInvocationID.xy);
   mine = px.x < w && px.y < int(P.resolution.y);
   if (mine) {
-    ray = ft_camera_ray(vec2(px) + 0.5);
+    ray = ft_trace_ray(vec2(px) + 0.5);
     m = ft_march_begin(ray, -1.0, 0);
   }
 #endif
@@ -145,7 +145,7 @@ void main()
   int w = int(P.resolution.x);
   uvec4 entry = imageLoad(cold_list, ivec2(int(k) % w, int(k) / w));
   ivec2 px = ivec2(int(entry.x) % w, int(entry.x) / w);
-  FtRay ray = ft_camera_ray(vec2(px) + 0.5);
+  FtRay ray = ft_trace_ray(vec2(px) + 0.5);
   vec4 colour, geom, info;
   float t_last;
   ft_trace_pixel(ray, -1.0, 0, colour, geom, info, t_last);
@@ -160,7 +160,7 @@ void main()
   if (px.x >= int(P.resolution.x) || px.y >= int(P.resolution.y)) {
     return;
   }
-  FtRay ray = ft_camera_ray(vec2(px) + 0.5);
+  FtRay ray = ft_trace_ray(vec2(px) + 0.5);
   float t_start = -1.0;
   int steps_before = 0;
 #if defined(ACCEL_CACHE_SEED)

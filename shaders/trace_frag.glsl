@@ -3,5 +3,5 @@
 void main()
 {
   float t_last;
-  ft_trace_pixel(ft_camera_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, 0, out_colour, out_geom, out_info, t_last);
+  ft_trace_pixel(ft_trace_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, 0, out_colour, out_geom, out_info, t_last);
 }

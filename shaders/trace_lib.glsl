@@ -85,6 +85,34 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps)
 }
 #endif
 
+/* The camera ray through a pixel, cut to the fractal's bounding ball
+ * (P.bound.x > 0): outside it no point is a hit, so a ray that misses the
+ * ball is a miss at once and one that leaves it is done. Without the ball a
+ * ray past the Mandelbulb's silhouette takes ~19 DE steps out to the view
+ * distance; 70 % of the seed view's pixels do. A missed ball leaves an
+ * empty span at the view distance, where a miss ends anyway. */
+FtRay ft_trace_ray(vec2 pixel_centre)
+{
+  FtRay ray = ft_camera_ray(pixel_centre);
+  float radius = P.bound.x;
+  if (radius > 0.0) {
+    /* Through the point nearest the centre: no cancellation between two
+     * large squares when the camera is far out. */
+    float b = dot(ray.origin, ray.dir);
+    vec3 q = ray.origin - b * ray.dir;
+    float h2 = radius * radius - dot(q, q);
+    if (h2 < 0.0) {
+      ray.t_min = ray.t_max;
+    }
+    else {
+      float h = sqrt(h2);
+      ray.t_min = max(ray.t_min, -b - h);
+      ray.t_max = max(min(ray.t_max, -b + h), ray.t_min);
+    }
+  }
+  return ray;
+}
+
 /* A ray's march, as it stands between steps: everything the DE loop
  * carries from one step to the next, so that a compute round can stop a
  * ray after a budget of steps and a later round go on with it exactly

@@ -59,7 +59,7 @@ def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, 
     if acceleration.startswith('SDF'):
         assert many_stats.sdf == "on"
     steps = one["info"][..., 0]
-    assert (steps > 4).mean() > 0.3, "too few rays outlast the rounds to test them"
+    assert (steps > 4).mean() > 0.2, "too few rays outlast the rounds to test them"
     for name in one:
         assert np.array_equal(one[name], many[name]), "%s pass differs in %d pixels" % (
             name, int((one[name] != many[name]).any(axis=-1).sum()))
