@@ -100,19 +100,16 @@ def fractal_iterations(settings):
 def bounding_radius(settings, view):
     """Radius of a ball about the origin outside which no ray hits, or 0.
 
-    The Mandelbulb: outside |c| > 2^(1/(power-1)) an orbit grows at every
-    iteration (|z^p + c| >= |z|^p - |c|, and the triplex power keeps
-    |z^p| = |z|^p), and past the escape radius it has escaped; so its
-    surface lies within the smaller of the two, and within the bake's box
-    (sdf/bake.py mandelbulb_half_size), the larger of those is taken. A hit
-    is an estimate below the epsilon, not a point of the set: 2 % and four
-    epsilons (the largest the camera asks for there) more. The pillars
-    fill space: no ball."""
+    The Mandelbulb's surface lies within sdf/bake.py mandelbulb_radius, and
+    so within the box a bake models (mandelbulb_half_size); the larger is
+    taken. A hit is an estimate below the epsilon, not a point of the set:
+    2 % and four epsilons (the largest the camera asks for there) more. The
+    pillars fill space: no ball."""
     if settings.fractal != 'MANDELBULB':
         return 0.0
-    from ..sdf.bake import mandelbulb_half_size
+    from ..sdf.bake import mandelbulb_half_size, mandelbulb_radius
     power, escape = settings.mandelbulb_power, settings.mandelbulb_escape_radius
-    radius = max(mandelbulb_half_size(power, escape), min(escape, 2.0 ** (1.0 / (power - 1.0))))
+    radius = max(mandelbulb_half_size(power, escape), mandelbulb_radius(power, escape))
     if settings.epsilon_mode == 'PIXEL':
         reach = 1.0 if view.ortho else float(np.linalg.norm(view.eye)) + radius
         epsilon = settings.epsilon_pixels * view.footprint() * reach

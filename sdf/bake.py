@@ -19,10 +19,18 @@ import numpy as np
 BRICK = 8
 LIPSCHITZ_SAFETY = 1.25
 
-# The Mandelbulb's bounding ball used when the region is 'BOUNDS' (the seed:
-# half size 1.2 for power 8); low powers swell towards the escape radius.
+def mandelbulb_radius(power, escape):
+    """A ball about the origin holding the Mandelbulb's surface: past
+    2^(1/(power-1)) an orbit grows at every iteration (|z^p + c| >=
+    |z|^p - |c|, and the triplex power keeps |z^p| = |z|^p), and a point past
+    the escape radius has escaped at once."""
+    return min(escape, 2.0 ** (1.0 / (power - 1.0)))
+
+
+# Half size of the box baked when the region is 'BOUNDS': the seed's 1.25
+# (1.2 for power 8), or more where low powers swell towards the escape radius.
 def mandelbulb_half_size(power, escape):
-    return 1.25 if power >= 4.0 else min(max(escape, 1.25), 2.0)
+    return max(1.25, 1.02 * mandelbulb_radius(power, escape))
 
 
 class Region:

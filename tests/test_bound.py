@@ -51,7 +51,7 @@ CASES = [
     (2.0, 16.0, 8, "Seed", 2.0),
     (2.0, 1.5, 16, "Final", 1.0),
     (3.0, 4.0, 6, "Final", 1.0),
-    (4.0, 2.0, 12, "Seed", 1.0),  # the set reaches 1.246: the bake's box is 1.25
+    (4.0, 2.0, 12, "Seed", 1.0),  # the set reaches 1.246, the bound 2^(1/3) = 1.26
     (32.0, 2.0, 4, "Final", 1.0),
 ]
 
