@@ -39,8 +39,9 @@ def main(argv=None):
                     help="back to the grid where the DE finds the ray far from the surface again "
                          "(default: the engine's)")
     ap.add_argument("--rounds", nargs="+", default=None,
-                    help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such as "
-                         "8,4,4,4,4,8,16 (engine/rounds.py; default: the engine's); NONE and SDF alike")
+                    help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
+                         "as 16,16,32,64 (Compact Rays, engine/rounds.py; default: off, as a new scene); "
+                         "NONE and SDF alike")
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
@@ -73,7 +74,8 @@ def main(argv=None):
     # The engine's own hand-over and re-entry, before the variants change them.
     handovers = args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
     reentries = args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]
-    schedules = [ft.engine.rounds.parse(r) for r in args.rounds] if args.rounds else [ft.engine.rounds.BUDGETS]
+    # Compact Rays is off by default: one pass.
+    schedules = [ft.engine.rounds.parse(r) for r in args.rounds] if args.rounds else [()]
 
     def run_case(view, iterations):
         s = scene.fractal_tracer
@@ -96,7 +98,9 @@ def main(argv=None):
                     else:
                         s.pillars_iterations = iterations
                 for budgets in schedules:
-                    ft.engine.rounds.BUDGETS = budgets
+                    s.compact_rays = bool(budgets)
+                    if budgets:
+                        ft.engine.rounds.BUDGETS = budgets
                     none = fenced('NONE')
                     for handover in handovers:
                         for reentry in reentries:

@@ -178,7 +178,7 @@ class DrawCore:
         self._upload(block)
         backend = settings.backend
         sdf = grid is not None and ('REENTRY' if params_mod.SDF_REENTRY else True)
-        budgets = rounds_mod.BUDGETS if (backend == 'COMPUTE' and mode is None
+        budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
                                          and settings.fractal != 'MANDELBROT') else ()
         if not budgets:
             self._free_rounds()

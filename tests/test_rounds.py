@@ -19,7 +19,9 @@ def rounds(ft):
 
 
 def _trace(ft, scene, budgets):
-    ft.engine.rounds.BUDGETS = budgets
+    scene.fractal_tracer.compact_rays = bool(budgets)
+    if budgets:
+        ft.engine.rounds.BUDGETS = budgets
     bpy.ops.render.render()
     _frame, stats, passes = ft.engine.final.last_frame
     return stats, {k: v.copy() for k, v in passes.items()}
@@ -67,11 +69,14 @@ def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, 
 
 
 def test_rounds_only_where_they_apply(scene, ft, rounds):
-    """The fragment backend, the temporal cache and the 2D Mandelbrot trace
-    in one pass, whatever the budgets."""
+    """Rounds when Compact Rays is on; the fragment backend, the temporal
+    cache and the 2D Mandelbrot trace in one pass all the same."""
     rounds.BUDGETS = (4, 4)
     s = scene.fractal_tracer
     bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].rounds == 1, "Compact Rays is off by default"
+    s.compact_rays = True
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].rounds == 3
     for change in (dict(backend='FRAGMENT'), dict(acceleration='TEMPORAL_CACHE'), dict(fractal='MANDELBROT')):

@@ -126,6 +126,9 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
                 col.prop(s, "reproject_margin")
                 col.prop(s, "reproject_dilation")
         layout.prop(s, "backend")
+        row = layout.row()
+        row.active = s.backend == 'COMPUTE' and s.acceleration != 'TEMPORAL_CACHE'
+        row.prop(s, "compact_rays")
         layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')
 
 
