@@ -206,7 +206,22 @@ def after_setting():
 def none_reference():
     STATE["none"] = capture("viewport_none")
     STATE["none_stats"] = ft().engine.viewport.last_stats.mean_evaluations
+    bpy.context.scene.fractal_tracer.compact_rays = True
+    wait_draws(2, compacted)
+
+
+@step
+def compacted():
+    """Compact Rays in the viewport of a Blender with a UI: the rounds'
+    shaders compile there and draw the one-pass image."""
+    import numpy as np
+    e = capture("viewport_compact_rays")
+    stats = ft().engine.viewport.last_stats
+    share = float((np.abs(e - STATE["none"]).max(axis=-1) > 0.0).mean())
+    check("compact_rays_equals_one_pass", share == 0.0 and stats.rounds > 1,
+          "%d rounds, %.3f%% of pixels differ" % (stats.rounds, 100 * share))
     s = bpy.context.scene.fractal_tracer
+    s.compact_rays = False
     s.acceleration = 'TEMPORAL_CACHE'
     s.cache_mode = 'REPROJECT'
     wait_draws(4, cached)
