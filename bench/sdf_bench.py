@@ -20,8 +20,8 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms", "speedup",
-          "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
+          "speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
@@ -135,9 +135,9 @@ def main(argv=None):
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
-                  row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"], row["sdf_de_per_px"],
-                  row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"], row["bake_backend"],
-                  row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
+                  row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
+                  row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"],
+                  row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
 
     for it in args.iterations:

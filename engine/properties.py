@@ -172,7 +172,8 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         description="Trace in rounds of a few steps and pack the rays still going after each, so the GPU waits "
                     "less for the slowest ray of each group (the same image). Pays off on long traces (the "
                     "seed's rules on the Hall of Pillars: 1.35-2.2x faster on an H200); a frame of a "
-                    "millisecond or two pays about 0.3 ms for the extra dispatches and gets slower. Compute only, no temporal cache")
+                    "millisecond or two pays about 0.3 ms for the extra dispatches and gets slower. "
+                    "Compute only, no temporal cache")
 
     sdf_filepath: StringProperty(
         name="SDF File", subtype='FILE_PATH', default="//fractal_sdf.vdb", options=set(),
