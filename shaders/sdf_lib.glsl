@@ -48,10 +48,27 @@ bool ft_sdf_covers(vec3 p)
   return P.sdf_info.z > 0.5 || ft_sdf_in_box(ft_sdf_voxel(p));
 }
 
+/* The brick a march last sampled: most steps near the surface stay in one
+ * brick, and then skip the index fetch that the atlas fetch waits for. */
+struct FtSdfBrick {
+  ivec3 b;        /* brick coordinates, or -1 before the first sample */
+  float bound;    /* the index's lower bound for the brick */
+  ivec3 origin;   /* its first voxel in the atlas; x < 0: not stored */
+};
+
+FtSdfBrick ft_sdf_no_brick()
+{
+  FtSdfBrick c;
+  c.b = ivec3(-1);
+  c.bound = 0.0;
+  c.origin = ivec3(-1);
+  return c;
+}
+
 /* How far the ray may safely step from p: the grid's lower bound, or, in a
  * brick whose bound is positive (no surface anywhere in it), to the brick's
  * far side, whichever is further. */
-float ft_sdf_lower_bound(vec3 p, vec3 dir)
+float ft_sdf_lower_bound(vec3 p, vec3 dir, inout FtSdfBrick last)
 {
   float h = P.sdf_origin.w;
   ivec3 bricks = P.sdf_dims.xyz;
@@ -69,18 +86,26 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir)
   }
   ivec3 v = ivec3(q);
   ivec3 b = v >> 3;
-  vec2 cell = texelFetch(sdf_index, b, 0).rg;
-  if (cell.r < 0.0) {
-    if (cell.g <= 0.0) {
+  if (any(notEqual(b, last.b))) {
+    vec2 cell = texelFetch(sdf_index, b, 0).rg;
+    last.b = b;
+    last.bound = cell.g;
+    last.origin = ivec3(-1);
+    if (cell.r >= 0.0) {
+      int slot = int(cell.r);
+      int ax = P.sdf_dims.w;
+      int ay = P.sdf_atlas.x;
+      last.origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
+    }
+  }
+  if (last.origin.x < 0) {
+    if (last.bound <= 0.0) {
       return 0.0; /* the surface may be here: ask the DE */
     }
     vec3 blo = lo + vec3(b * 8) * h;
-    return max(cell.g, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
+    return max(last.bound, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
   }
-  int slot = int(cell.r);
-  int ax = P.sdf_dims.w;
-  int ay = P.sdf_atlas.x;
-  ivec3 origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
+  ivec3 origin = last.origin;
   /* The nearest centre, less lipschitz x the distance to it (not the
    * seed's whole half diagonal: on average half of it). The largest such
    * term over the 8 centres around p is tighter still, but in a float64
