@@ -8,7 +8,7 @@ import statistics
 import bpy
 
 COLUMNS = ("frame", "ms_median", "ms_min", "ms_max", "repeats", "de_per_pixel",
-           "acceleration", "cache", "gpu_bytes", "width", "height", "backend",
+           "acceleration", "cache", "gpu_bytes", "width", "height", "backend", "rounds",
            "reference_ms", "reference_de_per_pixel", "artefact_rate")
 
 
@@ -33,7 +33,7 @@ class PerfLog:
         last = repeats[-1]
         row = (frame, "%.4f" % statistics.median(ms), "%.4f" % min(ms), "%.4f" % max(ms), len(ms),
                "%.4f" % last.mean_evaluations, settings.acceleration, last.cache or "",
-               last.gpu_bytes, last.width, last.height, last.backend,
+               last.gpu_bytes, last.width, last.height, last.backend, last.rounds,
                "" if reference is None else "%.4f" % reference.ms,
                "" if reference is None else "%.4f" % reference.mean_evaluations,
                "" if artefacts is None else "%.6f" % artefacts)

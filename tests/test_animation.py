@@ -94,6 +94,7 @@ def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
         assert 1.0 < float(r["de_per_pixel"]) < 1000.0
         assert r["acceleration"] == "NONE"
         assert (int(r["width"]), int(r["height"])) == (64, 36)
+        assert int(r["rounds"]) == 1  # Compact Rays off
 
 
 def _render_chunk(blend, out_pattern, start, end, user):
