@@ -1,12 +1,13 @@
-"""Compute rounds: a frame traced in several dispatches, each packing the
-rays still going (shaders/trace_comp.glsl FT_ROUNDS says why).
+"""Compute rounds (the scene's Compact Rays): a frame traced in several
+dispatches, each packing the rays still going (shaders/trace_comp.glsl
+FT_ROUNDS says why).
 
 One RoundLists per drawing core, allocated while rounds are in use and
 re-created on resize: two lists (a round reads one and writes the other)
 and their counts. The number of rounds and each round's budget of DE steps
 are fixed before the frame: the GPU never waits for the CPU to read a
-count back. A round's dispatch covers the whole list capacity; past the
-count its invocations return at once."""
+count back. A round's dispatch covers the whole list capacity; the groups
+past the count return at once."""
 
 # DE steps per ray in each round but the last, which runs the rays still
 # going to the end, when Compact Rays is on. The first round already ends
