@@ -179,7 +179,8 @@ class DrawCore:
         backend = settings.backend
         sdf = grid is not None and ('REENTRY' if params_mod.SDF_REENTRY else True)
         budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
-                                         and settings.fractal != 'MANDELBROT') else ()
+                                         and settings.fractal != 'MANDELBROT'
+                                         and rounds_mod.fit(view.width, view.height)) else ()
         if not budgets:
             self._free_rounds()
             shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)

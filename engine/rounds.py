@@ -30,6 +30,20 @@ def parse(text):
     return budgets
 
 
+# This GPU's largest texture side, read in the first frame that asks.
+max_texture_size = None
+
+
+def fit(width, height):
+    """Whether the lists (width x 2 height texels) fit this GPU's largest
+    texture; if not, the frame is traced in one pass, the same image."""
+    global max_texture_size
+    if max_texture_size is None:
+        import gpu
+        max_texture_size = gpu.capabilities.max_texture_size_get()
+    return max(width, 2 * height) <= max_texture_size
+
+
 class RoundLists:
     def __init__(self):
         self.size = None

@@ -87,6 +87,23 @@ def test_rounds_only_where_they_apply(scene, ft, rounds):
         assert ft.engine.final.last_frame[1].rounds == 1, change
 
 
+def test_rounds_fall_back_to_one_pass_where_the_lists_do_not_fit(scene, ft, rounds):
+    """The lists take 2 x height rows: past the GPU's largest texture the
+    frame is traced in one pass, not refused."""
+    s = scene.fractal_tracer
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    s.compact_rays = True
+    scene.render.resolution_x, scene.render.resolution_y = 8, 64
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].rounds > 1
+    limit = ft.engine.rounds.max_texture_size
+    scene.render.resolution_y = limit // 2 + 8
+    bpy.ops.render.render()
+    _frame, stats, passes = ft.engine.final.last_frame
+    assert stats.rounds == 1 and stats.height == limit // 2 + 8
+    assert (passes["info"][..., 2] == 1).mean() > 0.05
+
+
 def test_round_budgets_parse(ft):
     parse = ft.engine.rounds.parse
     assert parse("off") == () and parse("8,4, 4") == (8, 4, 4)
