@@ -181,7 +181,10 @@ class DrawCore:
         budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
                                          and settings.fractal != 'MANDELBROT'
                                          and rounds_mod.fit(view.width, view.height)) else ()
-        if not budgets:
+        # Shaders are looked up (compiled on first use) before the timed span.
+        if budgets:
+            shader = [gpu_resources.trace_shader(settings.fractal, backend, None, sdf, r) for r in ('FIRST', 'LIST')]
+        else:
             self._free_rounds()
             shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)
         # Frame buffers belong to one GL context: made per call (cheap), kept
@@ -201,7 +204,7 @@ class DrawCore:
             scatter.image('reproj', self.cache.reproj)
             gpu.compute.dispatch(scatter, *groups)
         if budgets:
-            self._trace_rounds(settings, grid, sdf, budgets, groups)
+            self._trace_rounds(settings, grid, shader, budgets, groups)
         elif backend == 'COMPUTE':
             self._bind_compute(shader, grid, frame, mode)
             gpu.compute.dispatch(shader, *groups)
@@ -239,9 +242,10 @@ class DrawCore:
         self.last_stats = stats
         return stats
 
-    def _trace_rounds(self, settings, grid, sdf, budgets, groups):
+    def _trace_rounds(self, settings, grid, shaders, budgets, groups):
         """The frame in rounds (engine/rounds.py): each round's budget of DE
-        steps, then a last round that runs the rays still going to the end."""
+        steps, then a last round that runs the rays still going to the end.
+        shaders: the first round's and the later rounds' variants."""
         import gpu
         if self.rounds is None:
             self.rounds = rounds_mod.RoundLists()
@@ -251,7 +255,7 @@ class DrawCore:
         lists.counts.clear(format='UINT', value=(0,))
         # Max Steps + 1 more steps end every ray (ft_march's loop index).
         for r, budget in enumerate(tuple(budgets) + (settings.max_steps + 1,)):
-            shader = gpu_resources.trace_shader(settings.fractal, 'COMPUTE', None, sdf, 'LIST' if r else 'FIRST')
+            shader = shaders[1 if r else 0]
             self._bind_compute(shader, grid, None, None)
             shader.image('round_out', lists.lists[r % 2])
             shader.image('round_counts', lists.counts)

@@ -52,6 +52,13 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     assert g.activeVoxelCount() < 0.5 * np.prod(meta["ft_dims"])
 
 
+def _sdf_module(ft, name):
+    """A module of the installed extension's sdf package that its __init__
+    does not import."""
+    import importlib
+    return importlib.import_module(ft.__name__ + ".sdf." + name)
+
+
 def _sample(ft, result, p):
     """The engine's sampling rule, from the read-back bake: in an active
     brick, the nearest voxel centre's value minus lipschitz x the distance
@@ -233,9 +240,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.sdf_levels = 5
-    import importlib
-    scene_region = importlib.import_module(ft.__name__ + ".sdf.scene_region")
-    cpu_de = importlib.import_module(ft.__name__ + ".sdf.cpu_de")
+    scene_region, cpu_de = _sdf_module(ft, "scene_region"), _sdf_module(ft, "cpu_de")
     region = scene_region.region_for_scene(scene)
     de = cpu_de.bounded_for_settings(s)
     cpu = ft.sdf.bake.bake(de, region)
@@ -307,9 +312,7 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     s.sdf_distance_limit = 60.0
     s.sdf_levels = 7
     scene.frame_start = scene.frame_end = scene.frame_current
-    import importlib
-    scene_region = importlib.import_module(ft.__name__ + ".sdf.scene_region")
-    cpu_de = importlib.import_module(ft.__name__ + ".sdf.cpu_de")
+    scene_region, cpu_de = _sdf_module(ft, "scene_region"), _sdf_module(ft, "cpu_de")
     region = scene_region.region_for_scene(scene)
     de = cpu_de.bounded_for_settings(s)
     seen = ft.sdf.bake.bake(de, region)
