@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 
+from . import distance
 from .bake import BRICK
 
 
@@ -34,28 +35,6 @@ def stale_reason(meta, settings):
     return None
 
 
-QUANT_LEVELS = 255
-
-
-def quantize(values, band):
-    """Narrow-band distances in [-band, band] to 8-bit codes (nearest)."""
-    q = np.rint((np.clip(values, -band, band) + band) * (QUANT_LEVELS / (2.0 * band)))
-    return q.astype(np.uint8)
-
-
-# Margin of a stored band value, as a share of the band: half an 8-bit step
-# of the atlas plus the half-float rounding of the .vdb (2^-11 relative).
-ROUNDING_MARGIN = 1.0 / QUANT_LEVELS + 1.0 / 2048.0
-
-
-def dequantized_lower_bound(codes, band):
-    """What the sampler reads back from a code, minus the worst rounding of
-    the file and the atlas: never above the baked value
-    (shaders/sdf_lib.glsl does the same)."""
-    step = 2.0 * band / QUANT_LEVELS
-    return codes.astype(np.float64) * step - band - ROUNDING_MARGIN * band
-
-
 # Largest 3D texture side every GL 4.5 driver must give, in bricks.
 _MAX_SIDE = 2048 // BRICK
 
@@ -82,8 +61,9 @@ def atlas_shape(n):
 
 
 class GPUGrid:
-    """Atlas (R8, active bricks side by side) and index (RG32F per brick:
-    atlas slot or -1, and the brick's lower bound) for the tracer."""
+    """Atlas (R8, active bricks side by side: distance codes) and index
+    (RG32F per brick: atlas slot or -1, and the brick's lower bound) for the
+    tracer."""
 
     def __init__(self, result, meta):
         import gpu
@@ -92,23 +72,21 @@ class GPUGrid:
         keys = sorted(result.bricks)
         ax, ay, az = atlas_shape(len(keys))
         band = result.background
+        codes_of, bounds = distance.distance_bricks(result)
         atlas = np.zeros((az * BRICK, ay * BRICK, ax * BRICK), dtype=np.uint8)
         index = np.zeros((bz, by, bx, 2), dtype=np.float32)
         index[..., 0] = -1.0
-        index[..., 1] = result.coarse
+        index[..., 1] = bounds
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
-                quantize(result.bricks[key], band)
+                codes_of[key]
             index[key[2], key[1], key[0], 0] = slot
-        # 8 bits a voxel: inside the narrow band a value only decides where
-        # the DE takes over, so 1/255 of the band is precision enough; the
-        # sampler takes the rounding off, so a sample still never exceeds
-        # the DE. A quarter of float32, in line with OpenVDB's own
-        # quantised codecs.
-        # Blender's Python takes float buffers only: the driver's unorm
-        # conversion rounds code / 255 back to the code (tests/test_sdf.py).
-        codes = atlas.ravel().astype(np.float32) / np.float32(QUANT_LEVELS)
+        # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
+        # line with OpenVDB's own quantised codecs. Blender's Python takes
+        # float buffers only: the driver's unorm conversion rounds code / 255
+        # back to the code (tests/test_sdf.py).
+        codes = atlas.ravel().astype(np.float32) / np.float32(255)
         self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R8',
                                           data=gpu.types.Buffer('FLOAT', codes.size, codes))
         self.index = gpu.types.GPUTexture((bx, by, bz), format='RG32F',

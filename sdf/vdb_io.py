@@ -11,12 +11,15 @@ import numpy as np
 from .bake import BRICK, BakeResult, Region
 
 FORMAT = "fractal_tracer_sdf_1"
-GUARANTEE = ("sample = value at the nearest voxel centre - lipschitz x distance to it; lipschitz = largest "
-             "measured DE change between neighbouring voxels per unit length x 1.25; minus the rounding of "
-             "half-float storage and 8-bit GPU codes over the band (band x (1/255 + 1/2048)). Bricks not stored: "
-             "the DE at the brick's centre - lipschitz x its half diagonal; when lipschitz x voxel half diagonal "
-             "< band only stored bricks hold surface, so a baked brick with nothing in its band is crossed and "
-             "steps at least by its gap to the nearest stored or unbaked brick (sdf_coarse > 0)")
+GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to the surface; lipschitz = "
+             "largest measured DE change between neighbouring voxels per unit length x 1.25. A voxel whose value "
+             "- lipschitz x its half diagonal exceeds a quarter voxel (plus the half-float rounding, band x "
+             "2^-11) holds no point with a DE under a quarter voxel. The tracer steps by the distance from the "
+             "nearest voxel centre to the nearest voxel that may (computed on load, 1/16 voxel codes rounded "
+             "down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
+             "lipschitz x its half diagonal; when lipschitz x voxel half diagonal < band only stored bricks hold "
+             "surface, so a baked brick with nothing in its band is crossed and steps at least by its gap to the "
+             "nearest stored or unbaked brick (sdf_coarse > 0)")
 
 
 class VDBError(ValueError):

@@ -2,10 +2,10 @@
 #define FT_SDF_LIB
 /* Sampling the baked SDF: a brick index (per 8^3 brick: atlas slot or -1,
  * and a lower bound of the distance from anywhere in the brick) and an
- * atlas of the active bricks' voxel-centre values. Every sample is a lower
- * bound of the DE: the DE is lipschitz-continuous (slope measured by the
- * bake), so a stored centre value minus lipschitz x the distance to that
- * centre bounds the DE at p from below; less the 8-bit rounding.
+ * atlas of the stored bricks' distances from each voxel centre to the
+ * nearest voxel that may hold surface (sdf/distance.py). Every sample is a
+ * lower bound of the distance to the surface; the DE is one too, a looser
+ * one, so a sample may exceed the DE: that is the gain.
  * Returns < 0 where the grid knows nothing (outside it): use the DE. */
 
 /* Distance along dir from p (inside the box) to where it leaves the box. */
@@ -98,24 +98,23 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir, inout FtSdfBrick last)
       last.origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
     }
   }
+  float g;
   if (last.origin.x < 0) {
     if (last.bound <= 0.0) {
       return 0.0; /* the surface may be here: ask the DE */
     }
     vec3 blo = lo + vec3(b * 8) * h;
-    return max(last.bound, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
+    g = max(last.bound, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
   }
-  ivec3 origin = last.origin;
-  /* The nearest centre, less lipschitz x the distance to it (not the
-   * seed's whole half diagonal: on average half of it). The largest such
-   * term over the 8 centres around p is tighter still, but in a float64
-   * model of the trace it saved no DE evaluations, for 8 fetches, not 1. */
-  float code = texelFetch(sdf_atlas, origin + (v & 7), 0).r;
-  code -= P.sdf_info.x * length(q - (vec3(v) + 0.5)) * (h / (2.0 * P.sdf_info.w));
-  /* 8-bit codes over [-band, band] (sdf/grid.py quantize): the nearest
-   * code is at most half a step of 2 band / 255 above the value, which the
-   * .vdb's half floats rounded by at most band x 2^-11; take both off. */
-  float band = P.sdf_info.w;
-  return (2.0 * code - 1.0) * band - band * (1.0 / 255.0 + 1.0 / 2048.0);
+  else {
+    /* The nearest centre's distance to the nearest voxel that may hold
+     * surface (sdf/distance.py: 16 codes a voxel, rounded down), less the
+     * distance to that centre: a distance is 1-lipschitz. */
+    float code = texelFetch(sdf_atlas, last.origin + (v & 7), 0).r * (255.0 / 16.0);
+    g = (code - length(q - (vec3(v) + 0.5)) - 1e-4) * h;
+  }
+  /* The distances know only the box: a box that does not hold the whole
+   * fractal ends each step at its face, where the DE takes over. */
+  return (P.sdf_info.z > 0.5) ? g : min(g, ft_box_exit(p, dir, lo, hi));
 }
 #endif

@@ -1,5 +1,5 @@
-"""Baked SDF: a real OpenVDB level set, never above the DE, loadable as a
-Volume, traced to the same image as the DE alone, refused when stale or bad."""
+"""Baked SDF: a real OpenVDB level set, steps that never reach the surface,
+loadable as a Volume, traced to the same image as the DE alone, refused when stale or bad."""
 
 import os
 
@@ -60,39 +60,62 @@ def _sdf_module(ft, name):
 
 
 def _sample(ft, result, p):
-    """The engine's sampling rule, from the read-back bake: in an active
-    brick, the nearest voxel centre's value minus lipschitz x the distance
-    to it; the brick bound elsewhere."""
+    """The engine's sampling rule (shaders/sdf_lib.glsl), from the read-back
+    bake: in a stored brick, the nearest voxel centre's distance code less
+    the distance to that centre; the brick bound elsewhere."""
+    distance = _sdf_module(ft, "distance")
+    codes, bounds = distance.distance_bricks(result)
     r = result.region
     q = (p - r.lo) / r.voxel
     v = q.astype(int)
     b = v // 8
     out = np.empty(len(p))
     for i, (qi, vi, bi) in enumerate(zip(q, v, b)):
-        brick = result.bricks.get(tuple(bi))
+        brick = codes.get(tuple(bi))
         if brick is None:
-            out[i] = result.coarse[bi[2], bi[1], bi[0]]
+            out[i] = bounds[bi[2], bi[1], bi[0]]
             continue
         c = vi - bi * 8
-        code = ft.sdf.grid.quantize(brick[c[2], c[1], c[0]], result.background)
-        value = ft.sdf.grid.dequantized_lower_bound(code, result.background)
-        out[i] = value - result.lipschitz * np.linalg.norm(qi - (vi + 0.5)) * r.voxel
+        out[i] = distance.decoded_lower_bound(brick[c[2], c[1], c[0]], np.linalg.norm(qi - (vi + 0.5)), r.voxel)
     return out
 
 
-def test_sampled_distance_never_exceeds_the_de(scene, tmp_path, ft):
+def _hits(result, below):
+    """Points of a lattice twice as fine as the grid's where the DE is under
+    `below` voxels (the surface, and hits for any epsilon up to that)."""
+    r = result.region
+    n = 2 * np.array(r.dims)
+    axes = [r.lo[i] + (np.arange(n[i]) + 0.5) * r.voxel / 2 for i in range(3)]
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    return lattice[ref.mandelbulb_de(lattice) < below * r.voxel]
+
+
+def _nearest(p, points):
+    nearest = np.full(len(p), np.inf)
+    for part in np.array_split(points, max(1, len(points) // 2000)):
+        nearest = np.minimum(nearest, np.sqrt(((p[:, None, :] - part[None]) ** 2).sum(-1)).min(1))
+    return nearest
+
+
+def test_sampled_distance_never_reaches_the_surface(scene, tmp_path, ft):
+    """A step by the grid's sample never reaches the surface: the sample
+    never exceeds the distance to the nearest point whose DE is under a
+    fifth of a voxel (the distances are made for any hit epsilon up to a
+    quarter). The DE is a lower bound of that distance too, a looser one,
+    and the sample is meant to exceed it."""
     path = _bake(scene, tmp_path)
     result, _meta = ft.sdf.vdb_io.read(path)
     rng = np.random.default_rng(7)
     r = result.region
     p = r.lo + rng.random((20000, 3)) * (r.hi - r.lo) * 0.999
     stored = np.array([tuple(b) in result.bricks for b in ((p - r.lo) / r.voxel).astype(int) // 8])
-    p = p[stored][:4000]
-    d = ref.mandelbulb_de(p)
-    inside = d < 0
+    p = p[stored][:2000]
     s = _sample(ft, result, p)
-    assert (s[~inside] <= d[~inside] + 1e-6).all(), "sample above the DE at %d points" % (s[~inside] > d[~inside]).sum()
-    assert (s > 0).mean() > 0.3  # and it is not trivially zero
+    near = _nearest(p, _hits(result, 0.2))
+    assert (s <= near).all(), "sample beyond the surface at %d points" % (s > near).sum()
+    d = ref.mandelbulb_de(p)
+    # Not trivially small: longer than the DE's own step at a good share.
+    assert (s > 0).mean() > 0.3 and (s > d).mean() > 0.2, ((s > 0).mean(), (s > d).mean())
 
 
 def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
@@ -102,11 +125,7 @@ def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
     path = _bake(scene, tmp_path)
     result, _meta = ft.sdf.vdb_io.read(path)
     r = result.region
-    # Hits for any epsilon up to a tenth of a voxel, on a lattice 2x finer.
-    n = 2 * np.array(r.dims)
-    axes = [r.lo[i] + (np.arange(n[i]) + 0.5) * r.voxel / 2 for i in range(3)]
-    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-    hits = lattice[ref.mandelbulb_de(lattice) < 0.1 * r.voxel]
+    hits = _hits(result, 0.1)
     rng = np.random.default_rng(11)
     p = r.lo + rng.random((20000, 3)) * (r.hi - r.lo) * 0.999
     b = ((p - r.lo) / r.voxel).astype(int) // 8
@@ -118,10 +137,12 @@ def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
     hit_bricks = set(map(tuple, ((hits - r.lo) / r.voxel).astype(int) // 8))
     crossed = set(map(tuple, b[empty]))
     assert crossed and not (crossed & hit_bricks), "%d bricks crossed hold a hit" % len(crossed & hit_bricks)
-    nearest = np.full(len(p), np.inf)
-    for part in np.array_split(hits, max(1, len(hits) // 2000)):
-        nearest = np.minimum(nearest, np.sqrt(((p[:, None, :] - part[None]) ** 2).sum(-1)).min(1))
+    nearest = _nearest(p, hits)
     assert (bound <= nearest).all(), "%d steps reach a hit" % (bound > nearest).sum()
+    # The bounds the tracer gets (raised by the distances) keep to it too.
+    raised = _sample(ft, result, p)
+    assert (raised >= bound).all() and (raised <= nearest).all(), "%d raised steps reach a hit" % (
+        raised > nearest).sum()
 
 
 def test_volume_object_loads_its_grid(scene, tmp_path):
@@ -268,6 +289,7 @@ def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
         return np.array(g.atlas.read().to_list(), dtype=np.float64).ravel(), g
 
     back, g = in_gpu_context(scene, run)
+    stored, _bounds = _sdf_module(ft, "distance").distance_bricks(result)
     ax, ay, az = ft.sdf.grid.atlas_shape(len(result.bricks))
     assert g.atlas_bricks == (ax, ay)
     # read() gives the first z layer of a 3D texture: layer 0 of every brick
@@ -277,22 +299,32 @@ def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
     keys = sorted(result.bricks)
     for slot in range(min(ax * ay, len(keys))):
         sx, sy = slot % ax, slot // ax
-        expected = ft.sdf.grid.quantize(result.bricks[keys[slot]][0], result.background)
+        expected = stored[keys[slot]][0]
         assert (codes[sy * 8:sy * 8 + 8, sx * 8:sx * 8 + 8] == expected).all(), "slot %d" % slot
     # 8 bits a voxel plus the brick index: well under a dense float32 grid.
     assert g.gpu_bytes < 0.25 * ft.sdf.bake.dense_bytes(result.region)
 
 
-def test_quantised_band_never_rises_above_the_baked_value(ft):
-    rng = np.random.default_rng(3)
-    band = 0.037
-    # Baked bricks hold values clipped to the band (sdf/bake.py).
-    v = np.clip(rng.uniform(-2 * band, 2 * band, 100000), -band, band).astype(np.float32)
-    half = v.astype(np.float16).astype(np.float64)  # what the .vdb gives back
-    low = ft.sdf.grid.dequantized_lower_bound(ft.sdf.grid.quantize(half, band), band)
-    assert (low <= v).all()
-    # and gives away no more than its rounding: half a step, the margin, the half float.
-    assert np.abs(low - v).max() < 2.5 * band / 255
+def test_box_distance_is_exact_within_its_window_and_never_above(ft):
+    """The transform the grid's distances come from, against brute force:
+    from every voxel centre to the nearest set voxel's box."""
+    distance = _sdf_module(ft, "distance")
+    rng = np.random.default_rng(5)
+    occ = rng.random((14, 12, 16)) < 0.01
+    window = 4
+    got = distance.box_distance(occ, window)
+    cells = np.argwhere(occ)
+    centres = np.argwhere(np.ones(occ.shape, dtype=bool))
+    gap = np.maximum(np.abs(centres[:, None, :] - cells[None]) - 0.5, 0.0)
+    exact = np.sqrt((gap ** 2).sum(-1)).min(1).reshape(occ.shape)
+    assert (got <= exact + 1e-9).all()
+    near = exact <= window - 0.5
+    assert near.mean() > 0.3 and (~near).any()
+    assert np.allclose(got[near], exact[near])
+    assert np.allclose(got[~near], window - 0.5)
+    # The codes round down.
+    codes = np.floor(np.minimum(got, distance.CAP_VOXELS) * distance.CODES_PER_VOXEL)
+    assert (codes / distance.CODES_PER_VOXEL <= exact + 1e-9).all()
 
 
 @pytest.mark.parametrize("n", [1, 7, 64, 257, 1601, 40000])

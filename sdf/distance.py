@@ -1,0 +1,131 @@
+"""The distance the tracer steps by in the baked grid: a Euclidean distance
+transform of the voxels that may hold surface, made from the level set when
+a bake is loaded.
+
+Why not the level set's own values: they are DE values, and the DE
+underestimates the distance to the surface (by 2-4x near the Mandelbulb's),
+so a step by a value at most the DE is never longer than the DE's own step
+and the grid can only trade DE evaluations one for one for texture fetches.
+The distance to the nearest voxel that may hold surface is a lower bound of
+the true distance, and is as long as the geometry allows.
+
+Which voxels may hold surface: the DE is lipschitz (constant measured by the
+bake), so a voxel whose centre value v has v - lipschitz x half diagonal >
+HIT_VOXELS voxels (less the file's rounding) has no point where the DE is
+below that: no surface, and no hit for any epsilon up to it (the seed's
+1e-4 is a hundredth of a level-8 voxel, the Final preset's 0.25 pixel about
+a tenth at 720 rows). Every
+other voxel of a stored brick, and every voxel of a brick not stored whose
+bound is 0 ("the surface may be here": unbaked, inside the set), may.
+Outside the box nothing is known when it does not hold the whole fractal
+(a camera region): there the tracer cuts each step at the box's face, so
+the segment stepped lies inside it, where only these voxels hold surface.
+
+The bound at a point p: for q the voxel centre nearest p, the distance from
+q to the nearest such voxel's box, less |p - q| (a distance is 1-lipschitz,
+whatever the DE is). Stored in 8 bits, CODES_PER_VOXEL codes a voxel,
+rounded down, capped at CAP_VOXELS (steps further come from the brick index
+or the DE)."""
+
+import math
+
+import numpy as np
+
+from .bake import BRICK
+
+CODES_PER_VOXEL = 16
+HIT_VOXELS = 0.25
+CAP_VOXELS = 255 / CODES_PER_VOXEL
+# Search window of the transform: a box any nearer than the cap lies
+# within it along every axis.
+WINDOW = int(math.ceil(CAP_VOXELS + 0.5))
+_HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
+
+
+def may_hold_surface(result, padding):
+    """(Z, Y, X) bools over the region, `padding` voxels added on each side:
+    where the surface may be."""
+    r = result.region
+    dx, dy, dz = r.dims
+    band = result.background
+    # A stored value is the DE rounded to a half float (sdf/vdb_io.py), at
+    # most band x 2^-11 from it.
+    threshold = (result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS) * r.voxel + band / 2048.0
+    shape = (dz + 2 * padding, dy + 2 * padding, dx + 2 * padding)
+    occ = np.zeros(shape, dtype=bool)
+    inner = occ[padding:padding + dz, padding:padding + dy, padding:padding + dx]
+    # Bricks not stored: [z][y][x] bound > 0 says empty (sdf/bake.py) when
+    # a point with a DE under the threshold has a centre whose value is under
+    # the band (so it is stored), and a brick too far for the bake to fill
+    # has a DE above the band throughout (lipschitz <= 1.5). Else nothing is
+    # known of them.
+    gaps_hold = threshold < band and result.lipschitz <= 1.5
+    empty = (result.coarse > 0.0) if gaps_hold else np.zeros(result.coarse.shape, dtype=bool)
+    unknown = np.repeat(np.repeat(np.repeat(~empty, BRICK, 0), BRICK, 1), BRICK, 2)
+    inner[...] = unknown
+    for (bx, by, bz), values in result.bricks.items():
+        inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK] = \
+            values <= threshold
+    return occ
+
+
+def _min_plus_pass(a, axis, window, big):
+    """Along one axis: out[x] = min over |o| <= window of a[x + o] + w(o), with
+    w(o) = (2 max(|o| - 0.5, 0))^2, a squared box distance in quarter voxels."""
+    out = a.copy()
+    n = a.shape[axis]
+    for o in range(1, window + 1):
+        w = (2 * o - 1) ** 2
+        if o >= n:
+            break
+        lo = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[axis] = slice(0, n - o)
+        hi[axis] = slice(o, n)
+        lo, hi = tuple(lo), tuple(hi)
+        np.minimum(out[lo], a[hi] + w, out=out[lo])
+        np.minimum(out[hi], a[lo] + w, out=out[hi])
+    return np.minimum(out, big, out=out)
+
+
+def box_distance(occ, window=WINDOW):
+    """Distance, in voxels, from every voxel centre to the nearest box of a
+    True voxel: exact up to window - 0.5, and capped there (a window
+    missing the nearest box finds a further one, so the cap is a lower
+    bound). Separable: the squared distance is a sum over the axes."""
+    big = 3 * (2 * window + 1) ** 2
+    sq = np.where(occ, 0, big).astype(np.int32)
+    for axis in (2, 1, 0):
+        sq = _min_plus_pass(sq, axis, window, big)
+    return np.minimum(np.sqrt(sq) * 0.5, window - 0.5)
+
+
+def distance_bricks(result):
+    """({brick key: (8, 8, 8) uint8 codes [z][y][x]}, (bz, by, bx) float32
+    bounds for the bricks not stored, in world units, 0 where the surface
+    may be)."""
+    r = result.region
+    pad = WINDOW
+    occ = may_hold_surface(result, pad)
+    dist = box_distance(occ)
+    dx, dy, dz = r.dims
+    inner = dist[pad:pad + dz, pad:pad + dy, pad:pad + dx]
+    capped = np.minimum(inner, CAP_VOXELS)
+    codes = np.floor(capped * CODES_PER_VOXEL).astype(np.uint8)
+    bricks = {}
+    for key in result.bricks:
+        bx, by, bz = key
+        bricks[key] = codes[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK]
+    # A brick not stored: any of its points is within a voxel's half
+    # diagonal of one of its centres.
+    nz, ny, nx = result.coarse.shape
+    per_brick = capped.reshape(nz, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5))
+    bounds = np.maximum(per_brick - _HALF_DIAGONAL, 0.0) * r.voxel
+    bounds = np.where(result.coarse > 0.0, np.maximum(result.coarse, bounds), 0.0).astype(np.float32)
+    return bricks, bounds
+
+
+def decoded_lower_bound(codes, offset_voxels, voxel):
+    """What the sampler (shaders/sdf_lib.glsl) steps by: the code's distance
+    less the distance to the centre, in world units."""
+    return (codes.astype(np.float64) / CODES_PER_VOXEL - offset_voxels) * voxel
