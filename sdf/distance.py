@@ -98,10 +98,10 @@ def box_distance(occ, window=WINDOW):
     missing the nearest box finds a further one, so the cap is a lower
     bound). Separable: the squared distance is a sum over the axes."""
     big = 3 * (2 * window + 1) ** 2
-    sq = np.where(occ, 0, big).astype(np.int32)
+    sq = np.where(occ, 0, big).astype(np.int16)  # big + the largest weight < 2^15
     for axis in (2, 1, 0):
         sq = _min_plus_pass(sq, axis, window, big)
-    return np.minimum(np.sqrt(sq) * 0.5, window - 0.5)
+    return np.minimum(np.sqrt(sq, dtype=np.float64) * 0.5, window - 0.5)
 
 
 def distance_bricks(result):
