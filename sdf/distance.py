@@ -3,7 +3,7 @@ transform of the voxels that may hold surface, made from the level set when
 a bake is loaded.
 
 Why not the level set's own values: they are DE values, and the DE
-underestimates the distance to the surface (by 2-4x near the Mandelbulb's),
+underestimates the distance to the surface (2-2.5x near the Mandelbulb's),
 so a step by a value at most the DE is never longer than the DE's own step
 and the grid can only trade DE evaluations one for one for texture fetches.
 The distance to the nearest voxel that may hold surface is a lower bound of
@@ -14,9 +14,8 @@ bake), so a voxel whose centre value v has v - lipschitz x half diagonal >
 HIT_VOXELS voxels (less the file's rounding) has no point where the DE is
 below that: no surface, and no hit for any epsilon up to it (the seed's
 1e-4 is a hundredth of a level-8 voxel, the Final preset's 0.25 pixel about
-a tenth at 720 rows). Every
-other voxel of a stored brick, and every voxel of a brick not stored whose
-bound is 0 ("the surface may be here": unbaked, inside the set), may.
+a tenth at 720 rows). Every other voxel of a stored brick, and every voxel
+of a brick not stored and not known empty (unbaked, inside the set), may.
 Outside the box nothing is known when it does not hold the whole fractal
 (a camera region): there the tracer cuts each step at the box's face, so
 the segment stepped lies inside it, where only these voxels hold surface.
