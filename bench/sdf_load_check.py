@@ -1,0 +1,71 @@
+"""Does loading a bake (its distance transform, seconds of CPU inside the
+render) slow the frames after it, NONE included?
+
+    .venv/bin/python bench/sdf_load_check.py --resolution 1280 720
+
+On session 5's H100 every frame after the first SDF frame ran 3-4x slower
+(docs/results/gpu_h100_session5_first_ab.log); on llvmpipe nothing of the
+kind. Prints fenced ms of NONE before and after the transform run outside
+a render, after a pause, and of SDF at two hit margins (HIT_VOXELS), each
+followed by NONE again."""
+import argparse
+import importlib
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import measure  # noqa: E402
+
+ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+args = ap.parse_args()
+bpy, ft, scene, user = measure.start("ft-sdf-load-")
+dist = importlib.import_module(ft.__name__ + ".sdf.distance")
+s = scene.fractal_tracer
+bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+scene.render.resolution_x, scene.render.resolution_y = args.resolution
+scene.render.resolution_percentage = 100
+s.shading = 'SEED'
+bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", "Final.py"),
+                              menu_idname="FRACTAL_TRACER_MT_quality_presets")
+s.mandelbulb_iterations = 12
+s.sdf_levels = 8
+s.sdf_filepath = os.path.join(user, "d.vdb")
+bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
+
+
+def f(acc, label):
+    s.acceleration = acc
+    lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, 20, user)
+    info = passes["info"]
+    print("%-28s %-4s median %.3f ms (min %.3f max %.3f)  DE %.2f grid %.2f" % (
+        label, acc, med, lo, hi, st.mean_evaluations, float((info[..., 3] - info[..., 0]).mean())), flush=True)
+
+
+f('NONE', 'start')
+f('NONE', 'start')
+result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
+t0 = time.time()
+dist.distance_bricks(result)
+print("EDT on CPU %.2f s" % (time.time() - t0))
+f('NONE', 'after CPU EDT')
+f('NONE', 'after CPU EDT')
+time.sleep(3)
+f('NONE', 'after 3 s sleep')
+for hit in (0.25, 0.0):
+    dist.HIT_VOXELS = hit
+    ft.sdf.grid.free()
+    f('SDF', 'hit %.2f' % hit)
+    f('SDF', 'hit %.2f' % hit)
+    f('NONE', 'after SDF hit %.2f' % hit)
+for preset in ("Seed",):
+    bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", preset + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    s.mandelbulb_iterations = 12
+    f('NONE', preset)
+    for hit in (0.25, 0.0):
+        dist.HIT_VOXELS = hit
+        ft.sdf.grid.free()
+        f('SDF', preset + ' hit %.2f' % hit)
+        f('NONE', preset + ' after')
