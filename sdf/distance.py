@@ -103,6 +103,11 @@ def box_distance(occ, window=WINDOW):
     return np.minimum(np.sqrt(sq, dtype=np.float64) * 0.5, window - 0.5)
 
 
+def encode(voxels):
+    """Distances in voxels to 8-bit codes, rounded down (never above)."""
+    return np.floor(np.minimum(voxels, CAP_VOXELS) * CODES_PER_VOXEL).astype(np.uint8)
+
+
 def distance_bricks(result):
     """({brick key: (8, 8, 8) uint8 codes [z][y][x]}, (bz, by, bx) float32
     bounds for the bricks not stored, in world units, 0 where the surface
@@ -114,7 +119,7 @@ def distance_bricks(result):
     dx, dy, dz = r.dims
     inner = dist[pad:pad + dz, pad:pad + dy, pad:pad + dx]
     capped = np.minimum(inner, CAP_VOXELS)
-    codes = np.floor(capped * CODES_PER_VOXEL).astype(np.uint8)
+    codes = encode(capped)
     bricks = {}
     for key in result.bricks:
         bx, by, bz = key

@@ -322,9 +322,10 @@ def test_box_distance_is_exact_within_its_window_and_never_above(ft):
     assert near.mean() > 0.3 and (~near).any()
     assert np.allclose(got[near], exact[near])
     assert np.allclose(got[~near], window - 0.5)
-    # The codes round down.
-    codes = np.floor(np.minimum(got, distance.CAP_VOXELS) * distance.CODES_PER_VOXEL)
-    assert (codes / distance.CODES_PER_VOXEL <= exact + 1e-9).all()
+    # The codes round down, and lose less than a code.
+    decoded = distance.decoded_lower_bound(distance.encode(got), 0.0, 1.0)
+    assert (decoded <= exact + 1e-9).all()
+    assert (exact[near] - decoded[near] < 1.0 / distance.CODES_PER_VOXEL + 1e-9).all()
 
 
 @pytest.mark.parametrize("n", [1, 7, 64, 257, 1601, 40000])
