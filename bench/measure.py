@@ -26,6 +26,17 @@ def start(prefix):
     return bpy, ft, scene, user
 
 
+def init_gpu(bpy, scene):
+    """Render one tiny frame: in background mode Blender's gpu module works
+    outside render() only after that, and bakes then run on the GPU (as in
+    Blender with a UI) instead of numpy."""
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    size = scene.render.resolution_x, scene.render.resolution_y
+    scene.render.resolution_x, scene.render.resolution_y = 16, 16
+    bpy.ops.render.render()
+    scene.render.resolution_x, scene.render.resolution_y = size
+
+
 def renderer():
     import gpu_info
     return gpu_info.renderer

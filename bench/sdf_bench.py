@@ -50,6 +50,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     bpy, ft, scene, user = measure.start("ft-sdf-bench-")
+    measure.init_gpu(bpy, scene)
     rows = []
 
     def warp_max(per_pixel):

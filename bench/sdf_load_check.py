@@ -6,8 +6,8 @@ render) slow the frames after it, NONE included?
 On session 5's H100 every frame after the first SDF frame ran 3-4x slower
 (docs/results/gpu_h100_session5_first_ab.log); on llvmpipe nothing of the
 kind. Prints fenced ms of NONE before and after the transform run outside
-a render, after a pause, and of SDF at two hit margins (HIT_VOXELS), each
-followed by NONE again."""
+a render, after a pause, and of SDF, each followed by NONE again, under the
+Final preset's rules and the seed's."""
 import argparse
 import importlib
 import os
@@ -21,6 +21,7 @@ ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDe
 ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
 args = ap.parse_args()
 bpy, ft, scene, user = measure.start("ft-sdf-load-")
+measure.init_gpu(bpy, scene)
 dist = importlib.import_module(ft.__name__ + ".sdf.distance")
 s = scene.fractal_tracer
 bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
@@ -53,19 +54,13 @@ f('NONE', 'after CPU EDT')
 f('NONE', 'after CPU EDT')
 time.sleep(3)
 f('NONE', 'after 3 s sleep')
-for hit in (0.25, 0.0):
-    dist.HIT_VOXELS = hit
-    ft.sdf.grid.free()
-    f('SDF', 'hit %.2f' % hit)
-    f('SDF', 'hit %.2f' % hit)
-    f('NONE', 'after SDF hit %.2f' % hit)
-for preset in ("Seed",):
-    bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
-    s.mandelbulb_iterations = 12
-    f('NONE', preset)
-    for hit in (0.25, 0.0):
-        dist.HIT_VOXELS = hit
-        ft.sdf.grid.free()
-        f('SDF', preset + ' hit %.2f' % hit)
-        f('NONE', preset + ' after')
+ft.sdf.grid.free()
+f('SDF', 'first')
+f('SDF', 'again')
+f('NONE', 'after SDF')
+bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality", "Seed.py"),
+                              menu_idname="FRACTAL_TRACER_MT_quality_presets")
+s.mandelbulb_iterations = 12
+f('NONE', 'Seed')
+f('SDF', 'Seed')
+f('NONE', 'Seed after SDF')

@@ -145,6 +145,18 @@ def bake_shader(fractal):
 
 
 @_compiled_once
+def points_shader(fractal):
+    """SDF bake, sub-voxel test: DE and inside flag at a batch of points."""
+    assembled = shaders.points_source(fractal)
+    info = _params_info()
+    info.sampler(0, 'FLOAT_2D', 'points')
+    info.image(0, 'RG32F', 'FLOAT_2D', 'out_points', qualifiers={'WRITE'})
+    info.local_group_size(64, 1)
+    info.compute_source(assembled.source)
+    return info, assembled
+
+
+@_compiled_once
 def display_shader():
     """Shows the Combined image in the viewport."""
     import gpu

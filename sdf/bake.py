@@ -81,7 +81,7 @@ class Region:
 
 
 class BakeResult:
-    def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU"):
+    def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU", surface=None):
         self.region = region
         self.band = band                  # narrow-band half width, in voxels
         self.bricks = bricks              # {(bx, by, bz): (8, 8, 8) float32 [z][y][x]}
@@ -89,6 +89,10 @@ class BakeResult:
         self.lipschitz = lipschitz
         self.seconds = seconds
         self.backend = backend
+        # {brick key: (8, 8, 8) bool}: the voxels that may hold surface by
+        # the bake's sub-voxel test (sdf/refine.py); None: not made (a file
+        # from before it), the centre values decide.
+        self.surface = surface
 
     @property
     def background(self):
@@ -104,12 +108,20 @@ def cpu_evaluator(de_bounded, region):
     return evaluate
 
 
-def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="CPU"):
-    """Bake brick by brick; a generator yielding the fraction done and
-    returning the BakeResult (StopIteration.value). de_bounded (float64 CPU)
-    selects the bricks from their centres; evaluate(bricks) fills them
-    (default: the same CPU DE; the GPU bake passes a compute evaluator)."""
+# Share of a bake's progress bar the bricks take; the sub-voxel test the rest
+# (it evaluates about ten times as many points).
+_FILL_SHARE = 0.2
+
+
+def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="CPU", evaluate_points=None):
+    """Bake brick by brick, then test the shell's voxels finer
+    (sdf/refine.py); a generator yielding the fraction done and returning
+    the BakeResult (StopIteration.value). de_bounded (float64 CPU) selects
+    the bricks from their centres; evaluate(bricks) fills them and
+    evaluate_points(points) samples the shell (default: the same CPU DE;
+    the GPU bake passes compute evaluators)."""
     import time
+    from . import refine
     t0 = time.perf_counter()
     evaluate = evaluate or cpu_evaluator(de_bounded, region)
     bx, by, bz = region.bricks
@@ -144,7 +156,7 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
                 lipschitz = max(lipschitz, float(step.max()) / h)
         for b, v in zip(part, vals):
             bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
-        yield min(1.0, (start + len(part)) / total)
+        yield _FILL_SHARE * min(1.0, (start + len(part)) / total)
     lipschitz *= LIPSCHITZ_SAFETY
     # Bricks whose narrow band turned out empty need not be stored.
     bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
@@ -164,7 +176,16 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         empty = ~(inside_c | unseen).reshape(bx, by, bz)
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
-    return BakeResult(region, band, bricks, coarse, lipschitz, time.perf_counter() - t0, backend)
+    result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend)
+    steps = refine.refine_steps(result, evaluate_points or de_bounded)
+    while True:
+        try:
+            yield _FILL_SHARE + (1.0 - _FILL_SHARE) * next(steps)
+        except StopIteration as done:
+            result.surface = done.value
+            break
+    result.seconds = time.perf_counter() - t0
+    return result
 
 
 def brick_gap(mask, reach=4):

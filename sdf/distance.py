@@ -9,13 +9,12 @@ and the grid can only trade DE evaluations one for one for texture fetches.
 The distance to the nearest voxel that may hold surface is a lower bound of
 the true distance, and is as long as the geometry allows.
 
-Which voxels may hold surface: the DE is lipschitz (constant measured by the
-bake), so a voxel whose centre value v has v - lipschitz x half diagonal >
-HIT_VOXELS voxels (less the file's rounding) has no point where the DE is
-below that: no surface, and no hit for any epsilon up to it (the seed's
-1e-4 is a hundredth of a level-8 voxel, the Final preset's 0.25 pixel about
-a tenth at 720 rows). Every other voxel of a stored brick, and every voxel
-of a brick not stored and not known empty (unbaked, inside the set), may.
+Which voxels may hold surface (sdf/refine.py): of a stored brick, those the
+bake's sub-voxel test kept, or, in a file from before it, those whose centre
+value v has v - lipschitz x half diagonal under HIT_VOXELS voxels (plus the
+file's rounding); elsewhere every voxel of a brick not stored and not known
+empty (unbaked, inside the set). The rest hold no point with a DE under
+HIT_VOXELS: no surface, and no hit for any epsilon up to it.
 Outside the box nothing is known when it does not hold the whole fractal
 (a camera region): there the tracer cuts each step at the box's face, so
 the segment stepped lies inside it, where only these voxels hold surface.
@@ -30,10 +29,11 @@ import math
 
 import numpy as np
 
+from . import refine
 from .bake import BRICK
+from .refine import HIT_VOXELS
 
 CODES_PER_VOXEL = 16
-HIT_VOXELS = 0.25
 CAP_VOXELS = 255 / CODES_PER_VOXEL
 # Search window of the transform: a box any nearer than the cap lies
 # within it along every axis.
@@ -49,7 +49,8 @@ def may_hold_surface(result, padding):
     band = result.background
     # A stored value is the DE rounded to a half float (sdf/vdb_io.py), at
     # most band x 2^-11 from it.
-    threshold = (result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS) * r.voxel + band / 2048.0
+    margin = band / 2048.0
+    threshold = (result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS) * r.voxel + margin
     shape = (dz + 2 * padding, dy + 2 * padding, dx + 2 * padding)
     occ = np.zeros(shape, dtype=bool)
     inner = occ[padding:padding + dz, padding:padding + dy, padding:padding + dx]
@@ -67,8 +68,11 @@ def may_hold_surface(result, padding):
     unknown = np.repeat(np.repeat(np.repeat(~empty, BRICK, 0), BRICK, 1), BRICK, 2)
     inner[...] = unknown
     for (bx, by, bz), values in result.bricks.items():
-        inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK] = \
-            values <= threshold
+        if result.surface is not None:
+            holds = result.surface[(bx, by, bz)]
+        else:
+            holds = refine.centre_rule(values, result.lipschitz, r.voxel, margin)
+        inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK] = holds
     return occ
 
 

@@ -1,7 +1,9 @@
 """The baked SDF as an OpenVDB file: a sparse level-set FloatGrid "sdf"
 (narrow band, world transform, metadata saying what was baked and how the
-underestimate is guaranteed) and a coarse FloatGrid "sdf_coarse" of
-per-brick lower bounds. Written and read with Blender's bundled OpenVDB
+underestimate is guaranteed), a coarse FloatGrid "sdf_coarse" of
+per-brick lower bounds and a BoolGrid "sdf_surface" of the voxels that may
+hold surface by the bake's sub-voxel test (sdf/refine.py; files without it
+load, their centre values decide). Written and read with Blender's bundled OpenVDB
 module (`openvdb`, `pyopenvdb` before Blender 4.4)."""
 
 import os
@@ -13,10 +15,12 @@ from .bake import BRICK, BakeResult, Region
 FORMAT = "fractal_tracer_sdf_1"
 GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to the surface; lipschitz = "
              "largest measured DE change between neighbouring voxels per unit length x 1.25. A voxel whose value "
-             "- lipschitz x its half diagonal exceeds a quarter voxel (plus the half-float rounding, band x "
-             "2^-11) holds no point with a DE under a quarter voxel. The tracer steps by the distance from the "
-             "nearest voxel centre to the nearest voxel that may (computed on load, 1/16 voxel codes rounded "
-             "down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
+             "- lipschitz x its half diagonal exceeds a quarter voxel holds no point with a DE under a quarter "
+             "voxel; of the others, sdf_surface keeps those that still may after halving the voxel twice (a cell "
+             "is dropped when its centre's DE - lipschitz x its half diagonal exceeds a quarter voxel, lipschitz "
+             "the bake's or, if steeper, that of the cell and its siblings). The tracer steps by the distance "
+             "from the nearest voxel centre to the nearest voxel that may (computed on load, 1/16 voxel codes "
+             "rounded down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
              "lipschitz x its half diagonal; when lipschitz x voxel half diagonal < band only stored bricks hold "
              "surface, so a baked brick with nothing in its band is crossed and steps at least by its gap to the "
              "nearest stored or unbaked brick (sdf_coarse > 0)")
@@ -88,8 +92,16 @@ def write(path, result, fractal_meta, overwrite=False):
     c.copyFromArray(np.ascontiguousarray(result.coarse.transpose(2, 1, 0)), ijk=(0, 0, 0), tolerance=0.0)
     c.name = "sdf_coarse"
     c.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
+    grids = [g, c]
+    if result.surface is not None:
+        m = vdb.BoolGrid(background=False)
+        for (bx, by, bz), v in result.surface.items():
+            m.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK))
+        m.name = "sdf_surface"
+        m.transform = _transform(vdb, region)
+        grids.append(m)
     try:
-        vdb.write(path, grids=[g, c])
+        vdb.write(path, grids=grids)
     except Exception as ex:
         raise VDBError("could not write %s: %s" % (path, ex)) from ex
     return os.path.getsize(path)
@@ -130,6 +142,14 @@ def read(path):
         raise VDBError("%s has no 'sdf_coarse' grid" % path)
     coarse = np.zeros((bx, by, bz), dtype=np.float32)
     coarse_grid.copyToArray(coarse, ijk=(0, 0, 0))
+    surface = None
+    surface_grid = by_name.get("sdf_surface")
+    if surface_grid is not None:
+        mask = np.zeros((nx, ny, nz), dtype=bool)
+        surface_grid.copyToArray(mask, ijk=(0, 0, 0))
+        blocks = mask.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
+        surface = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
-                        meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""))
+                        meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
+                        surface)
     return result, meta

@@ -120,6 +120,15 @@ def bake_source(fractal):
     return a
 
 
+def points_source(fractal):
+    if fractal not in ('MANDELBULB', 'HALL_OF_PILLARS'):
+        raise ValueError("no distance field to bake for %r" % (fractal,))
+    a = Assembled()
+    a.add(FRACTAL_LIBS[fractal])
+    a.add("points_comp.glsl")
+    return a
+
+
 def reduce_source():
     a = Assembled()
     a.add("reduce_comp.glsl")

@@ -50,6 +50,34 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     assert np.allclose(g.transform.voxelSize(), (h, h, h))
     # Sparse: far fewer voxels than the dense box.
     assert g.activeVoxelCount() < 0.5 * np.prod(meta["ft_dims"])
+    # The voxels that may hold surface, on the same index space.
+    m = {x.name: x for x in grids}["sdf_surface"]
+    assert isinstance(m, vdb.BoolGrid) and np.allclose(m.transform.indexToWorld((0, 0, 0)), lo + h / 2, atol=1e-6)
+    assert 0 < m.activeVoxelCount() < g.activeVoxelCount()
+
+
+def test_sub_voxel_test_keeps_every_voxel_near_a_hit(scene, tmp_path, ft):
+    """The bake's finer test drops voxels the centre values left open, but
+    never one that holds a point with a DE under a fifth of a voxel: random
+    points, no lattice the test samples."""
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    refine = _sdf_module(ft, "refine")
+    r = result.region
+    keys = sorted(result.bricks)
+    kept = np.stack([result.surface[k] for k in keys])
+    centre = refine.centre_rule(np.stack([result.bricks[k] for k in keys]), result.lipschitz, r.voxel)
+    assert not (kept & ~centre).any()
+    assert kept.sum() < 0.9 * centre.sum(), (kept.sum(), centre.sum())  # it drops a share worth having
+    p = _hits(result, 0.2)
+    v = ((p - r.lo) / r.voxel).astype(int)
+    slot = {k: i for i, k in enumerate(keys)}
+    i = np.array([slot.get(tuple(b), -1) for b in v // 8])
+    p, v, i = p[i >= 0], v[i >= 0], i[i >= 0]
+    c = v % 8
+    assert len(p) > 10000
+    missed = ~kept[i, c[:, 2], c[:, 1], c[:, 0]]
+    assert not missed.any(), "%d points near the surface in voxels said empty" % missed.sum()
 
 
 def _sdf_module(ft, name):
@@ -81,20 +109,27 @@ def _sample(ft, result, p):
 
 
 def _hits(result, below):
-    """Points of a lattice twice as fine as the grid's where the DE is under
-    `below` voxels (the surface, and hits for any epsilon up to that)."""
+    """Points where the DE is under `below` voxels (the surface, and hits for
+    any epsilon up to that): of a lattice twice as fine as the grid's, and,
+    since the bake's sub-voxel test samples that lattice's points too, of 2
+    million random ones."""
     r = result.region
     n = 2 * np.array(r.dims)
     axes = [r.lo[i] + (np.arange(n[i]) + 0.5) * r.voxel / 2 for i in range(3)]
     lattice = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-    return lattice[ref.mandelbulb_de(lattice) < below * r.voxel]
+    scattered = r.lo + np.random.default_rng(5).random((2_000_000, 3)) * (r.hi - r.lo)
+    points = np.concatenate([lattice, scattered])
+    return points[ref.mandelbulb_de(points) < below * r.voxel]
 
 
 def _nearest(p, points):
-    nearest = np.full(len(p), np.inf)
-    for part in np.array_split(points, max(1, len(points) // 2000)):
-        nearest = np.minimum(nearest, np.sqrt(((p[:, None, :] - part[None]) ** 2).sum(-1)).min(1))
-    return nearest
+    """Distance from each of p to the nearest of points (Blender's KD-tree)."""
+    from mathutils.kdtree import KDTree
+    tree = KDTree(len(points))
+    for i, q in enumerate(points):
+        tree.insert(q, i)
+    tree.balance()
+    return np.array([tree.find(q)[2] for q in p])
 
 
 def test_sampled_distance_never_reaches_the_surface(scene, tmp_path, ft):
@@ -267,14 +302,20 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
-        return ft.sdf.bake.bake(de, region, evaluate=ft.sdf.gpu_bake.gpu_evaluator(s, region), backend="GPU")
+        return ft.sdf.bake.bake(de, region, evaluate=ft.sdf.gpu_bake.gpu_evaluator(s, region), backend="GPU",
+                                evaluate_points=ft.sdf.gpu_bake.gpu_point_evaluator(s))
 
     gpu = in_gpu_context(scene, run)
     assert gpu.backend == "GPU" and set(gpu.bricks) == set(cpu.bricks)
-    a = np.stack([cpu.bricks[k] for k in sorted(cpu.bricks)])
-    b = np.stack([gpu.bricks[k] for k in sorted(cpu.bricks)])
+    keys = sorted(cpu.bricks)
+    a = np.stack([cpu.bricks[k] for k in keys])
+    b = np.stack([gpu.bricks[k] for k in keys])
     # float32 on the GPU: a few voxels on the set's boundary classify differently.
     assert (np.abs(a - b) <= 1e-4).mean() > 0.995
+    # The sub-voxel test too (shaders/points_comp.glsl against numpy).
+    sa = np.stack([cpu.surface[k] for k in keys])
+    sb = np.stack([gpu.surface[k] for k in keys])
+    assert (sa == sb).mean() > 0.995 and sa.sum() < 0.9 * np.prod(sa.shape)
 
 
 def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
