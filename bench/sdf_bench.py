@@ -30,6 +30,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     ap.add_argument("--levels", type=int, nargs="+", default=[8])
+    ap.add_argument("--band", type=float, default=None,
+                    help="narrow-band half width in voxels (default: the scene's); above lipschitz x half a "
+                         "voxel diagonal, or bricks left out of the band cannot be crossed (level 9 measures "
+                         "lipschitz 2.4: band 3)")
     ap.add_argument("--handover", type=float, nargs="+", default=None,
                     help="grid-to-DE hand-over distances in voxels to compare (default: the engine's)")
     ap.add_argument("--iterations", type=int, nargs="+", default=[4, 8, 12, 16])
@@ -86,6 +90,8 @@ def main(argv=None):
         for levels in args.levels:
             s.sdf_levels = levels
             s.sdf_filepath = os.path.join(user, "bench.vdb")
+            if args.band:
+                s.sdf_band = args.band
             bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
             result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
             for preset in args.presets or [None]:

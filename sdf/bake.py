@@ -81,7 +81,8 @@ class Region:
 
 
 class BakeResult:
-    def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU", surface=None):
+    def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU", surface=None,
+                 reach=1.5):
         self.region = region
         self.band = band                  # narrow-band half width, in voxels
         self.bricks = bricks              # {(bx, by, bz): (8, 8, 8) float32 [z][y][x]}
@@ -93,6 +94,9 @@ class BakeResult:
         # the bake's sub-voxel test (sdf/refine.py); None: not made (a file
         # from before it), the centre values decide.
         self.surface = surface
+        # Bricks whose centre's DE exceeded reach x the brick half diagonal
+        # + the band were not filled (1.5 in files from before it was kept).
+        self.reach = reach
 
     @property
     def background(self):
@@ -111,6 +115,9 @@ def cpu_evaluator(de_bounded, region):
 # Share of a bake's progress bar the bricks take; the sub-voxel test the rest
 # (it evaluates about ten times as many points).
 _FILL_SHARE = 0.2
+# Passes of the brick fill at most (each widening the reach to the lipschitz
+# measured; two suffice at levels 8 and 9).
+_FILL_PASSES = 4
 
 
 def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="CPU", evaluate_points=None):
@@ -131,38 +138,54 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
     idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
     centres = region.lo + (idx + 0.5) * BRICK * h
     d_c, inside_c = de_bounded(centres)
-    near = np.abs(d_c) <= 1.5 * brick_half_diag + band * h
-    unseen = np.zeros(len(idx), dtype=bool)
+    seen = np.ones(len(idx), dtype=bool)
     if region.seen is not None:
         # One brick of margin: an empty brick just inside a frustum then
         # keeps its gap (unseen bricks count as "surface may be here").
-        unseen = near & ~region.seen(centres, brick_half_diag + BRICK * h)
-    active = idx[near & ~unseen]
+        seen = region.seen(centres, brick_half_diag + BRICK * h)
+    # A brick is filled when its centre's DE is within `reach` x its half
+    # diagonal + the band: one further out holds no DE under the band as
+    # long as lipschitz <= reach. The DE steepens on finer lattices (level
+    # 8 measures 1.6, level 9 2.4), so when the bake measures more than
+    # `reach`, the bricks within the new reach are filled too, until it holds.
+    reach = 1.5
+    filled = np.zeros(len(idx), dtype=bool)
     bricks = {}
     lipschitz = 1.0
-    total = max(len(active), 1)
     yield 0.0
-    for start in range(0, len(active), chunk):
-        part = active[start:start + chunk]
-        d, inside = evaluate(part)
-        d = np.where(inside, -band * h, d)
-        vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
-        outside = ~inside.reshape(vals.shape)
-        # Largest DE change between outside neighbours, per unit length.
-        for axis in (1, 2, 3):
-            both = np.logical_and(np.take(outside, range(1, BRICK), axis), np.take(outside, range(BRICK - 1), axis))
-            step = np.abs(np.diff(vals, axis=axis))[both]
-            if step.size:
-                lipschitz = max(lipschitz, float(step.max()) / h)
-        for b, v in zip(part, vals):
-            bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
-        yield _FILL_SHARE * min(1.0, (start + len(part)) / total)
+    for _ in range(_FILL_PASSES):
+        near = np.abs(d_c) <= reach * brick_half_diag + band * h
+        unseen = near & ~seen
+        todo = near & seen & ~filled
+        active = idx[todo]
+        before = int(filled.sum())
+        total = max(len(active) + before, 1)
+        for start in range(0, len(active), chunk):
+            part = active[start:start + chunk]
+            d, inside = evaluate(part)
+            d = np.where(inside, -band * h, d)
+            vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
+            outside = ~inside.reshape(vals.shape)
+            # Largest DE change between outside neighbours, per unit length.
+            for axis in (1, 2, 3):
+                both = np.logical_and(np.take(outside, range(1, BRICK), axis),
+                                      np.take(outside, range(BRICK - 1), axis))
+                step = np.abs(np.diff(vals, axis=axis))[both]
+                if step.size:
+                    lipschitz = max(lipschitz, float(step.max()) / h)
+            for b, v in zip(part, vals):
+                bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
+            yield _FILL_SHARE * min(1.0, (before + start + len(part)) / total)
+        filled |= todo
+        if lipschitz * LIPSCHITZ_SAFETY <= reach:
+            break
+        reach = lipschitz * LIPSCHITZ_SAFETY
     lipschitz *= LIPSCHITZ_SAFETY
     # Bricks whose narrow band turned out empty need not be stored.
     bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
     # Coarse lower bounds: the distance from any point of a brick to the surface.
     coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
-    if lipschitz * 0.5 * math.sqrt(3.0) < band:
+    if lipschitz * 0.5 * math.sqrt(3.0) < band and lipschitz <= reach:
         # A surface point lies within half a diagonal of a voxel centre, whose
         # DE is then below lipschitz x half diagonal < band: only stored
         # bricks can hold surface, so an outside brick is at least as far from
@@ -176,7 +199,7 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         empty = ~(inside_c | unseen).reshape(bx, by, bz)
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
-    result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend)
+    result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
     steps = refine.refine_steps(result, evaluate_points or de_bounded)
     while True:
         try:

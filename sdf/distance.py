@@ -57,13 +57,14 @@ def may_hold_surface(result, padding):
     # Bricks not stored, [z][y][x]: a bound > 0 (sdf/bake.py) is a brick the
     # bake left empty, whose voxels all had values of at least the band (so
     # a DE >= band - lipschitz x half diagonal), or one too far to fill,
-    # whose centre's DE exceeded 1.5 brick half diagonals + the band. Either
+    # whose centre's DE exceeded reach brick half diagonals + the band. Either
     # is empty of DEs under HIT_VOXELS when both bounds exceed it. Else
     # nothing is known of them.
     l = result.lipschitz
     brick_half_diagonal = _HALF_DIAGONAL * BRICK
     gaps_hold = (threshold < band and
-                 min(result.band - l * _HALF_DIAGONAL, (1.5 - l) * brick_half_diagonal + result.band) > HIT_VOXELS)
+                 min(result.band - l * _HALF_DIAGONAL,
+                     (result.reach - l) * brick_half_diagonal + result.band) > HIT_VOXELS)
     empty = (result.coarse > 0.0) if gaps_hold else np.zeros(result.coarse.shape, dtype=bool)
     unknown = np.repeat(np.repeat(np.repeat(~empty, BRICK, 0), BRICK, 1), BRICK, 2)
     inner[...] = unknown

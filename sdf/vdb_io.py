@@ -22,8 +22,9 @@ GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to 
              "from the nearest voxel centre to the nearest voxel that may (computed on load, 1/16 voxel codes "
              "rounded down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
              "lipschitz x its half diagonal; when lipschitz x voxel half diagonal < band only stored bricks hold "
-             "surface, so a baked brick with nothing in its band is crossed and steps at least by its gap to the "
-             "nearest stored or unbaked brick (sdf_coarse > 0)")
+             "surface (bricks are filled where the centre's DE is within ft_fill_reach >= lipschitz brick half "
+             "diagonals + the band), so a baked brick with nothing in its band is crossed and steps at least by "
+             "its gap to the nearest stored or unbaked brick (sdf_coarse > 0)")
 
 
 class VDBError(ValueError):
@@ -81,7 +82,7 @@ def write(path, result, fractal_meta, overwrite=False):
     meta = dict(fractal_meta)
     meta.update({
         "ft_format": FORMAT, "ft_voxel_size": float(region.voxel), "ft_band_voxels": float(result.band),
-        "ft_lipschitz": float(result.lipschitz), "ft_guarantee": GUARANTEE,
+        "ft_lipschitz": float(result.lipschitz), "ft_fill_reach": float(result.reach), "ft_guarantee": GUARANTEE,
         "ft_contains_fractal": int(region.contains_fractal),
         "ft_origin": tuple(float(x) for x in region.lo), "ft_dims": tuple(int(x) for x in region.dims),
         "ft_bake_seconds": float(result.seconds), "ft_bake_backend": result.backend,
@@ -151,5 +152,5 @@ def read(path):
         surface = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
-                        surface)
+                        surface, meta.get("ft_fill_reach", 1.5))
     return result, meta

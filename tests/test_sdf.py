@@ -407,3 +407,30 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     da, db = a["Depth"][..., 0][both], b["Depth"][..., 0][both]
     assert (np.abs(da - db) <= da * PIXEL_ANGLE).mean() >= 0.99
     assert b["Steps"].mean() < 0.95 * a["Steps"].mean()  # the grid is used: fewer DE evaluations
+
+
+def test_bake_fills_every_brick_in_band_where_the_de_is_steep(ft):
+    """The bake picks the bricks to fill from their centres' DE, assuming a
+    lipschitz constant; where it measures a steeper one it widens its reach
+    and fills the bricks it had passed over: every voxel centre with a value
+    in the band lies in a stored brick. A DE three times as steep as the
+    Mandelbulb's (a stand-in for the steepening seen on finer lattices)."""
+    bake = ft.sdf.bake
+    cpu_de = _sdf_module(ft, "cpu_de")
+
+    def steep(p):
+        d, inside = cpu_de.mandelbulb(p, 8.0, 4, 2.0, bounded=True)
+        return 3.0 * d, inside
+
+    region = bake.Region.from_box((-1.25,) * 3, (1.25,) * 3, levels=5, contains_fractal=True)
+    result = bake.bake(steep, region)
+    assert result.lipschitz > 2.0 and result.reach >= result.lipschitz, (result.lipschitz, result.reach)
+    h = region.voxel
+    n = np.array(region.dims)
+    axes = [region.lo[i] + (np.arange(n[i]) + 0.5) * h for i in range(3)]
+    centres = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    d, inside = steep(centres)
+    in_band = ~inside & (np.abs(d) < result.band * h)
+    bricks = set(map(tuple, ((centres[in_band] - region.lo) / h).astype(int) // 8))
+    missing = bricks - set(result.bricks)
+    assert not missing, "%d bricks with band values not stored" % len(missing)
