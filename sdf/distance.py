@@ -41,38 +41,45 @@ WINDOW = int(math.ceil(CAP_VOXELS + 0.5))
 _HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
 
 
+def _margin(result):
+    # A stored value is the DE rounded to a half float (sdf/vdb_io.py), at
+    # most band x 2^-11 from it.
+    return result.background / 2048.0
+
+
+def gaps_hold(result):
+    """Whether the bricks not stored with a bound > 0 (sdf/bake.py) are known
+    to hold no DE under HIT_VOXELS: bricks the bake left empty, whose voxels
+    all had values of at least the band (so a DE >= band - lipschitz x half
+    diagonal), and bricks too far to fill, whose centre's DE exceeded reach
+    brick half diagonals + the band."""
+    l = result.lipschitz
+    h = result.region.voxel
+    return min(result.band - l * _HALF_DIAGONAL - _margin(result) / h,
+               (result.reach - l) * _HALF_DIAGONAL * BRICK + result.band) > HIT_VOXELS
+
+
+def narrowest_band(result):
+    """The band, in voxels, under which gaps_hold fails for this bake's lipschitz."""
+    return result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS + _margin(result) / result.region.voxel
+
+
 def may_hold_surface(result, padding):
     """(Z, Y, X) bools over the region, `padding` voxels added on each side:
     where the surface may be."""
     r = result.region
     dx, dy, dz = r.dims
-    band = result.background
-    # A stored value is the DE rounded to a half float (sdf/vdb_io.py), at
-    # most band x 2^-11 from it.
-    margin = band / 2048.0
-    threshold = (result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS) * r.voxel + margin
     shape = (dz + 2 * padding, dy + 2 * padding, dx + 2 * padding)
     occ = np.zeros(shape, dtype=bool)
     inner = occ[padding:padding + dz, padding:padding + dy, padding:padding + dx]
-    # Bricks not stored, [z][y][x]: a bound > 0 (sdf/bake.py) is a brick the
-    # bake left empty, whose voxels all had values of at least the band (so
-    # a DE >= band - lipschitz x half diagonal), or one too far to fill,
-    # whose centre's DE exceeded reach brick half diagonals + the band. Either
-    # is empty of DEs under HIT_VOXELS when both bounds exceed it. Else
-    # nothing is known of them.
-    l = result.lipschitz
-    brick_half_diagonal = _HALF_DIAGONAL * BRICK
-    gaps_hold = (threshold < band and
-                 min(result.band - l * _HALF_DIAGONAL,
-                     (result.reach - l) * brick_half_diagonal + result.band) > HIT_VOXELS)
-    empty = (result.coarse > 0.0) if gaps_hold else np.zeros(result.coarse.shape, dtype=bool)
+    empty = (result.coarse > 0.0) if gaps_hold(result) else np.zeros(result.coarse.shape, dtype=bool)
     unknown = np.repeat(np.repeat(np.repeat(~empty, BRICK, 0), BRICK, 1), BRICK, 2)
     inner[...] = unknown
     for (bx, by, bz), values in result.bricks.items():
         if result.surface is not None:
             holds = result.surface[(bx, by, bz)]
         else:
-            holds = refine.centre_rule(values, result.lipschitz, r.voxel, margin)
+            holds = refine.centre_rule(values, result.lipschitz, r.voxel, _margin(result))
         inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK] = holds
     return occ
 

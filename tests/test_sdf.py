@@ -210,6 +210,19 @@ def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
     assert b["Steps"].mean() < a["Steps"].mean()  # fewer DE evaluations
 
 
+def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
+    """A band under lipschitz x half a voxel diagonal leaves the tracer no
+    bricks it may cross: the bake says so, and by how much to widen it."""
+    scene.fractal_tracer.sdf_band = 1.0
+    _bake(scene, tmp_path, overwrite=True)
+    out = capfd.readouterr()
+    assert "too narrow" in out.out + out.err
+    scene.fractal_tracer.sdf_band = 2.0
+    _bake(scene, tmp_path, overwrite=True)
+    out = capfd.readouterr()
+    assert "Baked" in out.out + out.err and "too narrow" not in out.out + out.err
+
+
 def _bake_current(scene, tmp_path):
     s = scene.fractal_tracer
     s.sdf_levels = 7

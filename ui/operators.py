@@ -236,13 +236,17 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
                                       backend="GPU" if use_gpu else "CPU")
 
     def _finish(self, context, result):
-        from ..sdf import bake, vdb_io
+        from ..sdf import bake, distance, vdb_io
         nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
         _sdf_volume_object(context, self._path, self.iso_mesh)
         dense = bake.dense_bytes(result.region)
         self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)" % (
             len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
             self._path, nbytes, dense))
+        if not distance.gaps_hold(result):
+            self.report({'WARNING'}, "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz "
+                        "%.2f): the tracer cannot cross the bricks left out; bake with a band over %.2f voxels"
+                        % (result.band, result.lipschitz, distance.narrowest_band(result)))
 
     def execute(self, context):
         wm = context.window_manager
