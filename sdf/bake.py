@@ -94,6 +94,10 @@ class BakeResult:
         # the bake's sub-voxel test (sdf/refine.py); None: not made (a file
         # from before it), the centre values decide.
         self.surface = surface
+        # {brick key: (8, 8, 8) uint8 codes}: the distance grid the tracer
+        # steps by (sdf/distance.py), with `coarse` raised by it; None: not
+        # stored (a file from before it), computed on load.
+        self.distance = None
         # Bricks whose centre's DE exceeded reach x the brick half diagonal
         # + the band were not filled (1.5 in files from before it was kept).
         self.reach = reach
@@ -112,9 +116,10 @@ def cpu_evaluator(de_bounded, region):
     return evaluate
 
 
-# Share of a bake's progress bar the bricks take; the sub-voxel test the rest
-# (it evaluates about ten times as many points).
+# Shares of a bake's progress bar: the bricks, the sub-voxel test (about ten
+# times as many points) and the distance transform.
 _FILL_SHARE = 0.2
+_REFINE_SHARE = 0.5
 # Passes of the brick fill at most (each widening the reach to the lipschitz
 # measured; two suffice at levels 8 and 9).
 _FILL_PASSES = 4
@@ -128,7 +133,7 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
     evaluate_points(points) samples the shell (default: the same CPU DE;
     the GPU bake passes compute evaluators)."""
     import time
-    from . import refine
+    from . import distance, refine
     t0 = time.perf_counter()
     evaluate = evaluate or cpu_evaluator(de_bounded, region)
     bx, by, bz = region.bricks
@@ -200,13 +205,11 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
-    steps = refine.refine_steps(result, evaluate_points or de_bounded)
-    while True:
-        try:
-            yield _FILL_SHARE + (1.0 - _FILL_SHARE) * next(steps)
-        except StopIteration as done:
-            result.surface = done.value
-            break
+    result.surface = yield from scaled(refine.refine_steps(result, evaluate_points or de_bounded),
+                                        _FILL_SHARE, _REFINE_SHARE)
+    result.distance, result.coarse = yield from scaled(distance.distance_steps(result),
+                                                        _FILL_SHARE + _REFINE_SHARE,
+                                                        1.0 - _FILL_SHARE - _REFINE_SHARE)
     result.seconds = time.perf_counter() - t0
     return result
 
@@ -230,14 +233,29 @@ def brick_gap(mask, reach=4):
     return gap
 
 
-def bake(de_bounded, region, band=2.0, **kwargs):
-    """bake_steps run to the end."""
-    it = bake_steps(de_bounded, region, band, **kwargs)
+def scaled(steps, start, share):
+    """Yield a stage's fractions done as fractions of the whole bake (start
+    to start + share); return the stage's result."""
     while True:
         try:
-            next(it)
+            fraction = next(steps)
         except StopIteration as done:
             return done.value
+        yield start + share * fraction
+
+
+def run(steps):
+    """A generator of progress run to the end: its result."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
+
+
+def bake(de_bounded, region, band=2.0, **kwargs):
+    """bake_steps run to the end."""
+    return run(bake_steps(de_bounded, region, band, **kwargs))
 
 
 def dense_bytes(region):

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from . import refine
-from .bake import BRICK
+from .bake import BRICK, run, scaled
 from .refine import HIT_VOXELS
 
 CODES_PER_VOXEL = 16
@@ -103,16 +103,31 @@ def _min_plus_pass(a, axis, window, big):
     return np.minimum(out, big, out=out)
 
 
-def box_distance(occ, window=WINDOW):
-    """Distance, in voxels, from every voxel centre to the nearest box of a
-    True voxel: exact up to window - 0.5, and capped there (a window
-    missing the nearest box finds a further one, so the cap is a lower
-    bound). Separable: the squared distance is a sum over the axes."""
+def squared_box_distance_steps(occ, window=WINDOW):
+    """A generator yielding the fraction done after each axis and returning the squared
+    distance, in quarter voxels squared (int16), from every voxel centre to
+    the nearest box of a True voxel: exact up to (window - 0.5)^2, capped at
+    3 (2 window + 1)^2. Separable: the squared distance is a sum over the
+    axes."""
     big = 3 * (2 * window + 1) ** 2
     sq = np.where(occ, 0, big).astype(np.int16)  # big + the largest weight < 2^15
-    for axis in (2, 1, 0):
+    for i, axis in enumerate((2, 1, 0)):
         sq = _min_plus_pass(sq, axis, window, big)
+        yield (i + 1) / 3
+    return sq
+
+
+def _voxels(sq, window):
+    """Squared quarter-voxel distances to distances in voxels, capped at
+    window - 0.5 (a window missing the nearest box finds a further one, so
+    the cap is a lower bound)."""
     return np.minimum(np.sqrt(sq, dtype=np.float64) * 0.5, window - 0.5)
+
+
+def box_distance(occ, window=WINDOW):
+    """Distance, in voxels, from every voxel centre to the nearest box of a
+    True voxel, exact up to window - 0.5 and capped there."""
+    return _voxels(run(squared_box_distance_steps(occ, window)), window)
 
 
 def encode(voxels):
@@ -120,29 +135,39 @@ def encode(voxels):
     return np.floor(np.minimum(voxels, CAP_VOXELS) * CODES_PER_VOXEL).astype(np.uint8)
 
 
-def distance_bricks(result):
-    """({brick key: (8, 8, 8) uint8 codes [z][y][x]}, (bz, by, bx) float32
-    bounds for the bricks not stored, in world units, 0 where the surface
-    may be)."""
+def distance_steps(result):
+    """A generator yielding the fraction done and returning ({brick key:
+    (8, 8, 8) uint8 codes [z][y][x]}, (bz, by, bx) float32 bounds for the
+    bricks not stored, in world units, 0 where the surface may be). Seconds
+    at level 8, half a minute at level 9 (numpy): the bake does it once and
+    stores it (sdf/vdb_io.py), a load only for files from before that."""
     r = result.region
     pad = WINDOW
     occ = may_hold_surface(result, pad)
-    dist = box_distance(occ)
+    yield 0.1
+    sq = yield from scaled(squared_box_distance_steps(occ), 0.1, 0.9)
     dx, dy, dz = r.dims
-    inner = dist[pad:pad + dz, pad:pad + dy, pad:pad + dx]
-    capped = np.minimum(inner, CAP_VOXELS)
-    codes = encode(capped)
+    inner = sq[pad:pad + dz, pad:pad + dy, pad:pad + dx]
     bricks = {}
     for key in result.bricks:
         bx, by, bz = key
-        bricks[key] = codes[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK]
+        block = inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK]
+        bricks[key] = encode(_voxels(block, WINDOW))
     # A brick not stored: any of its points is within a voxel's half
     # diagonal of one of its centres.
     nz, ny, nx = result.coarse.shape
-    per_brick = capped.reshape(nz, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5))
+    per_brick = np.minimum(_voxels(inner.reshape(nz, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5)), WINDOW),
+                           CAP_VOXELS)
     bounds = np.maximum(per_brick - _HALF_DIAGONAL, 0.0) * r.voxel
     bounds = np.where(result.coarse > 0.0, np.maximum(result.coarse, bounds), 0.0).astype(np.float32)
     return bricks, bounds
+
+
+def distance_bricks(result):
+    """distance_steps' result: as the bake stored it, else computed now."""
+    if result.distance is not None:
+        return result.distance, result.coarse
+    return run(distance_steps(result))
 
 
 def decoded_lower_bound(codes, offset_voxels, voxel):

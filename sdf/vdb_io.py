@@ -1,9 +1,12 @@
 """The baked SDF as an OpenVDB file: a sparse level-set FloatGrid "sdf"
 (narrow band, world transform, metadata saying what was baked and how the
 underestimate is guaranteed), a coarse FloatGrid "sdf_coarse" of
-per-brick lower bounds and a BoolGrid "sdf_surface" of the voxels that may
-hold surface by the bake's sub-voxel test (sdf/refine.py; files without it
-load, their centre values decide). Written and read with Blender's bundled OpenVDB
+per-brick lower bounds (raised by the distances), a BoolGrid "sdf_surface"
+of the voxels that may hold surface by the bake's sub-voxel test
+(sdf/refine.py) and a FloatGrid "sdf_distance" of the distances the tracer
+steps by (sdf/distance.py; 1/16-voxel steps, exact in half floats). Files
+without the last two load: their centre values decide, and the distances
+are computed on load. Written and read with Blender's bundled OpenVDB
 module (`openvdb`, `pyopenvdb` before Blender 4.4)."""
 
 import os
@@ -19,8 +22,8 @@ GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to 
              "voxel; of the others, sdf_surface keeps those that still may after halving the voxel twice (a cell "
              "is dropped when its centre's DE - lipschitz x its half diagonal exceeds a quarter voxel, lipschitz "
              "the bake's or, if steeper, that of the cell and its siblings). The tracer steps by the distance "
-             "from the nearest voxel centre to the nearest voxel that may (computed on load, 1/16 voxel codes "
-             "rounded down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
+             "from the nearest voxel centre to the nearest voxel that may (sdf_distance, in voxels, 1/16 voxel "
+             "steps rounded down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
              "lipschitz x its half diagonal; when lipschitz x voxel half diagonal < band only stored bricks hold "
              "surface (bricks are filled where the centre's DE is within ft_fill_reach >= lipschitz brick half "
              "diagonals + the band), so a baked brick with nothing in its band is crossed and steps at least by "
@@ -94,6 +97,18 @@ def write(path, result, fractal_meta, overwrite=False):
     c.name = "sdf_coarse"
     c.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
     grids = [g, c]
+    if result.distance is not None:
+        from . import distance
+        d = vdb.FloatGrid(background=float(distance.CAP_VOXELS))
+        for (bx, by, bz), codes in result.distance.items():
+            values = codes.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL)
+            d.copyFromArray(np.ascontiguousarray(values.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
+                            tolerance=0.0)
+        d.saveFloatAsHalf = True
+        d.name = "sdf_distance"
+        d.transform = _transform(vdb, region)
+        d["ft_units"] = "voxels to the nearest voxel that may hold surface, from each voxel centre"
+        grids.append(d)
     if result.surface is not None:
         m = vdb.BoolGrid(background=False)
         for (bx, by, bz), v in result.surface.items():
@@ -143,6 +158,15 @@ def read(path):
         raise VDBError("%s has no 'sdf_coarse' grid" % path)
     coarse = np.zeros((bx, by, bz), dtype=np.float32)
     coarse_grid.copyToArray(coarse, ijk=(0, 0, 0))
+    distance_grid = by_name.get("sdf_distance")
+    stored_distance = None
+    if distance_grid is not None:
+        from . import distance
+        dense = np.full((nx, ny, nz), distance_grid.background, dtype=np.float32)
+        distance_grid.copyToArray(dense, ijk=(0, 0, 0))
+        blocks = dense.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
+        stored_distance = {key: np.rint(blocks[key] * distance.CODES_PER_VOXEL).astype(np.uint8) for key in bricks}
+        del dense, blocks
     surface = None
     surface_grid = by_name.get("sdf_surface")
     if surface_grid is not None:
@@ -153,4 +177,5 @@ def read(path):
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
                         surface, meta.get("ft_fill_reach", 1.5))
+    result.distance = stored_distance
     return result, meta

@@ -56,6 +56,31 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     assert 0 < m.activeVoxelCount() < g.activeVoxelCount()
 
 
+def test_stored_distances_are_what_a_load_would_compute(scene, tmp_path, ft):
+    """The bake stores the distance grid (the load then runs no transform):
+    read back, it equals the transform of the stored "may hold" voxels, and
+    a file without it (from before) still loads and computes the same."""
+    path = _bake(scene, tmp_path)
+    result, meta = ft.sdf.vdb_io.read(path)
+    distance = _sdf_module(ft, "distance")
+    assert result.distance is not None and set(result.distance) == set(result.bricks)
+    stored, stored_bounds = distance.distance_bricks(result)
+    result.distance = None
+    computed, bounds = distance.distance_bricks(result)
+    assert all((stored[k] == computed[k]).all() for k in computed)
+    assert np.array_equal(stored_bounds, bounds) and (bounds > 0).mean() > 0.3
+    old = str(tmp_path / "old.vdb")
+    result.surface = None
+    ft.sdf.vdb_io.write(old, result, {k: v for k, v in meta.items() if not k.startswith("ft_") or k in (
+        "ft_fractal", "ft_power", "ft_de_iterations", "ft_escape_radius")})
+    again, _meta = ft.sdf.vdb_io.read(old)
+    assert again.distance is None and again.surface is None
+    codes, _bounds = distance.distance_bricks(again)
+    # The centre values alone keep more voxels: the distances are never longer.
+    assert all((codes[k] <= stored[k]).all() for k in codes)
+    assert any((codes[k] < stored[k]).any() for k in codes)
+
+
 def test_sub_voxel_test_keeps_every_voxel_near_a_hit(scene, tmp_path, ft):
     """The bake's finer test drops voxels the centre values left open, but
     never one that holds a point with a DE under a fifth of a voxel: random
