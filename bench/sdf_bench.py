@@ -26,6 +26,18 @@ FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentr
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
+# Seconds of frames traced before a measurement (see run_case).
+WARM_SECONDS = 1.0
+
+
+def _pair(a, b):
+    """Two measurements of one case: the mean of their medians, the lower
+    min and the higher max (counts are the same)."""
+    out = dict(a)
+    out["ms"] = (min(a["ms"][0], b["ms"][0]), 0.5 * (a["ms"][1] + b["ms"][1]), max(a["ms"][2], b["ms"][2]))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
@@ -64,11 +76,11 @@ def main(argv=None):
         tiles = per_pixel[:h - h % 4, :w - w % 8].reshape(h // 4, 4, w // 8, 8)
         return float(tiles.max(axis=(1, 3)).mean())
 
-    def fenced(acc):
+    def fenced(acc, warmup=2):
         """One fenced measurement: ms (min, median, max), per-pixel and
         slowest-in-warp counts, GPU bytes of the grid, the SDF state."""
         scene.fractal_tracer.acceleration = acc
-        lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user)
+        lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user)
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
         info = passes["info"]
         return dict(ms=(lo, med, hi), de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
@@ -108,18 +120,27 @@ def main(argv=None):
                     s.compact_rays = bool(budgets)
                     if budgets:
                         ft.engine.rounds.BUDGETS = budgets
-                    none = fenced('NONE')
+                    # A GPU idle through the seconds of a bake (numpy) runs its
+                    # first frames at a low clock: on an H100 the first NONE
+                    # after a bake took 2-5x its settled time. So warm up for
+                    # WARM_SECONDS of frames, and measure NONE, SDF, SDF, NONE
+                    # (drift cancels); each time is the mean of its two medians.
+                    probe = fenced('NONE', 0)
+                    warm = min(1000, max(2, int(WARM_SECONDS * 1000.0 / max(probe["ms"][1], 0.05))))
+                    none = fenced('NONE', warm)
                     for handover in handovers:
                         for reentry in reentries:
                             ft.engine.params.SDF_HANDOVER_VOXELS = handover
                             ft.engine.params.SDF_REENTRY = reentry == "on"
-                            sdf = fenced('SDF')
+                            sdf = fenced('SDF', warm)
+                            sdf = _pair(sdf, fenced('SDF'))
+                            none_now = _pair(none, fenced('NONE'))
                             if sdf["sdf"] != "on":
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
                             case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
                                         levels=levels, handover_voxels=handover, reentry=reentry,
                                         rounds=",".join(map(str, budgets)) or "off")
-                            report(case, none, sdf, result, meta)
+                            report(case, none_now, sdf, result, meta)
 
     def report(case, none, sdf, result, meta):
         dense = ft.sdf.bake.dense_bytes(result.region)
