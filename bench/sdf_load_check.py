@@ -9,8 +9,10 @@ kind. Session 6 (docs/results/gpu_h100_session6_bench.log): with the
 distances stored at bake time a load runs no transform, and NONE after SDF
 ran as fast as before it (2.77 ms against 2.83-2.93, Final preset); what
 varies is the clock after the GPU sat idle (the Seed preset's first NONE
-7.3 ms, 3.8 ms a few frames later), which sdf_bench.py now warms up for. Prints fenced ms of NONE before and after the transform run outside
-a render, after a pause, and of SDF, each followed by NONE again, under the
+7.3 ms, 3.8 ms a few frames later), which sdf_bench.py now warms up for.
+
+Prints fenced ms of NONE before and after the transform run outside a
+render, after a pause, and of SDF, each followed by NONE again, under the
 Final preset's rules and the seed's."""
 import argparse
 import importlib
