@@ -19,6 +19,8 @@ def main(argv=None):
     ap.add_argument("--views", nargs="*", default=None, help="seed views (default: all 3D views)")
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     ap.add_argument("--warmup", type=int, default=1, help="unmeasured frames first (shader compile)")
+    ap.add_argument("--warm-seconds", type=float, default=1.0,
+                    help="at least this long of unmeasured frames first (a GPU idle before runs slow at first)")
     ap.add_argument("--frames", type=int, default=5, help="measured frames per row")
     ap.add_argument("--backend", nargs="+", default=["COMPUTE"], choices=("COMPUTE", "FRAGMENT"))
     ap.add_argument("--shading", default="SEED", choices=("SEED", "LIT", "HEATMAP"))
@@ -35,7 +37,8 @@ def main(argv=None):
         scene.fractal_tracer.shading = args.shading
         for backend in args.backend:
             scene.fractal_tracer.backend = backend
-            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, args.warmup, args.frames, user)
+            warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
+            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user)
             row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
                        frames=args.frames, ms_min=round(ms_min, 4), ms_median=round(ms_med, 4),
                        ms_max=round(ms_max, 4), de_per_pixel=round(stats.mean_evaluations, 3),

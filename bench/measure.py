@@ -37,6 +37,16 @@ def init_gpu(bpy, scene):
     scene.render.resolution_x, scene.render.resolution_y = size
 
 
+def warm_frames(bpy, ft, scene, folder, seconds=1.0):
+    """Frames that take about `seconds` to trace for the scene's current
+    case (one probe render), for fenced()'s warm-up: a GPU left idle, as
+    through a bake's seconds of numpy, runs its next frames at a low clock
+    (on an H100 the first measurement after a bake took 2-5x its settled
+    time; docs/results/gpu_h100_sdf_refined_repeats.csv)."""
+    _lo, med, _hi, _st, _passes = fenced(bpy, ft, scene, 0, 1, folder)
+    return min(1000, max(2, int(seconds * 1000.0 / max(med, 0.05))))
+
+
 def renderer():
     import gpu_info
     return gpu_info.renderer

@@ -120,13 +120,11 @@ def main(argv=None):
                     s.compact_rays = bool(budgets)
                     if budgets:
                         ft.engine.rounds.BUDGETS = budgets
-                    # A GPU idle through the seconds of a bake (numpy) runs its
-                    # first frames at a low clock: on an H100 the first NONE
-                    # after a bake took 2-5x its settled time. So warm up for
-                    # WARM_SECONDS of frames, and measure NONE, SDF, SDF, NONE
-                    # (drift cancels); each time is the mean of its two medians.
-                    probe = fenced('NONE', 0)
-                    warm = min(1000, max(2, int(WARM_SECONDS * 1000.0 / max(probe["ms"][1], 0.05))))
+                    # Warm up after the bake (measure.warm_frames), then
+                    # measure NONE, SDF, SDF, NONE (drift cancels); each time
+                    # is the mean of its two medians.
+                    scene.fractal_tracer.acceleration = 'NONE'
+                    warm = measure.warm_frames(bpy, ft, scene, user, WARM_SECONDS)
                     none = fenced('NONE', warm)
                     for handover in handovers:
                         for reentry in reentries:
