@@ -133,20 +133,9 @@ def reduce_shader():
 
 
 @_compiled_once
-def bake_shader(fractal):
-    """SDF bake: DE and inside flag of a batch of bricks' voxel centres."""
-    assembled = shaders.bake_source(fractal)
-    info = _params_info()
-    info.sampler(0, 'FLOAT_2D', 'bricks')
-    info.image(0, 'RG32F', 'FLOAT_2D', 'out_bake', qualifiers={'WRITE'})
-    info.local_group_size(64, 1)
-    info.compute_source(assembled.source)
-    return info, assembled
-
-
-@_compiled_once
 def points_shader(fractal):
-    """SDF bake, sub-voxel test: DE and inside flag at a batch of points."""
+    """SDF bake: DE and inside flag at a batch of points (voxel centres, the
+    sub-voxel test's points)."""
     assembled = shaders.points_source(fractal)
     info = _params_info()
     info.sampler(0, 'FLOAT_2D', 'points')

@@ -82,7 +82,7 @@ class Region:
 
 class BakeResult:
     def __init__(self, region, band, bricks, coarse, lipschitz, seconds=0.0, backend="CPU", surface=None,
-                 reach=1.5):
+                 reach=1.5, distance=None):
         self.region = region
         self.band = band                  # narrow-band half width, in voxels
         self.bricks = bricks              # {(bx, by, bz): (8, 8, 8) float32 [z][y][x]}
@@ -97,7 +97,7 @@ class BakeResult:
         # {brick key: (8, 8, 8) uint8 codes}: the distance grid the tracer
         # steps by (sdf/distance.py), with `coarse` raised by it; None: not
         # stored (a file from before it), computed on load.
-        self.distance = None
+        self.distance = distance
         # Bricks whose centre's DE exceeded reach x the brick half diagonal
         # + the band were not filled (1.5 in files from before it was kept).
         self.reach = reach
@@ -105,15 +105,6 @@ class BakeResult:
     @property
     def background(self):
         return self.band * self.region.voxel
-
-
-def cpu_evaluator(de_bounded, region):
-    """bricks (n, 3) -> (d, inside), each (n, 512), with a float64 numpy DE."""
-    def evaluate(bricks):
-        pts = np.concatenate([region.voxel_centres(b) for b in bricks])
-        d, inside = de_bounded(pts)
-        return d.reshape(len(bricks), -1), inside.reshape(len(bricks), -1)
-    return evaluate
 
 
 # Shares of a bake's progress bar: the bricks, the sub-voxel test (about ten
@@ -125,17 +116,17 @@ _REFINE_SHARE = 0.5
 _FILL_PASSES = 4
 
 
-def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="CPU", evaluate_points=None):
+def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_points=None):
     """Bake brick by brick, then test the shell's voxels finer
     (sdf/refine.py); a generator yielding the fraction done and returning
     the BakeResult (StopIteration.value). de_bounded (float64 CPU) selects
-    the bricks from their centres; evaluate(bricks) fills them and
-    evaluate_points(points) samples the shell (default: the same CPU DE;
-    the GPU bake passes compute evaluators)."""
+    the bricks from their centres; evaluate_points(points (n, 3)) -> (DE,
+    inside) fills them and samples the shell (default: the same CPU DE; the
+    GPU bake passes sdf/gpu_bake.py's compute evaluator)."""
     import time
     from . import distance, refine
     t0 = time.perf_counter()
-    evaluate = evaluate or cpu_evaluator(de_bounded, region)
+    evaluate_points = evaluate_points or de_bounded
     bx, by, bz = region.bricks
     h = region.voxel
     brick_half_diag = 0.5 * math.sqrt(3.0) * BRICK * h
@@ -167,10 +158,10 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         total = max(len(active) + before, 1)
         for start in range(0, len(active), chunk):
             part = active[start:start + chunk]
-            d, inside = evaluate(part)
+            d, inside = evaluate_points(np.concatenate([region.voxel_centres(b) for b in part]))
             d = np.where(inside, -band * h, d)
             vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
-            outside = ~inside.reshape(vals.shape)
+            outside = ~np.asarray(inside, dtype=bool).reshape(vals.shape)
             # Largest DE change between outside neighbours, per unit length.
             for axis in (1, 2, 3):
                 both = np.logical_and(np.take(outside, range(1, BRICK), axis),
@@ -205,7 +196,7 @@ def bake_steps(de_bounded, region, band=2.0, evaluate=None, chunk=256, backend="
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
-    result.surface = yield from scaled(refine.refine_steps(result, evaluate_points or de_bounded),
+    result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
                                         _FILL_SHARE, _REFINE_SHARE)
     result.distance, result.coarse = yield from scaled(distance.distance_steps(result),
                                                         _FILL_SHARE + _REFINE_SHARE,

@@ -53,15 +53,14 @@ def gaps_hold(result):
     all had values of at least the band (so a DE >= band - lipschitz x half
     diagonal), and bricks too far to fill, whose centre's DE exceeded reach
     brick half diagonals + the band."""
-    l = result.lipschitz
-    h = result.region.voxel
-    return min(result.band - l * _HALF_DIAGONAL - _margin(result) / h,
-               (result.reach - l) * _HALF_DIAGONAL * BRICK + result.band) > HIT_VOXELS
+    return (result.band > narrowest_band(result) and
+            (result.reach - result.lipschitz) * _HALF_DIAGONAL * BRICK + result.band > HIT_VOXELS)
 
 
 def narrowest_band(result):
-    """The band, in voxels, under which gaps_hold fails for this bake's lipschitz."""
-    return result.lipschitz * _HALF_DIAGONAL + HIT_VOXELS + _margin(result) / result.region.voxel
+    """The band, in voxels, under which gaps_hold fails for this bake's
+    lipschitz: a centre value at the band must rule the voxel out."""
+    return refine.centre_threshold(result.lipschitz) + _margin(result) / result.region.voxel
 
 
 def may_hold_surface(result, padding):

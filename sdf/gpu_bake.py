@@ -1,10 +1,9 @@
-"""The GPU evaluator of the bake: a compute shader fills a batch of bricks'
-voxel centres with the DE and the inside flag (float32, like the tracer).
-Needs a GPU context: Blender with a UI, or inside RenderEngine.render()."""
+"""The GPU evaluator of the bake: a compute shader gives the DE and the
+inside flag at a batch of points (float32, like the tracer): the bricks'
+voxel centres and the sub-voxel test's points alike. Needs a GPU context:
+Blender with a UI, or inside RenderEngine.render()."""
 
 import numpy as np
-
-from .bake import BRICK
 
 
 def gpu_available():
@@ -14,34 +13,6 @@ def gpu_available():
         return True
     except Exception:  # SystemError in background mode outside render()
         return False
-
-
-def gpu_evaluator(settings, region):
-    import gpu
-    from ..engine import gpu_resources, params
-    shader = gpu_resources.bake_shader(settings.fractal)
-
-    def evaluate(bricks):
-        n = len(bricks)
-        corners = np.zeros((1, n, 4), dtype=np.float32)
-        corners[0, :, :3] = region.lo + np.asarray(bricks) * BRICK * region.voxel
-        corner_tex = gpu.types.GPUTexture((n, 1), format='RGBA32F',
-                                          data=gpu.types.Buffer('FLOAT', corners.size, corners.ravel()))
-        out = gpu.types.GPUTexture((512, n), format='RG32F')
-        view = params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.0, 1.0, False, 512, n)
-        ubo = gpu.types.GPUUniformBuf(params.build(settings, view, bake_voxel=region.voxel))
-        shader.bind()
-        shader.uniform_block('P', ubo)
-        shader.uniform_sampler('bricks', corner_tex)
-        shader.image('out_bake', out)
-        gpu.compute.dispatch(shader, 512 // 64, n, 1)
-        res = np.empty((n, 512, 2), dtype=np.float32)
-        fb = gpu.types.GPUFrameBuffer(color_slots=(out,))
-        with fb.bind():
-            fb.read_color(0, 0, 512, n, 2, 0, 'FLOAT', data=gpu.types.Buffer('FLOAT', res.size, res.reshape(-1)))
-        return res[..., 0].astype(np.float64), res[..., 1] > 0.5
-
-    return evaluate
 
 
 # Points a dispatch: rows of _POINTS_WIDTH texels.

@@ -37,10 +37,15 @@ _PAIRS = np.array([(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7
                    (0, 4), (1, 5), (2, 6), (3, 7)])
 
 
+def centre_threshold(lipschitz):
+    """The centre value, in voxels, under which a voxel may hold surface."""
+    return lipschitz * _HALF_DIAGONAL + HIT_VOXELS
+
+
 def centre_rule(values, lipschitz, voxel, margin=0.0):
     """Voxels whose centre value leaves open whether they hold surface (all
     that may, where no finer test was made). margin: the values' rounding."""
-    return values <= (lipschitz * _HALF_DIAGONAL + HIT_VOXELS) * voxel + margin
+    return values <= centre_threshold(lipschitz) * voxel + margin
 
 
 def _steep(d, inside, spacing):

@@ -57,6 +57,23 @@ def _transform(vdb, region):
     return vdb.createLinearTransform(m)
 
 
+def _copy_bricks(grid, bricks, **kwargs):
+    """Each (8, 8, 8) [z][y][x] array of {brick key: array} into the grid at
+    its brick (OpenVDB arrays are [x][y][z])."""
+    for (bx, by, bz), v in bricks.items():
+        grid.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
+                           **kwargs)
+
+
+def _blocks(grid, region, fill, dtype):
+    """The grid over the region as [bx][by][bz][z][y][x] bricks (a view)."""
+    nx, ny, nz = region.dims
+    bx, by, bz = region.bricks
+    dense = np.full((nx, ny, nz), fill, dtype=dtype)
+    grid.copyToArray(dense, ijk=(0, 0, 0))
+    return dense.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
+
+
 def write(path, result, fractal_meta, overwrite=False):
     """Write `result` to `path`; returns the file size in bytes."""
     vdb = openvdb_module()
@@ -70,10 +87,7 @@ def write(path, result, fractal_meta, overwrite=False):
         raise VDBError("folder %s is not writable" % folder)
     region = result.region
     g = vdb.FloatGrid(background=float(result.background))
-    for (bx, by, bz), v in result.bricks.items():
-        # numpy [z][y][x] -> OpenVDB arrays are [x][y][z].
-        g.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
-                        tolerance=0.0)
+    _copy_bricks(g, result.bricks, tolerance=0.0)
     g.signedFloodFill()
     g.prune()
     g.gridClass = vdb.GridClass.LEVEL_SET
@@ -100,10 +114,8 @@ def write(path, result, fractal_meta, overwrite=False):
     if result.distance is not None:
         from . import distance
         d = vdb.FloatGrid(background=float(distance.CAP_VOXELS))
-        for (bx, by, bz), codes in result.distance.items():
-            values = codes.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL)
-            d.copyFromArray(np.ascontiguousarray(values.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
-                            tolerance=0.0)
+        _copy_bricks(d, {k: c.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL)
+                         for k, c in result.distance.items()}, tolerance=0.0)
         d.saveFloatAsHalf = True
         d.name = "sdf_distance"
         d.transform = _transform(vdb, region)
@@ -111,8 +123,7 @@ def write(path, result, fractal_meta, overwrite=False):
         grids.append(d)
     if result.surface is not None:
         m = vdb.BoolGrid(background=False)
-        for (bx, by, bz), v in result.surface.items():
-            m.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK))
+        _copy_bricks(m, result.surface)
         m.name = "sdf_surface"
         m.transform = _transform(vdb, region)
         grids.append(m)
@@ -142,14 +153,10 @@ def read(path):
     if meta.get("ft_format") != FORMAT:
         raise VDBError("%s was not baked by Fractal Tracer (no %s metadata)" % (path, FORMAT))
     region = Region(meta["ft_origin"], meta["ft_voxel_size"], meta["ft_dims"], bool(meta["ft_contains_fractal"]))
-    nx, ny, nz = region.dims
-    dense = np.full((nx, ny, nz), g.background, dtype=np.float32)
-    g.copyToArray(dense, ijk=(0, 0, 0))
-    dense = dense.transpose(2, 1, 0)  # [z][y][x]
     background = g.background
     bricks = {}
     bx, by, bz = region.bricks
-    blocks = dense.reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)  # [bx][by][bz][z][y][x]
+    blocks = _blocks(g, region, background, np.float32)
     band_hit = (np.abs(blocks) < background).any(axis=(3, 4, 5))
     for b in zip(*np.nonzero(band_hit)):
         bricks[tuple(int(x) for x in b)] = np.ascontiguousarray(blocks[b])
@@ -162,20 +169,14 @@ def read(path):
     stored_distance = None
     if distance_grid is not None:
         from . import distance
-        dense = np.full((nx, ny, nz), distance_grid.background, dtype=np.float32)
-        distance_grid.copyToArray(dense, ijk=(0, 0, 0))
-        blocks = dense.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
+        blocks = _blocks(distance_grid, region, distance_grid.background, np.float32)
         stored_distance = {key: np.rint(blocks[key] * distance.CODES_PER_VOXEL).astype(np.uint8) for key in bricks}
-        del dense, blocks
     surface = None
     surface_grid = by_name.get("sdf_surface")
     if surface_grid is not None:
-        mask = np.zeros((nx, ny, nz), dtype=bool)
-        surface_grid.copyToArray(mask, ijk=(0, 0, 0))
-        blocks = mask.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
+        blocks = _blocks(surface_grid, region, False, bool)
         surface = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
-                        surface, meta.get("ft_fill_reach", 1.5))
-    result.distance = stored_distance
+                        surface, meta.get("ft_fill_reach", 1.5), stored_distance)
     return result, meta

@@ -111,22 +111,14 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     return a
 
 
-def _bake_stage(fractal, entry):
-    """A bake compute shader: the fractal's DE library, then the entry file."""
+def points_source(fractal):
+    """The bake's compute shader: the fractal's DE at a batch of points."""
     if fractal not in ('MANDELBULB', 'HALL_OF_PILLARS'):
         raise ValueError("no distance field to bake for %r" % (fractal,))
     a = Assembled()
     a.add(FRACTAL_LIBS[fractal])
-    a.add(entry)
+    a.add("points_comp.glsl")
     return a
-
-
-def bake_source(fractal):
-    return _bake_stage(fractal, "bake_comp.glsl")
-
-
-def points_source(fractal):
-    return _bake_stage(fractal, "points_comp.glsl")
 
 
 def reduce_source():

@@ -1,6 +1,6 @@
-/* The DE and the inside flag at a batch of points, one a texel of `points`
- * (xyz): the bake's sub-voxel test (sdf/refine.py) samples voxels of the
- * shell at points no brick lattice holds. Writes r = DE, g = 1 inside the
+/* SDF bake: the DE and the inside flag at a batch of points, one a texel
+ * of `points` (xyz): the bricks' voxel centres (sdf/bake.py) and the
+ * sub-voxel test's points (sdf/refine.py). Writes r = DE, g = 1 inside the
  * set (bounded orbit: the DE is no distance there). */
 void main()
 {

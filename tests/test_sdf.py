@@ -340,8 +340,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
-        return ft.sdf.bake.bake(de, region, evaluate=ft.sdf.gpu_bake.gpu_evaluator(s, region), backend="GPU",
-                                evaluate_points=ft.sdf.gpu_bake.gpu_point_evaluator(s))
+        return ft.sdf.bake.bake(de, region, backend="GPU", evaluate_points=ft.sdf.gpu_bake.gpu_point_evaluator(s))
 
     gpu = in_gpu_context(scene, run)
     assert gpu.backend == "GPU" and set(gpu.bricks) == set(cpu.bricks)
@@ -350,7 +349,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     b = np.stack([gpu.bricks[k] for k in keys])
     # float32 on the GPU: a few voxels on the set's boundary classify differently.
     assert (np.abs(a - b) <= 1e-4).mean() > 0.995
-    # The sub-voxel test too (shaders/points_comp.glsl against numpy).
+    # The sub-voxel test too (the same shader at the finer points).
     sa = np.stack([cpu.surface[k] for k in keys])
     sb = np.stack([gpu.surface[k] for k in keys])
     assert (sa == sb).mean() > 0.995 and sa.sum() < 0.9 * np.prod(sa.shape)

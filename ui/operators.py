@@ -228,11 +228,10 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         use_gpu = self.backend == 'GPU' or (self.backend == 'AUTO' and gpu_bake.gpu_available())
         if self.backend == 'GPU' and not gpu_bake.gpu_available():
             raise ValueError("no GPU context here (background mode): bake on the CPU")
-        evaluate = gpu_bake.gpu_evaluator(s, region) if use_gpu else None
         evaluate_points = gpu_bake.gpu_point_evaluator(s) if use_gpu else None
         self._path = path
         self._meta = grid.fractal_meta(s)
-        self._steps = bake.bake_steps(de, region, s.sdf_band, evaluate=evaluate, evaluate_points=evaluate_points,
+        self._steps = bake.bake_steps(de, region, s.sdf_band, evaluate_points=evaluate_points,
                                       backend="GPU" if use_gpu else "CPU")
 
     def _finish(self, context, result):
