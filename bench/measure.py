@@ -27,9 +27,10 @@ def start(prefix):
 
 
 def init_gpu(bpy, scene):
-    """Render one tiny frame: in background mode Blender's gpu module works
-    outside render() only after that, and bakes then run on the GPU (as in
-    Blender with a UI) instead of numpy."""
+    """Render one tiny frame of the Mandelbulb's seed view (the scene is left
+    on that view): in background mode Blender's gpu module works outside
+    render() only after that, and bakes then run on the GPU (as in Blender
+    with a UI) instead of numpy."""
     bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
     size = scene.render.resolution_x, scene.render.resolution_y
     scene.render.resolution_x, scene.render.resolution_y = 16, 16

@@ -102,7 +102,7 @@ def main(argv=None):
         for levels in args.levels:
             s.sdf_levels = levels
             s.sdf_filepath = os.path.join(user, "bench.vdb")
-            if args.band:
+            if args.band is not None:
                 s.sdf_band = args.band
             bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
             result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)

@@ -53,6 +53,7 @@ def f(acc, label):
 f('NONE', 'start')
 f('NONE', 'start')
 result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
+result.distance = None  # as a file from before the stored distances: the load's transform
 t0 = time.time()
 dist.distance_bricks(result)
 print("EDT on CPU %.2f s" % (time.time() - t0))
