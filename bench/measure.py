@@ -61,10 +61,12 @@ def write_csv(path, rows, fields=None):
         w.writerows(rows)
 
 
-def fenced(bpy, ft, scene, warmup, frames, folder):
-    """(ms_min, ms_median, ms_max, FrameStats, passes) of the scene's view."""
+def fenced(bpy, ft, scene, warmup, frames, folder, batch=1):
+    """(ms_min, ms_median, ms_max, FrameStats, passes) of the scene's view;
+    batch > 1: each time is one trace's share of `batch` traces submitted
+    before one fence (the GPU's work, without per-frame sync)."""
     s = scene.fractal_tracer
-    s.log_performance, s.log_warmup, s.log_repeats = True, warmup, frames
+    s.log_performance, s.log_warmup, s.log_repeats, s.log_batch = True, warmup, frames, batch
     s.log_reference = False
     scene.render.filepath = os.path.join(folder, "bench_####")
     for old in glob.glob(os.path.join(folder, "fractal_tracer_perf_*.csv")):
@@ -73,5 +75,5 @@ def fenced(bpy, ft, scene, warmup, frames, folder):
     _frame, stats, passes = ft.engine.final.last_frame
     log = glob.glob(os.path.join(folder, "fractal_tracer_perf_*.csv"))[0]
     last = list(csv.DictReader(open(log)))[-1]
-    s.log_performance = False
+    s.log_performance, s.log_batch = False, 1
     return float(last["ms_min"]), float(last["ms_median"]), float(last["ms_max"]), stats, passes

@@ -11,7 +11,10 @@ the Hall of Pillars seed views (region: what the camera sees up to
 renders NONE and SDF at each --handover and --reentry (fenced ms,
 min/median/max, DE evaluations and grid steps per pixel) and reports bake
 seconds, .vdb bytes and GPU bytes against a dense float32 grid of the same
-resolution. The warp-max columns: the mean over 8x4 pixel tiles of the
+resolution. Each time is measured twice: a fence per frame (none_ms, sdf_ms:
+what one frame waits, submission and sync included) and --batch frames per
+fence (none_gpu_ms, sdf_gpu_ms: the GPU's work per frame, what the seed's GPU
+timer measured). The warp-max columns: the mean over 8x4 pixel tiles of the
 tile's largest count, what a GPU warp (32 threads of an 8x8 group) waits
 for. Prints a table and writes CSV."""
 
@@ -21,7 +24,7 @@ import os
 import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
-          "speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
+          "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
@@ -34,7 +37,8 @@ def _pair(a, b):
     """Two measurements of one case: the mean of their medians, the lower
     min and the higher max (counts are the same)."""
     out = dict(a)
-    out["ms"] = (min(a["ms"][0], b["ms"][0]), 0.5 * (a["ms"][1] + b["ms"][1]), max(a["ms"][2], b["ms"][2]))
+    for key in ("ms", "gpu_ms"):
+        out[key] = (min(a[key][0], b[key][0]), 0.5 * (a[key][1] + b[key][1]), max(a[key][2], b[key][2]))
     return out
 
 
@@ -62,6 +66,8 @@ def main(argv=None):
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
     ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--batch", type=int, default=16,
+                    help="frames per fence for the GPU-work times (the per-frame fence is always measured too)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "sdf.csv"))
     args = ap.parse_args(argv)
 
@@ -81,9 +87,10 @@ def main(argv=None):
         slowest-in-warp counts, GPU bytes of the grid, the SDF state."""
         scene.fractal_tracer.acceleration = acc
         lo, med, hi, st, passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user)
+        gpu_ms = measure.fenced(bpy, ft, scene, 0, args.frames, user, args.batch)[:3]
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
         info = passes["info"]
-        return dict(ms=(lo, med, hi), de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
+        return dict(ms=(lo, med, hi), gpu_ms=gpu_ms, de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
                     warp_de=warp_max(info[..., 0]), warp_steps=warp_max(info[..., 3]),
                     gpu_bytes=st.grid_bytes,
                     sdf=st.sdf)
@@ -144,7 +151,9 @@ def main(argv=None):
         dense = ft.sdf.bake.dense_bytes(result.region)
         row = dict(case,
                    none_ms=round(none["ms"][1], 4), sdf_ms=round(sdf["ms"][1], 4),
-                   speedup=round(none["ms"][1] / sdf["ms"][1], 3),
+                   speedup=round(none["ms"][1] / sdf["ms"][1], 3), batch=args.batch,
+                   none_gpu_ms=round(none["gpu_ms"][1], 4), sdf_gpu_ms=round(sdf["gpu_ms"][1], 4),
+                   gpu_speedup=round(none["gpu_ms"][1] / sdf["gpu_ms"][1], 3),
                    none_de_per_px=round(none["de"], 3), sdf_de_per_px=round(sdf["de"], 3),
                    sdf_grid_steps_per_px=round(sdf["grid"], 3),
                    none_de_warp_max=round(none["warp_de"], 3), sdf_de_warp_max=round(sdf["warp_de"], 3),
@@ -158,11 +167,12 @@ def main(argv=None):
                    renderer=measure.renderer())
         rows.append(row)
         print("%-30s %-9s it %2d  L%d h%.2f re %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
-              "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  bake %.1fs %s  "
+              "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
                   row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
-                  row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["bake_s"],
+                  row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
+                  row["sdf_gpu_ms"], row["gpu_speedup"], row["bake_s"],
                   row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
 

@@ -22,8 +22,9 @@ class FrameStats:
     """What one traced frame cost."""
 
     def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None,
-                 grid_bytes=0, rounds=1):
+                 grid_bytes=0, rounds=1, batch=1):
         self.ms = ms
+        self.batch = batch  # traces per fence: ms is one trace's share of them
         self.rounds = rounds  # dispatches of the trace (engine/rounds.py)
         # None (SDF off), 'on', or why the bake was not used this frame.
         self.sdf = sdf
@@ -154,15 +155,20 @@ class DrawCore:
         return self._textures[0] if self._textures else None
 
     # -- tracing ---------------------------------------------------------------
-    def trace(self, settings, view, need_normals=False, read_info=True):
+    def trace(self, settings, view, need_normals=False, read_info=True, batch=1):
         """Trace `view` with `settings` into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
         that waits for the GPU) and mean DE evaluations per pixel. With
         read_info=False (the viewport) the mean comes from per-tile sums on
-        the GPU and the info pass stays there."""
+        the GPU and the info pass stays there. batch > 1 submits that many
+        identical traces before the fence and times one of them: the GPU's
+        work alone (a temporal cache, which must see each frame once, is
+        always traced once)."""
         import gpu
         mode = cache_mode(settings)
+        if mode is not None:
+            batch = 1
         frame = None
         if mode is None:
             self._free_cache()
@@ -193,39 +199,40 @@ class DrawCore:
         t0 = time.perf_counter()
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
         moving = frame is not None and mode == 'REPROJECT' and frame.warm and not frame.static
-        if moving:
-            self.cache.cold_count.clear(format='UINT', value=(0,))
-            # +inf bits: above every finite distance, so atomicMin keeps the nearest.
-            self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
-            scatter = gpu_resources.reproject_shader()
-            scatter.bind()
-            scatter.uniform_block('P', self._ubo)
-            scatter.uniform_sampler('cache_in', self.cache.images[0])
-            scatter.image('reproj', self.cache.reproj)
-            gpu.compute.dispatch(scatter, *groups)
-        if budgets:
-            self._trace_rounds(settings, grid, shader, budgets, groups)
-        elif backend == 'COMPUTE':
-            self._bind_compute(shader, grid, frame, mode)
-            gpu.compute.dispatch(shader, *groups)
+        for _ in range(batch):
             if moving:
-                # The deferred pixels, packed (shaders/trace_comp.glsl says why).
-                cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', sdf)
-                self._bind_compute(cold, grid, frame, mode)
-                gpu.compute.dispatch(cold, *groups)
-        else:
-            with fb.bind():
-                gpu.state.viewport_set(0, 0, w, h)
-                gpu.state.blend_set('NONE')
-                gpu.state.depth_test_set('NONE')
-                shader.bind()
-                self._bind_grid(shader, grid)
-                shader.uniform_block('P', self._ubo)
-                gpu_resources.fullscreen_batch(shader).draw(shader)
+                self.cache.cold_count.clear(format='UINT', value=(0,))
+                # +inf bits: above every finite distance, so atomicMin keeps the nearest.
+                self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
+                scatter = gpu_resources.reproject_shader()
+                scatter.bind()
+                scatter.uniform_block('P', self._ubo)
+                scatter.uniform_sampler('cache_in', self.cache.images[0])
+                scatter.image('reproj', self.cache.reproj)
+                gpu.compute.dispatch(scatter, *groups)
+            if budgets:
+                self._trace_rounds(settings, grid, shader, budgets, groups)
+            elif backend == 'COMPUTE':
+                self._bind_compute(shader, grid, frame, mode)
+                gpu.compute.dispatch(shader, *groups)
+                if moving:
+                    # The deferred pixels, packed (shaders/trace_comp.glsl says why).
+                    cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', sdf)
+                    self._bind_compute(cold, grid, frame, mode)
+                    gpu.compute.dispatch(cold, *groups)
+            else:
+                with fb.bind():
+                    gpu.state.viewport_set(0, 0, w, h)
+                    gpu.state.blend_set('NONE')
+                    gpu.state.depth_test_set('NONE')
+                    shader.bind()
+                    self._bind_grid(shader, grid)
+                    shader.uniform_block('P', self._ubo)
+                    gpu_resources.fullscreen_batch(shader).draw(shader)
         # The fence: a one-pixel read blocks until the GPU has finished.
         with fb.bind():
             fb.read_color(0, 0, 1, 1, 4, 0, 'FLOAT')
-        ms = (time.perf_counter() - t0) * 1000.0
+        ms = (time.perf_counter() - t0) * 1000.0 / batch
         if frame is not None:
             self.cache.end()
         if read_info:
@@ -238,7 +245,7 @@ class DrawCore:
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
         stats = FrameStats(ms, mean_evaluations, w, h, backend, cache_state,
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note,
-                           grid.gpu_bytes if grid is not None else 0, len(budgets) + 1 if budgets else 1)
+                           grid.gpu_bytes if grid is not None else 0, len(budgets) + 1 if budgets else 1, batch)
         self.last_stats = stats
         return stats
 

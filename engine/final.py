@@ -50,7 +50,9 @@ class FinalRender:
             for _ in range(0 if cached else settings.log_warmup):
                 self.core.trace(settings, view, need_normals=need_normals)
         count = settings.log_repeats if (self.log and not cached) else 1
-        repeats = [self.core.trace(settings, view, need_normals=need_normals) for _ in range(count)]
+        # With a cache each frame is traced once, and so is its reference.
+        batch = settings.log_batch if (self.log and not cached) else 1
+        repeats = [self.core.trace(settings, view, need_normals=need_normals, batch=batch) for _ in range(count)]
         stats = repeats[-1]
         if engine.test_break():
             return
@@ -59,7 +61,8 @@ class FinalRender:
         if self.log is not None and settings.log_reference:
             if self.reference is None:
                 self.reference = DrawCore()
-            reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals)
+            reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals,
+                                             batch=batch)
             artefacts = metrics.artefact_rate(self.reference.info, passes['info'],
                                               view.footprint(), view.ortho)
 

@@ -7,7 +7,7 @@ import statistics
 
 import bpy
 
-COLUMNS = ("frame", "ms_median", "ms_min", "ms_max", "repeats", "de_per_pixel",
+COLUMNS = ("frame", "ms_median", "ms_min", "ms_max", "repeats", "batch", "de_per_pixel",
            "acceleration", "cache", "gpu_bytes", "width", "height", "backend", "rounds",
            "reference_ms", "reference_de_per_pixel", "artefact_rate")
 
@@ -31,7 +31,7 @@ class PerfLog:
     def write(self, frame, settings, repeats, reference=None, artefacts=None):
         ms = [r.ms for r in repeats]
         last = repeats[-1]
-        row = (frame, "%.4f" % statistics.median(ms), "%.4f" % min(ms), "%.4f" % max(ms), len(ms),
+        row = (frame, "%.4f" % statistics.median(ms), "%.4f" % min(ms), "%.4f" % max(ms), len(ms), last.batch,
                "%.4f" % last.mean_evaluations, settings.acceleration, last.cache or "",
                last.gpu_bytes, last.width, last.height, last.backend, last.rounds,
                "" if reference is None else "%.4f" % reference.ms,

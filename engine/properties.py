@@ -164,6 +164,11 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
     log_repeats: IntProperty(
         name="Repeats", default=1, min=1, max=1000, options=set(),
         description="Traces per frame; the log keeps their median (the seed: 25)")
+    log_batch: IntProperty(
+        name="Frames per Fence", default=1, min=1, max=256, options=set(),
+        description="Traces submitted back to back before each wait for the GPU, the log giving the time per "
+                    "trace: above 1 it times the GPU's work (as the seed's GPU timer did) without each frame's "
+                    "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace")
 
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')

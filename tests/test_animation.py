@@ -97,6 +97,34 @@ def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
         assert int(r["rounds"]) == 1  # Compact Rays off
 
 
+
+@pytest.mark.parametrize("backend", ["COMPUTE", "FRAGMENT"])
+def test_frames_per_fence_trace_the_same_frame_and_are_logged(scene, ft, tmp_path, backend):
+    """Frames per Fence submits several traces before one wait: the frame is
+    the one a single trace gives, and the log says how it was timed."""
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = 64, 36
+    s = scene.fractal_tracer
+    s.backend = backend
+    s.log_performance, s.log_repeats = True, 2
+    scene.render.filepath = str(tmp_path / "f_####")
+    logs = []
+    for batch in (1, 5):
+        s.log_batch = batch
+        bpy.ops.render.render()
+        logs.append(list(csv.DictReader(open(glob.glob(str(tmp_path / "fractal_tracer_perf_*.csv"))[0])))[-1])
+        logs[-1]["passes"] = ft.engine.final.last_frame[2]
+    assert [int(r["batch"]) for r in logs] == [1, 5]
+    for name in ("colour", "geom", "info"):
+        assert np.array_equal(logs[0]["passes"][name], logs[1]["passes"][name]), name
+    if backend == 'FRAGMENT':
+        return
+    # A temporal cache (compute only) sees each frame once: never batched.
+    s.acceleration = 'TEMPORAL_CACHE'
+    bpy.ops.render.render()
+    assert int(list(csv.DictReader(open(glob.glob(str(tmp_path / "fractal_tracer_perf_*.csv"))[0])))[-1]["batch"]) == 1
+
+
 def _render_chunk(blend, out_pattern, start, end, user):
     proc = subprocess.run(
         [sys.executable, os.path.join(ROOT, "tools", "render.py"), "--blend", blend, "-o", out_pattern,

@@ -195,6 +195,7 @@ class RENDER_PT_fractal_tracer_log(FractalTracerPanel, bpy.types.Panel):
         layout.active = s.log_performance
         layout.prop(s, "log_warmup")
         layout.prop(s, "log_repeats")
+        layout.prop(s, "log_batch")
         layout.prop(s, "log_reference")
 
 
