@@ -52,7 +52,8 @@ def main(argv=None):
                          "lipschitz 2.4: band 3)")
     ap.add_argument("--handover", type=float, nargs="+", default=None,
                     help="grid-to-DE hand-over distances in voxels to compare (default: the engine's)")
-    ap.add_argument("--iterations", type=int, nargs="+", default=[4, 8, 12, 16])
+    ap.add_argument("--iterations", type=int, nargs="*", default=[4, 8, 12, 16],
+                    help="Mandelbulb DE iterations (none: only the Hall of Pillars views)")
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
     ap.add_argument("--reentry", nargs="+", choices=("off", "on"), default=None,
