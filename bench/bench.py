@@ -22,6 +22,8 @@ def main(argv=None):
     ap.add_argument("--warm-seconds", type=float, default=1.0,
                     help="at least this long of unmeasured frames first (a GPU idle before runs slow at first)")
     ap.add_argument("--frames", type=int, default=5, help="measured frames per row")
+    ap.add_argument("--batch", type=int, default=1,
+                    help="frames per fence: above 1, the GPU's work per frame without each frame's sync")
     ap.add_argument("--backend", nargs="+", default=["COMPUTE"], choices=("COMPUTE", "FRAGMENT"))
     ap.add_argument("--shading", default="SEED", choices=("SEED", "LIT", "HEATMAP"))
     ap.add_argument("--csv", default=os.path.join("bench", "results", "baseline.csv"))
@@ -38,9 +40,10 @@ def main(argv=None):
         for backend in args.backend:
             scene.fractal_tracer.backend = backend
             warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
-            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user)
+            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
+                                                                       args.batch)
             row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
-                       frames=args.frames, ms_min=round(ms_min, 4), ms_median=round(ms_med, 4),
+                       frames=args.frames, batch=args.batch, ms_min=round(ms_min, 4), ms_median=round(ms_med, 4),
                        ms_max=round(ms_max, 4), de_per_pixel=round(stats.mean_evaluations, 3),
                        renderer=measure.renderer())
             rows.append(row)

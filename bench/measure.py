@@ -38,14 +38,27 @@ def init_gpu(bpy, scene):
     scene.render.resolution_x, scene.render.resolution_y = size
 
 
-def warm_frames(bpy, ft, scene, folder, seconds=1.0):
-    """Frames that take about `seconds` to trace for the scene's current
-    case (one probe render), for fenced()'s warm-up: a GPU left idle, as
-    through a bake's seconds of numpy, runs its next frames at a low clock
-    (on an H100 the first measurement after a bake took 2-5x its settled
-    time; docs/results/gpu_h100_sdf_refined_repeats.csv)."""
+def warm_frames(bpy, ft, scene, folder, seconds=1.0, settle=0.03, limit=10.0):
+    """Warm the GPU up on the scene's current case and return a frame count
+    that takes about `seconds` to trace, for fenced()'s warm-up.
+
+    A GPU left idle, as through a bake's seconds of numpy, runs its next
+    frames at a low clock (on an H100 the first measurement after a bake
+    took 2-5x its settled time, docs/results/gpu_h100_sdf_refined_repeats.csv),
+    and one second of frames did not always bring it back (a level-9 bake of
+    70 s: 0.96 ms a frame against 0.47 ms settled). So rounds of `seconds`
+    of frames run until two medians agree within `settle`, or `limit`
+    seconds have gone."""
     _lo, med, _hi, _st, _passes = fenced(bpy, ft, scene, 0, 1, folder)
-    return min(1000, max(2, int(seconds * 1000.0 / max(med, 0.05))))
+    frames = min(1000, max(2, int(seconds * 1000.0 / max(med, 0.05))))
+    spent, last = 0.0, None
+    while spent < limit:
+        _lo, med, _hi, _st, _passes = fenced(bpy, ft, scene, 0, frames, folder)
+        spent += frames * med / 1000.0
+        if last is not None and abs(med - last) <= settle * last:
+            break
+        last = med
+    return frames
 
 
 def renderer():
