@@ -5,16 +5,8 @@
  * atlas of the stored bricks' distances from each voxel centre to the
  * nearest voxel that may hold surface (sdf/distance.py). Every sample is a
  * lower bound of the distance to the surface; the DE is one too, a looser
- * one, so a sample may exceed the DE: that is the gain.
- * Returns < 0 where the grid knows nothing (outside it): use the DE. */
-
-/* Distance along dir from p (inside the box) to where it leaves the box. */
-float ft_box_exit(vec3 p, vec3 dir, vec3 lo, vec3 hi)
-{
-  vec3 inv = 1.0 / max(abs(dir), vec3(1e-20));
-  vec3 t = mix((p - lo), (hi - p), greaterThan(dir, vec3(0.0))) * inv;
-  return min(min(t.x, t.y), t.z);
-}
+ * one, so a sample may exceed the DE: that is the gain. */
+#include "camera_lib.glsl"
 
 /* Distance along dir from p (outside the box) to where it enters the box,
  * or -1 if it never does. */
@@ -48,6 +40,42 @@ bool ft_sdf_covers(vec3 p)
   return P.sdf_info.z > 0.5 || ft_sdf_in_box(ft_sdf_voxel(p));
 }
 
+/* A ray in the grid's voxel units, and what every step of its march would
+ * otherwise work out again: a grid step is a handful of instructions and a
+ * texture fetch, against a dozen fractal iterations for a DE step, and the
+ * divisions of a box exit per step made it cost most of one (measured on
+ * the Hall of Pillars, where a grid step stood in for 0.8 DE steps). */
+struct FtSdfRay {
+  vec3 o;      /* origin, voxel units */
+  vec3 d;      /* direction, voxels per unit of t */
+  vec3 inv_d;  /* 1 / d, huge on a zero component */
+  vec3 far;    /* 1 on an axis where d >= 0: a cell's exit face is its upper side */
+  float t_box; /* where the line leaves the grid's box */
+};
+
+FtSdfRay ft_sdf_ray(FtRay ray)
+{
+  FtSdfRay r;
+  float inv_h = 1.0 / P.sdf_origin.w;
+  r.o = (ray.origin - P.sdf_origin.xyz) * inv_h;
+  r.d = ray.dir * inv_h;
+  r.far = vec3(greaterThanEqual(r.d, vec3(0.0)));
+  /* A zero component gets +1e-30 (its exit, at the upper face, is then
+   * ~1e30 away: never the nearest). */
+  r.inv_d = 1.0 / mix(vec3(1e-30), r.d, greaterThan(abs(r.d), vec3(1e-30)));
+  vec3 exits = (r.far * vec3(P.sdf_dims.xyz * 8) - r.o) * r.inv_d;
+  r.t_box = min(min(exits.x, exits.y), exits.z);
+  return r;
+}
+
+/* From q, inside the cell [c, c + size] (voxel units), the t along the ray
+ * to where it leaves the cell. */
+float ft_sdf_cell_exit(FtSdfRay r, vec3 q, vec3 c, float size)
+{
+  vec3 t = (c + r.far * size - q) * r.inv_d;
+  return min(min(t.x, t.y), t.z);
+}
+
 /* The brick a march last sampled: most steps near the surface stay in one
  * brick, and then skip the index fetch that the atlas fetch waits for. */
 struct FtSdfBrick {
@@ -65,21 +93,20 @@ FtSdfBrick ft_sdf_no_brick()
   return c;
 }
 
-/* How far the ray may safely step from p: the grid's lower bound, or, in a
+/* How far the ray may safely step from t: the grid's lower bound, or, in a
  * brick whose bound is positive (no surface anywhere in it), to the brick's
- * far side, whichever is further. */
-float ft_sdf_lower_bound(vec3 p, vec3 dir, inout FtSdfBrick last)
+ * far side, whichever is further. Returns < 0 where the grid knows nothing
+ * (outside it): use the DE. */
+float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
 {
   float h = P.sdf_origin.w;
-  ivec3 bricks = P.sdf_dims.xyz;
-  vec3 lo = P.sdf_origin.xyz;
-  vec3 hi = lo + vec3(bricks * 8) * h;
-  vec3 q = ft_sdf_voxel(p);
+  vec3 q = r.o + r.d * t;
   if (!ft_sdf_in_box(q)) {
     if (P.sdf_info.z > 0.5) {
       /* The whole fractal is inside: step just into the box, or, if the
        * ray never enters it, past the view distance (a miss). */
-      float enter = ft_box_enter(p, dir, lo, hi);
+      vec3 lo = P.sdf_origin.xyz;
+      float enter = ft_box_enter(ray.origin + ray.dir * t, ray.dir, lo, lo + vec3(P.sdf_dims.xyz * 8) * h);
       return (enter < 0.0) ? 1e30 : enter + 0.01 * h;
     }
     return -1.0;
@@ -103,8 +130,7 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir, inout FtSdfBrick last)
     if (last.bound <= 0.0) {
       return 0.0; /* the surface may be here: ask the DE */
     }
-    vec3 blo = lo + vec3(b * 8) * h;
-    g = max(last.bound, ft_box_exit(p, dir, blo, blo + vec3(8.0 * h)) + 0.01 * h);
+    g = max(last.bound, ft_sdf_cell_exit(r, q, vec3(b * 8), 8.0) + 0.01 * h);
   }
   else {
     /* The nearest centre's distance to the nearest voxel that may hold
@@ -115,6 +141,6 @@ float ft_sdf_lower_bound(vec3 p, vec3 dir, inout FtSdfBrick last)
   }
   /* The distances know only the box: a box that does not hold the whole
    * fractal ends each step at its face, where the DE takes over. */
-  return (P.sdf_info.z > 0.5) ? g : min(g, ft_box_exit(p, dir, lo, hi));
+  return (P.sdf_info.z > 0.5) ? g : min(g, r.t_box - t);
 }
 #endif

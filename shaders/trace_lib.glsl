@@ -74,8 +74,9 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
 float ft_sdf_march(FtRay ray, float t, inout float grid_steps)
 {
   FtSdfBrick last = ft_sdf_no_brick();
+  FtSdfRay r = ft_sdf_ray(ray);
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
-    float g = ft_sdf_lower_bound(ray.origin + ray.dir * t, ray.dir, last);
+    float g = ft_sdf_lower_bound(ray, r, t, last);
     if (g <= P.sdf_info.y) {
       break;
     }
