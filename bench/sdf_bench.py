@@ -25,12 +25,20 @@ import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
-          "sdf_steps_warp_max", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
+          "sdf_steps_warp_max", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
 # Seconds of frames traced before a measurement (see run_case).
 WARM_SECONDS = 1.0
+# The two NONE measurements of a case must agree within this fraction, in
+# both timings, or the case is measured again, at most ATTEMPTS times.
+AGREE = 0.1
+ATTEMPTS = 3
+
+
+def _agree(a, b):
+    return all(abs(a[k][1] - b[k][1]) <= AGREE * min(a[k][1], b[k][1]) for k in ("ms", "gpu_ms"))
 
 
 def _pair(a, b):
@@ -130,23 +138,30 @@ def main(argv=None):
                         ft.engine.rounds.BUDGETS = budgets
                     # Warm up after the bake (measure.warm_frames), then
                     # measure NONE, SDF, SDF, NONE (drift cancels); each time
-                    # is the mean of its two medians.
+                    # is the mean of its two medians. Where the two NONE
+                    # disagree by more than AGREE, the clock moved under
+                    # the measurement (on an H100 one NONE took 2.2 ms, the
+                    # other 0.9): measure all four again, up to ATTEMPTS.
                     scene.fractal_tracer.acceleration = 'NONE'
                     warm = measure.warm_frames(bpy, ft, scene, user, WARM_SECONDS)
-                    none = fenced('NONE', warm)
                     for handover in handovers:
                         for reentry in reentries:
                             ft.engine.params.SDF_HANDOVER_VOXELS = handover
                             ft.engine.params.SDF_REENTRY = reentry == "on"
-                            sdf = fenced('SDF', warm)
-                            sdf = _pair(sdf, fenced('SDF'))
-                            none_now = _pair(none, fenced('NONE'))
+                            for attempt in range(1, ATTEMPTS + 1):
+                                first = fenced('NONE', warm)
+                                sdf = _pair(fenced('SDF', warm), fenced('SDF'))
+                                last = fenced('NONE')
+                                if _agree(first, last):
+                                    break
+                            none = _pair(first, last)
                             if sdf["sdf"] != "on":
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
                             case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
                                         levels=levels, handover_voxels=handover, reentry=reentry,
-                                        rounds=",".join(map(str, budgets)) or "off")
-                            report(case, none_now, sdf, result, meta)
+                                        rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
+                                        none_agree=_agree(first, last))
+                            report(case, none, sdf, result, meta)
 
     def report(case, none, sdf, result, meta):
         dense = ft.sdf.bake.dense_bytes(result.region)
