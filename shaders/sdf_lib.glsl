@@ -138,6 +138,15 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
      * distance to that centre: a distance is 1-lipschitz. */
     float code = texelFetch(sdf_atlas, last.origin + (v & 7), 0).r * (255.0 / 16.0);
     g = (code - length(q - (vec3(v) + 0.5)) - 1e-4) * h;
+    if (code > 0.0) {
+      /* Only a voxel that may hold surface has code 0 (its own box is at
+       * distance 0, any other's half a voxel or more), and any other holds
+       * no DE under the hit margin anywhere in its box: the ray may cross
+       * it whole. Next to the shell, where the bound above shrinks towards
+       * 0, each step still reaches the next voxel, so the grid can march
+       * up to the shell itself (hand-over 0) in few steps. */
+      g = max(g, ft_sdf_cell_exit(r, q, vec3(v), 1.0) + 0.01 * h);
+    }
   }
   /* The distances know only the box: a box that does not hold the whole
    * fractal ends each step at its face, where the DE takes over. */
