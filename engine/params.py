@@ -167,12 +167,10 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         values.update({
             'sdf_origin': tuple(r.lo) + (r.voxel,),
             'sdf_info': (sdf.lipschitz, SDF_HANDOVER_VOXELS * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
-            'sdf_dims': tuple(r.bricks) + (sdf.atlas_bricks[0],),
-            'sdf_atlas': (sdf.atlas_bricks[1], 0, 0, 0),
+            'sdf_dims': tuple(r.bricks) + (0,),
         })
     else:
-        values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 1),
-                       'sdf_atlas': (1, 0, 0, 0)})
+        values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 0)})
     out = bytearray()
     for kind, name in layout():
         v = values.pop(name)

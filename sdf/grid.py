@@ -62,8 +62,11 @@ def atlas_shape(n):
 
 class GPUGrid:
     """Atlas (R8, active bricks side by side: distance codes) and index
-    (RG32F per brick: atlas slot or -1, and the brick's lower bound) for the
-    tracer."""
+    (RGBA32F per brick: xyz its first voxel in the atlas, or x = -1 where it
+    is not stored, w its lower bound) for the tracer. The index holds the
+    atlas position itself, not a slot number: the shader would otherwise
+    split a slot into three coordinates with integer divisions at every
+    brick a ray enters."""
 
     def __init__(self, result, meta):
         import gpu
@@ -74,14 +77,14 @@ class GPUGrid:
         band = result.background
         codes_of, bounds = distance.distance_bricks(result)
         atlas = np.zeros((az * BRICK, ay * BRICK, ax * BRICK), dtype=np.uint8)
-        index = np.zeros((bz, by, bx, 2), dtype=np.float32)
+        index = np.zeros((bz, by, bx, 4), dtype=np.float32)
         index[..., 0] = -1.0
-        index[..., 1] = bounds
+        index[..., 3] = bounds
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
                 codes_of[key]
-            index[key[2], key[1], key[0], 0] = slot
+            index[key[2], key[1], key[0], :3] = (sx * BRICK, sy * BRICK, sz * BRICK)
         # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
         # line with OpenVDB's own quantised codecs. Blender's Python takes
         # float buffers only: the driver's unorm conversion rounds code / 255
@@ -89,7 +92,7 @@ class GPUGrid:
         codes = atlas.ravel().astype(np.float32) / np.float32(255)
         self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R8',
                                           data=gpu.types.Buffer('FLOAT', codes.size, codes))
-        self.index = gpu.types.GPUTexture((bx, by, bz), format='RG32F',
+        self.index = gpu.types.GPUTexture((bx, by, bz), format='RGBA32F',
                                           data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
         self.atlas_bricks = (ax, ay)
         self.region = region

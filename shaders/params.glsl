@@ -28,6 +28,5 @@ struct FractalParams {
   /* Baked SDF (acceleration 'SDF'). */
   vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
   vec4 sdf_info;   /* x: lipschitz, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
-  ivec4 sdf_dims;  /* xyz: bricks per axis, w: atlas bricks along x */
-  ivec4 sdf_atlas; /* x: atlas bricks along y, yzw: unused */
+  ivec4 sdf_dims;  /* xyz: bricks per axis, w: unused */
 };

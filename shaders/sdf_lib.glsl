@@ -1,9 +1,9 @@
 #ifndef FT_SDF_LIB
 #define FT_SDF_LIB
-/* Sampling the baked SDF: a brick index (per 8^3 brick: atlas slot or -1,
- * and a lower bound of the distance from anywhere in the brick) and an
- * atlas of the stored bricks' distances from each voxel centre to the
- * nearest voxel that may hold surface (sdf/distance.py). Every sample is a
+/* Sampling the baked SDF: a brick index (per 8^3 brick: where it starts in
+ * the atlas, or x = -1, and a lower bound of the distance from anywhere in
+ * the brick) and an atlas of the stored bricks' distances from each voxel
+ * centre to the nearest voxel that may hold surface (sdf/distance.py). Every sample is a
  * lower bound of the distance to the surface; the DE is one too, a looser
  * one, so a sample may exceed the DE: that is the gain. */
 #include "camera_lib.glsl"
@@ -114,16 +114,10 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
   ivec3 v = ivec3(q);
   ivec3 b = v >> 3;
   if (any(notEqual(b, last.b))) {
-    vec2 cell = texelFetch(sdf_index, b, 0).rg;
+    vec4 cell = texelFetch(sdf_index, b, 0);
     last.b = b;
-    last.bound = cell.g;
-    last.origin = ivec3(-1);
-    if (cell.r >= 0.0) {
-      int slot = int(cell.r);
-      int ax = P.sdf_dims.w;
-      int ay = P.sdf_atlas.x;
-      last.origin = ivec3(slot % ax, (slot / ax) % ay, slot / (ax * ay)) * 8;
-    }
+    last.bound = cell.w;
+    last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
   }
   float g;
   if (last.origin.x < 0) {
