@@ -18,9 +18,12 @@ _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*;', re.M)
 # float32 epsilon: rounding of a float32 position relative to its size.
 FLOAT32_FLOOR = 2.0 * 1.1920929e-07
 # The baked grid hands over to the DE once its bound is below this many
-# voxels: closer, its steps shrink geometrically while the DE's do not.
-# (bench/sdf_bench.py --handover measures others.)
-SDF_HANDOVER_VOXELS = 0.5
+# voxels. 0: at the shell of voxels that may hold surface itself, since the
+# grid crosses every other voxel whole (shaders/sdf_lib.glsl), so its steps
+# no longer shrink geometrically towards the shell; on an H100 that beat
+# half a voxel on every view (docs/results/gpu_h100_sdf_exit_*.csv;
+# bench/sdf_bench.py --handover measures others).
+SDF_HANDOVER_VOXELS = 0.0
 # Whether a ray the DE finds far from the surface again goes back to the
 # grid (shaders/trace_lib.glsl FT_SDF_REENTRY; bench/sdf_bench.py --reentry).
 SDF_REENTRY = False
