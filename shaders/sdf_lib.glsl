@@ -3,9 +3,9 @@
 /* Sampling the baked SDF: a brick index (per 8^3 brick: where it starts in
  * the atlas, or x = -1, and a lower bound of the distance from anywhere in
  * the brick) and an atlas of the stored bricks' distances from each voxel
- * centre to the nearest voxel that may hold surface (sdf/distance.py). Every sample is a
- * lower bound of the distance to the surface; the DE is one too, a looser
- * one, so a sample may exceed the DE: that is the gain. */
+ * centre to the nearest voxel that may hold surface (sdf/distance.py).
+ * Every sample is a lower bound of the distance to the surface; the DE is
+ * one too, a looser one, so a sample may exceed the DE: that is the gain. */
 #include "camera_lib.glsl"
 
 /* Distance along dir from p (outside the box) to where it enters the box,
@@ -41,10 +41,9 @@ bool ft_sdf_covers(vec3 p)
 }
 
 /* A ray in the grid's voxel units, and what every step of its march would
- * otherwise work out again: a grid step is a handful of instructions and a
- * texture fetch, against a dozen fractal iterations for a DE step, and the
- * divisions of a box exit per step made it cost most of one (measured on
- * the Hall of Pillars, where a grid step stood in for 0.8 DE steps). */
+ * otherwise work out again: a grid step should be a handful of
+ * instructions and a texture fetch, against a dozen fractal iterations for
+ * a DE step, and the box exits' divisions per step were most of it. */
 struct FtSdfRay {
   vec3 o;      /* origin, voxel units */
   vec3 d;      /* direction, voxels per unit of t */
