@@ -235,6 +235,36 @@ def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
     assert b["Steps"].mean() < a["Steps"].mean()  # fewer DE evaluations
 
 
+
+@pytest.mark.parametrize("view", ["mandelbulb/default", "hall_of_pillars/intricate_geometry"])
+def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
+    """At 256x144 a pixel is a quarter of the small renders' above, and the
+    grid's voxels (level 7) several pixels wide: a march that crossed into a
+    voxel that may hold surface and past the surface in it shows here. With
+    each crossing step 2 voxels past the crossed voxel's face the Mandelbulb
+    view fails (the 64x36 renders above need 3); the Hall of Pillars view
+    covers the Camera View box, whose face ends each step."""
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    scene.render.resolution_x, scene.render.resolution_y = 256, 144
+    s = scene.fractal_tracer
+    if s.fractal == 'HALL_OF_PILLARS':
+        s.sdf_region = 'CAMERA'
+        s.sdf_distance_limit = 60.0
+        scene.frame_start = scene.frame_end = scene.frame_current
+    _bake_current(scene, tmp_path)
+    s.acceleration = 'NONE'
+    a = render_passes(scene, "none")
+    s.acceleration = 'SDF'
+    b = render_passes(scene, "sdf")
+    ha, hb = a["Depth"][..., 0] < 1e9, b["Depth"][..., 0] < 1e9
+    assert ha.mean() > 0.2 and (ha == hb).mean() >= 0.995
+    both = ha & hb
+    da, db = a["Depth"][..., 0][both], b["Depth"][..., 0][both]
+    assert (np.abs(da - db) <= da / 144.0).mean() >= 0.99
+    assert b["Steps"].mean() < 0.95 * a["Steps"].mean()
+
+
 def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
     """A band under lipschitz x half a voxel diagonal leaves the tracer no
     bricks it may cross: the bake says so, and by how much to widen it."""
