@@ -16,7 +16,9 @@ what one frame waits, submission and sync included) and --batch frames per
 fence (none_gpu_ms, sdf_gpu_ms: the GPU's work per frame, what the seed's GPU
 timer measured). The warp-max columns: the mean over 8x4 pixel tiles of the
 tile's largest count, what a GPU warp (32 threads of an 8x8 group) waits
-for. Prints a table and writes CSV."""
+for. artefact_rate: the share of pixels whose hit/miss or ray distance SDF
+changes by more than a pixel footprint against NONE. Prints a table and
+writes CSV."""
 
 import argparse
 import os
@@ -25,7 +27,7 @@ import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
-          "sdf_steps_warp_max", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
+          "sdf_steps_warp_max", "artefact_rate", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
@@ -101,7 +103,7 @@ def main(argv=None):
         info = passes["info"]
         return dict(ms=(lo, med, hi), gpu_ms=gpu_ms, de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
                     warp_de=warp_max(info[..., 0]), warp_steps=warp_max(info[..., 3]),
-                    gpu_bytes=st.grid_bytes,
+                    gpu_bytes=st.grid_bytes, info=info.copy(),
                     sdf=st.sdf)
 
     # The engine's own hand-over and re-entry, before the variants change them.
@@ -165,7 +167,11 @@ def main(argv=None):
 
     def report(case, none, sdf, result, meta):
         dense = ft.sdf.bake.dense_bytes(result.region)
-        row = dict(case,
+        view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+                                                       *args.resolution)
+        # Pixels whose hit/miss or distance SDF changes by more than a footprint.
+        artefacts = ft.engine.metrics.artefact_rate(none["info"], sdf["info"], view.footprint(), view.ortho)
+        row = dict(case, artefact_rate=round(artefacts, 6),
                    none_ms=round(none["ms"][1], 4), sdf_ms=round(sdf["ms"][1], 4),
                    speedup=round(none["ms"][1] / sdf["ms"][1], 3), batch=args.batch,
                    none_gpu_ms=round(none["gpu_ms"][1], 4), sdf_gpu_ms=round(sdf["gpu_ms"][1], 4),
@@ -183,12 +189,13 @@ def main(argv=None):
                    renderer=measure.renderer())
         rows.append(row)
         print("%-30s %-9s it %2d  L%d h%.2f re %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
-              "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  bake %.1fs %s  "
+              "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
+              "artefacts %.3f%%  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
                   row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
-                  row["sdf_gpu_ms"], row["gpu_speedup"], row["bake_s"],
+                  row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], row["bake_s"],
                   row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
 
