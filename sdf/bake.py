@@ -17,6 +17,8 @@ import math
 import numpy as np
 
 BRICK = 8
+# A unit cube's half diagonal: how far any point of a cell is from its centre, in cell sides.
+HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
 LIPSCHITZ_SAFETY = 1.25
 
 def mandelbulb_radius(power, escape):
@@ -129,7 +131,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     evaluate_points = evaluate_points or de_bounded
     bx, by, bz = region.bricks
     h = region.voxel
-    brick_half_diag = 0.5 * math.sqrt(3.0) * BRICK * h
+    brick_half_diag = HALF_DIAGONAL * BRICK * h
     # Coarse pass: the DE at every brick centre decides which bricks to fill.
     idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
     centres = region.lo + (idx + 0.5) * BRICK * h
@@ -181,7 +183,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
     # Coarse lower bounds: the distance from any point of a brick to the surface.
     coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
-    if lipschitz * 0.5 * math.sqrt(3.0) < band and lipschitz <= reach:
+    if lipschitz * HALF_DIAGONAL < band and lipschitz <= reach:
         # A surface point lies within half a diagonal of a voxel centre, whose
         # DE is then below lipschitz x half diagonal < band: only stored
         # bricks can hold surface, so an outside brick is at least as far from

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from . import refine
-from .bake import BRICK, run, scaled
+from .bake import BRICK, HALF_DIAGONAL, run, scaled
 from .refine import HIT_VOXELS
 
 CODES_PER_VOXEL = 16
@@ -38,7 +38,6 @@ CAP_VOXELS = 255 / CODES_PER_VOXEL
 # Search window of the transform: a box any nearer than the cap lies
 # within it along every axis.
 WINDOW = int(math.ceil(CAP_VOXELS + 0.5))
-_HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
 
 
 def _margin(result):
@@ -54,7 +53,7 @@ def gaps_hold(result):
     diagonal), and bricks too far to fill, whose centre's DE exceeded reach
     brick half diagonals + the band."""
     return (result.band > narrowest_band(result) and
-            (result.reach - result.lipschitz) * _HALF_DIAGONAL * BRICK + result.band > HIT_VOXELS)
+            (result.reach - result.lipschitz) * HALF_DIAGONAL * BRICK + result.band > HIT_VOXELS)
 
 
 def narrowest_band(result):
@@ -157,7 +156,7 @@ def distance_steps(result):
     nz, ny, nx = result.coarse.shape
     per_brick = np.minimum(_voxels(inner.reshape(nz, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5)), WINDOW),
                            CAP_VOXELS)
-    bounds = np.maximum(per_brick - _HALF_DIAGONAL, 0.0) * r.voxel
+    bounds = np.maximum(per_brick - HALF_DIAGONAL, 0.0) * r.voxel
     bounds = np.where(result.coarse > 0.0, np.maximum(result.coarse, bounds), 0.0).astype(np.float32)
     return bricks, bounds
 

@@ -21,15 +21,12 @@ HIT_VOXELS: any hit epsilon up to it finds no hit in a voxel said empty
 (the seed's 1e-4 is a hundredth of a level-8 voxel, the Final preset's 0.25
 pixel about a tenth at 720 rows)."""
 
-import math
-
 import numpy as np
 
-from .bake import BRICK, LIPSCHITZ_SAFETY
+from .bake import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY
 
 HIT_VOXELS = 0.25
 LEVELS = 2
-_HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
 # A cell's 8 children, x fastest: offsets from its centre in child sizes.
 _CHILDREN = np.array([(x, y, z) for z in (-0.5, 0.5) for y in (-0.5, 0.5) for x in (-0.5, 0.5)])
 # Neighbouring children (index pairs along x, y and z).
@@ -39,7 +36,7 @@ _PAIRS = np.array([(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7
 
 def centre_threshold(lipschitz):
     """The centre value, in voxels, under which a voxel may hold surface."""
-    return lipschitz * _HALF_DIAGONAL + HIT_VOXELS
+    return lipschitz * HALF_DIAGONAL + HIT_VOXELS
 
 
 def centre_rule(values, lipschitz, voxel, margin=0.0):
@@ -77,7 +74,7 @@ def refine_cells(centres, size, lipschitz, evaluate, levels=LEVELS):
         # A point inside the set or below the hit margin: surface, no more to test.
         now = (inside | (d <= hit)).any(axis=1)
         holds[owner[now]] = True
-        keep = ~now[:, None] & (d - lip[:, None] * _HALF_DIAGONAL * size <= hit)
+        keep = ~now[:, None] & (d - lip[:, None] * HALF_DIAGONAL * size <= hit)
         keep &= ~holds[owner][:, None]
         cell_i, child = np.nonzero(keep)
         cells = pts[cell_i, child]
