@@ -163,12 +163,11 @@ class DrawCore:
         read_info=False (the viewport) the mean comes from per-tile sums on
         the GPU and the info pass stays there. batch > 1 submits that many
         identical traces before the fence and times one of them: the GPU's
-        work alone (a temporal cache, which must see each frame once, is
-        always traced once)."""
+        work alone. A temporal cache must see each frame once: it is traced
+        once, except on a warm frame whose camera has not moved, where each
+        of the batch reads the same history and writes the same result."""
         import gpu
         mode = cache_mode(settings)
-        if mode is not None:
-            batch = 1
         frame = None
         if mode is None:
             self._free_cache()
@@ -177,6 +176,8 @@ class DrawCore:
                 self.cache = TemporalCache()
             clearance = eye_clearance(settings, view) if mode == 'REPROJECT' else 0.0
             frame = self.cache.begin(settings, view, clearance)
+            if not (frame.warm and frame.static):
+                batch = 1
         grid, sdf_note = sdf_grid(settings)
         block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
         w, h = view.width, view.height

@@ -50,8 +50,10 @@ class FinalRender:
             for _ in range(0 if cached else settings.log_warmup):
                 self.core.trace(settings, view, need_normals=need_normals)
         count = settings.log_repeats if (self.log and not cached) else 1
-        # With a cache each frame is traced once, and so is its reference.
-        batch = settings.log_batch if (self.log and not cached) else 1
+        # With a cache each frame is traced once, and so is its reference;
+        # the core batches a cached frame only where that is the same trace
+        # (a still camera, warm): the log records what it did.
+        batch = settings.log_batch if self.log else 1
         repeats = [self.core.trace(settings, view, need_normals=need_normals, batch=batch) for _ in range(count)]
         stats = repeats[-1]
         if engine.test_break():
@@ -62,7 +64,7 @@ class FinalRender:
             if self.reference is None:
                 self.reference = DrawCore()
             reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals,
-                                             batch=batch)
+                                             batch=stats.batch)
             artefacts = metrics.artefact_rate(self.reference.info, passes['info'],
                                               view.footprint(), view.ortho)
 

@@ -168,7 +168,8 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         name="Frames per Fence", default=1, min=1, max=256, options=set(),
         description="Traces submitted back to back before each wait for the GPU, the log giving the time per "
                     "trace: above 1 it times the GPU's work (as the seed's GPU timer did) without each frame's "
-                    "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace")
+                    "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
+                    "cache is batched only on a warm frame of a still camera")
 
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')

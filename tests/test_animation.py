@@ -119,10 +119,35 @@ def test_frames_per_fence_trace_the_same_frame_and_are_logged(scene, ft, tmp_pat
         assert np.array_equal(logs[0]["passes"][name], logs[1]["passes"][name]), name
     if backend == 'FRAGMENT':
         return
-    # A temporal cache (compute only) sees each frame once: never batched.
+    # A temporal cache (compute only) sees each frame once: batched only
+    # where the batch is the same trace, a warm frame of a still camera.
     s.acceleration = 'TEMPORAL_CACHE'
-    bpy.ops.render.render()
-    assert int(list(csv.DictReader(open(glob.glob(str(tmp_path / "fractal_tracer_perf_*.csv"))[0])))[-1]["batch"]) == 1
+    scene.render.image_settings.file_format = 'BMP'
+    scene.frame_start, scene.frame_end = 1, 3
+
+    def job():
+        for old in glob.glob(str(tmp_path / "fractal_tracer_perf_*.csv")):
+            os.remove(old)
+        bpy.ops.render.render(animation=True)
+        log = list(csv.DictReader(open(glob.glob(str(tmp_path / "fractal_tracer_perf_*.csv"))[0])))
+        return [int(r["batch"]) for r in log], ft.engine.final.last_frame[2]
+
+    for mode in ('REPROJECT', 'SEED'):
+        s.cache_mode = mode
+        s.log_batch = 1
+        single, single_passes = job()
+        s.log_batch = 5
+        batched, batched_passes = job()
+        # The first frame is cold: traced once; the warm still frames are batched.
+        assert single == [1, 1, 1] and batched == [1, 5, 5], mode
+        for name in ("colour", "geom", "info"):
+            assert np.array_equal(single_passes[name], batched_passes[name]), (mode, name)
+    # A moving camera: each frame once, whatever the batch asks.
+    cam = scene.camera
+    for f in (1, 3):
+        cam.location.x += 0.01
+        cam.keyframe_insert("location", frame=f)
+    assert job()[0] == [1, 1, 1]
 
 
 def _render_chunk(blend, out_pattern, start, end, user):
