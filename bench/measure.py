@@ -9,6 +9,7 @@ min/median/max."""
 import csv
 import glob
 import os
+import statistics
 import sys
 import tempfile
 
@@ -90,3 +91,37 @@ def fenced(bpy, ft, scene, warmup, frames, folder, batch=1):
     last = list(csv.DictReader(open(log)))[-1]
     s.log_performance, s.log_batch = False, 1
     return float(last["ms_min"]), float(last["ms_median"]), float(last["ms_max"]), stats, passes
+
+
+def still_cached(bpy, ft, scene, frames, folder, batch, mode='REPROJECT'):
+    """(ms_min, ms_median, ms_max, DE evaluations per pixel) of a temporal
+    cache's warm frames on a still camera: an animation job of frames + 2
+    frames from the current one, the first (cold) and the second left out.
+    Each frame's time is one trace's share of `batch` traces (the core
+    batches a still warm frame: the same trace each time). With REPROJECT
+    every ray starts next to the surface it hit before: the floor under any
+    method that only chooses where the DE starts (a baked grid among them),
+    which must still take the hit test, the normal and the shading."""
+    s = scene.fractal_tracer
+    saved = (s.acceleration, s.cache_mode, scene.frame_start, scene.frame_end, scene.frame_current,
+             scene.render.image_settings.file_format)
+    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', mode
+    s.log_performance, s.log_warmup, s.log_repeats, s.log_batch = True, 0, 1, batch
+    s.log_reference = False
+    scene.frame_start, scene.frame_end = scene.frame_current, scene.frame_current + frames + 1
+    scene.render.filepath = os.path.join(folder, "still_####")
+    scene.render.image_settings.file_format = 'BMP'  # cheapest to write: the frames are not the point
+    for old in glob.glob(os.path.join(folder, "fractal_tracer_perf_*.csv")):
+        os.remove(old)
+    try:
+        bpy.ops.render.render(animation=True)
+        rows = list(csv.DictReader(open(glob.glob(os.path.join(folder, "fractal_tracer_perf_*.csv"))[0])))[2:]
+    finally:
+        (s.acceleration, s.cache_mode, scene.frame_start, scene.frame_end, frame,
+         scene.render.image_settings.file_format) = saved
+        scene.frame_set(frame)
+        s.log_performance, s.log_batch = False, 1
+    if [int(r["batch"]) for r in rows] != [batch] * frames:
+        raise RuntimeError("the still frames were not batched as warm: %s" % [r["batch"] for r in rows])
+    ms = sorted(float(r["ms_median"]) for r in rows)
+    return ms[0], statistics.median(ms), ms[-1], statistics.mean(float(r["de_per_pixel"]) for r in rows)

@@ -17,8 +17,13 @@ fence (none_gpu_ms, sdf_gpu_ms: the GPU's work per frame, what the seed's GPU
 timer measured). The warp-max columns: the mean over 8x4 pixel tiles of the
 tile's largest count, what a GPU warp (32 threads of an 8x8 group) waits
 for. artefact_rate: the share of pixels whose hit/miss or ray distance SDF
-changes by more than a pixel footprint against NONE. Prints a table and
-writes CSV."""
+changes by more than a pixel footprint against NONE. --floor also times
+(GPU work) a temporal cache on the still camera, warm, whose rays start
+next to the surface they hit before (measure.still_cached): the floor under
+any grid that hands over to the DE, which still takes the hit test, the
+normal and the shading. ceiling = NONE / floor is the most such a grid can
+gain; realised = (NONE - SDF) / (NONE - floor) the share of it SDF gains.
+Prints a table and writes CSV."""
 
 import argparse
 import os
@@ -27,7 +32,7 @@ import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
-          "sdf_steps_warp_max", "artefact_rate", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
+          "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
@@ -79,6 +84,8 @@ def main(argv=None):
     ap.add_argument("--frames", type=int, default=5)
     ap.add_argument("--batch", type=int, default=16,
                     help="frames per fence for the GPU-work times (the per-frame fence is always measured too)")
+    ap.add_argument("--floor", action="store_true",
+                    help="also time the floor under any hand-over to the DE (a warm still temporal cache)")
     ap.add_argument("--csv", default=os.path.join("bench", "results", "sdf.csv"))
     args = ap.parse_args(argv)
 
@@ -146,6 +153,9 @@ def main(argv=None):
                     # other 0.9): measure all four again, up to ATTEMPTS.
                     scene.fractal_tracer.acceleration = 'NONE'
                     warm = measure.warm_frames(bpy, ft, scene, user, WARM_SECONDS)
+                    floor = None
+                    if args.floor:
+                        floor = measure.still_cached(bpy, ft, scene, args.frames, user, args.batch)
                     for handover in handovers:
                         for reentry in reentries:
                             ft.engine.params.SDF_HANDOVER_VOXELS = handover
@@ -163,9 +173,9 @@ def main(argv=None):
                                         levels=levels, handover_voxels=handover, reentry=reentry,
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
                                         none_agree=_agree(first, last))
-                            report(case, none, sdf, result, meta)
+                            report(case, none, sdf, result, meta, floor)
 
-    def report(case, none, sdf, result, meta):
+    def report(case, none, sdf, result, meta, floor):
         dense = ft.sdf.bake.dense_bytes(result.region)
         view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                        *args.resolution)
@@ -187,6 +197,13 @@ def main(argv=None):
                    sdf_ms_min=round(sdf["ms"][0], 4), sdf_ms_max=round(sdf["ms"][2], 4),
                    none_ms_min=round(none["ms"][0], 4), none_ms_max=round(none["ms"][2], 4),
                    renderer=measure.renderer())
+        if floor is not None:
+            none_ms, sdf_ms = none["gpu_ms"][1], sdf["gpu_ms"][1]
+            row.update(floor_gpu_ms=round(floor[1], 4), floor_de_per_px=round(floor[3], 3),
+                       ceiling=round(none_ms / floor[1], 3),
+                       realised=round((none_ms - sdf_ms) / (none_ms - floor[1]), 3) if none_ms > floor[1] else "")
+            print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
+                  % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
         print("%-30s %-9s it %2d  L%d h%.2f re %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
