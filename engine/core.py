@@ -184,7 +184,8 @@ class DrawCore:
         self._ensure(w, h)
         self._upload(block)
         backend = settings.backend
-        sdf = grid is not None and ('REENTRY' if params_mod.SDF_REENTRY else True)
+        sdf = grid is not None and ('PROBE' if params_mod.SDF_PROBE else 'REENTRY' if params_mod.SDF_REENTRY
+                                    else True)
         budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
                                          and settings.fractal != 'MANDELBROT'
                                          and rounds_mod.fit(view.width, view.height)) else ()

@@ -27,6 +27,9 @@ SDF_HANDOVER_VOXELS = 0.0
 # Whether a ray the DE finds far from the surface again goes back to the
 # grid (shaders/trace_lib.glsl FT_SDF_REENTRY; bench/sdf_bench.py --reentry).
 SDF_REENTRY = False
+# A measurement variant: the passes say where the grid handed each ray over
+# to the DE (shaders/trace_lib.glsl FT_SDF_PROBE; bench/sdf_handover.py).
+SDF_PROBE = False
 
 # Whether rays are cut to the fractal's bounding ball (bounding_radius;
 # tests compare against the uncut trace).

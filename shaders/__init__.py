@@ -79,8 +79,9 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
     'REPROJECT_COLD' (compute only); sdf False, True (march the baked grid, then
-    the DE) or 'REENTRY' (and back to the grid where the DE finds the ray far
-    from the surface again); rounds None (one pass), 'FIRST' or 'LIST'
+    the DE), 'REENTRY' (and back to the grid where the DE finds the ray far
+    from the surface again) or 'PROBE' (True, writing where the grid handed
+    over: FT_SDF_PROBE in trace_lib.glsl); rounds None (one pass), 'FIRST' or 'LIST'
     (compute, no cache, a 3D fractal). Defines are returned with the source
     (`defines`)."""
     if fractal not in FRACTAL_LIBS:
@@ -101,6 +102,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
         a.defines.append("ACCEL_SDF")
         if sdf == 'REENTRY':
             a.defines.append("FT_SDF_REENTRY")
+        elif sdf == 'PROBE':
+            a.defines.append("FT_SDF_PROBE")
     a.add("trace_lib.glsl")
     if cache is not None:
         a.add("cache_lib.glsl")

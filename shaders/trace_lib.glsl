@@ -128,6 +128,9 @@ struct FtMarch {
   float grid_steps; /* baked-grid samples */
   float status;     /* 0 miss (so far), 1 hit */
   int i;            /* loop index: steps before t_start (a cached ray's) + steps */
+#ifdef FT_SDF_PROBE
+  float t_handover; /* where the grid handed the ray over to the DE */
+#endif
 };
 
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
@@ -147,6 +150,9 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
    * with the DE, cheap and nearly exact far from the surface, or, with
    * FT_SDF_REENTRY, through the grid again (see reentry in ft_march). */
   t_start = ft_sdf_march(ray, max(ray.t_min, t_start), m.grid_steps);
+#ifdef FT_SDF_PROBE
+  m.t_handover = t_start;
+#endif
 #endif
   m.t = max(ray.t_min, t_start);
   m.t_last = m.t;
@@ -304,6 +310,12 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
   }
   geom = vec4(normal, depth);
   info = vec4(evaluations, t, status, steps + m.grid_steps);
+#ifdef FT_SDF_PROBE
+  /* Where the DE took over, and its estimate there: geom.x and info.w
+   * (the normal's x and the trace steps) give way to them. */
+  geom.x = fractal_de(ray.origin + ray.dir * min(m.t_handover, ray.t_max));
+  info.w = m.t_handover;
+#endif
 }
 
 /* A whole trace in one go (fragment entry, temporal cache). */

@@ -265,6 +265,42 @@ def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
     assert b["Steps"].mean() < 0.95 * a["Steps"].mean()
 
 
+def test_probe_says_where_the_grid_handed_over(scene, tmp_path, ft):
+    """The probe variant (bench/sdf_handover.py) traces the same image and
+    says where each ray left the grid and the DE there: before the hit, and
+    a DE no larger than the way on to the surface the ray then hit (the DE
+    is a lower bound of the distance)."""
+    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = 128, 72
+    _bake_current(scene, tmp_path)
+    s = scene.fractal_tracer
+    s.acceleration = 'SDF'
+    bpy.ops.render.render()
+    plain = ft.engine.final.last_frame[2]
+    ft.engine.params.SDF_PROBE = True
+    try:
+        bpy.ops.render.render()
+    finally:
+        ft.engine.params.SDF_PROBE = False
+    probe = ft.engine.final.last_frame[2]
+    assert ft.engine.final.last_frame[1].sdf == "on"
+    assert np.array_equal(plain["colour"], probe["colour"])
+    assert np.array_equal(plain["info"][..., :3], probe["info"][..., :3])
+    info, de = probe["info"], probe["geom"][..., 0]
+    hit = info[..., 2] == 1
+    t_hit, t_over = info[..., 1][hit], info[..., 3][hit]
+    assert hit.mean() > 0.2 and np.isfinite(de[hit]).all()
+    assert (t_over <= t_hit).all()
+    gap = t_hit - t_over
+    assert (gap > 0).mean() > 0.9  # the grid marched most of the way
+    epsilon = 2.0 * t_hit / 72.0  # the hit test's footprints, generously
+    assert (de[hit] <= gap + epsilon).all()
+    assert (de[hit] > 0).mean() > 0.9
+    # At the shell of voxels that may hold surface, not where the march began.
+    voxel = 2.5 / 2 ** s.sdf_levels
+    assert np.median(de[hit]) < 2.0 * voxel
+
+
 def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
     """A band under lipschitz x half a voxel diagonal leaves the tracer no
     bricks it may cross: the bake says so, and by how much to widen it."""
