@@ -103,6 +103,9 @@ class BakeResult:
         # Bricks whose centre's DE exceeded reach x the brick half diagonal
         # + the band were not filled (1.5 in files from before it was kept).
         self.reach = reach
+        # {brick key: lipschitz} near each stored brick (local_lipschitz),
+        # for the sub-voxel test; None: the bake's (a loaded file).
+        self.brick_lipschitz = None
 
     @property
     def background(self):
@@ -149,6 +152,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     reach = 1.5
     filled = np.zeros(len(idx), dtype=bool)
     bricks = {}
+    slopes = {}
     lipschitz = 1.0
     yield 0.0
     for _ in range(_FILL_PASSES):
@@ -164,15 +168,19 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
             d = np.where(inside, -band * h, d)
             vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
             outside = ~np.asarray(inside, dtype=bool).reshape(vals.shape)
-            # Largest DE change between outside neighbours, per unit length.
+            # Largest DE change between outside neighbours, per unit length:
+            # per brick, and over the bake.
+            slope = np.zeros(len(part))
             for axis in (1, 2, 3):
                 both = np.logical_and(np.take(outside, range(1, BRICK), axis),
                                       np.take(outside, range(BRICK - 1), axis))
-                step = np.abs(np.diff(vals, axis=axis))[both]
-                if step.size:
-                    lipschitz = max(lipschitz, float(step.max()) / h)
-            for b, v in zip(part, vals):
-                bricks[tuple(int(x) for x in b)] = np.clip(v, -band * h, band * h).astype(np.float32)
+                step = np.where(both, np.abs(np.diff(vals, axis=axis)), 0.0)
+                slope = np.maximum(slope, step.reshape(len(part), -1).max(axis=1) / h)
+            lipschitz = max(lipschitz, float(slope.max()))
+            for b, v, s in zip(part, vals, slope):
+                key = tuple(int(x) for x in b)
+                bricks[key] = np.clip(v, -band * h, band * h).astype(np.float32)
+                slopes[key] = float(s)
             yield _FILL_SHARE * min(1.0, (before + start + len(part)) / total)
         filled |= todo
         if lipschitz * LIPSCHITZ_SAFETY <= reach:
@@ -198,6 +206,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
+    result.brick_lipschitz = local_lipschitz(bricks, slopes, h, band)
     result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
                                         _FILL_SHARE, _REFINE_SHARE)
     result.distance, result.coarse = yield from scaled(distance.distance_steps(result),
@@ -205,6 +214,43 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
                                                         1.0 - _FILL_SHARE - _REFINE_SHARE)
     result.seconds = time.perf_counter() - t0
     return result
+
+
+def local_lipschitz(bricks, slopes, h, band):
+    """{brick key: lipschitz} for the stored bricks: the largest change per
+    unit length between outside neighbours measured in the brick, across its
+    faces and in the 26 bricks around it, at least 1, x the safety factor.
+    The DE is steep in few places (at level 10 the Mandelbulb's measures 4.6
+    over the bake, against about 1.3 in most bricks): the bake's one value
+    would thicken the shell of voxels that may hold surface everywhere by
+    what a few bricks need. slopes: {brick key: slope inside it} of every
+    brick filled; bricks: the stored values (inside the set: -band x h)."""
+    slopes = dict(slopes)
+    floor = -band * h
+    faces = ((0, lambda v: v[:, :, -1], lambda v: v[:, :, 0]), (1, lambda v: v[:, -1, :], lambda v: v[:, 0, :]),
+             (2, lambda v: v[-1], lambda v: v[0]))
+    for key, a in bricks.items():
+        for axis, last, first in faces:
+            other = list(key)
+            other[axis] += 1
+            b = bricks.get(tuple(other))
+            if b is None:
+                continue
+            va, vb = last(a), first(b)
+            both = (va > floor) & (vb > floor)
+            if both.any():
+                s = float(np.abs(va - vb)[both].max()) / h
+                slopes[key] = max(slopes.get(key, 0.0), s)
+                slopes[tuple(other)] = max(slopes.get(tuple(other), 0.0), s)
+    out = {}
+    for (x, y, z) in bricks:
+        s = 1.0
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    s = max(s, slopes.get((x + dx, y + dy, z + dz), 0.0))
+        out[(x, y, z)] = s * LIPSCHITZ_SAFETY
+    return out
 
 
 def brick_gap(mask, reach=4):

@@ -11,10 +11,13 @@ true distance (the DE underestimates 2-2.5x there).
 The finer test halves the voxel twice, an octree's two levels more, and
 keeps a cell only if its centre's DE less lipschitz x its half diagonal is
 under HIT_VOXELS: a quarter of the slack at the last level. Lipschitz is the
-bake's (largest change between neighbouring voxel centres x the safety
-factor) or, if steeper, the cell and its siblings' own (their largest
+one measured near the voxel's brick (sdf/bake.py local_lipschitz: the
+largest change between neighbouring voxel centres in the brick, across its
+faces and in the bricks around it, x the safety factor; the bake's own for
+a loaded file) or, if steeper, the cell and its siblings' own (their largest
 change per unit length x the same factor): the DE steepens on finer lattices
-(level 9 measures 2.4 against level 8's 1.6). A voxel with a point inside
+(over a whole bake level 9 measures 2.4 against level 8's 1.6), but in few
+places. A voxel with a point inside
 the set, or a DE under HIT_VOXELS at a point, holds surface at once.
 
 HIT_VOXELS: any hit epsilon up to it finds no hit in a voxel said empty
@@ -55,12 +58,13 @@ def _steep(d, inside, spacing):
 
 def refine_cells(centres, size, lipschitz, evaluate, levels=LEVELS):
     """For cells of side `size` at `centres` (n, 3): whether each may hold
-    surface after `levels` halvings. evaluate(points (m, 3)) -> (DE, inside)."""
+    surface after `levels` halvings. lipschitz: one, or one a cell.
+    evaluate(points (m, 3)) -> (DE, inside)."""
     n = len(centres)
     holds = np.zeros(n, dtype=bool)
     owner = np.arange(n)
     cells = np.asarray(centres, dtype=np.float64)
-    lip = np.full(n, float(lipschitz))
+    lip = np.broadcast_to(np.asarray(lipschitz, dtype=np.float64), (n,)).copy()
     hit = HIT_VOXELS * size
     for _ in range(levels):
         if not len(cells):
@@ -94,15 +98,18 @@ def refine_steps(result, evaluate, chunk=65536):
     if not keys:
         return {}
     values = np.stack([result.bricks[k] for k in keys])  # [brick][z][y][x]
+    # The lipschitz near each brick where the bake measured it, else the bake's.
+    local = result.brick_lipschitz or {}
+    lip = np.array([local.get(key, result.lipschitz) for key in keys])
     # A hit at the centre, or inside the set (stored as -band): surface.
     surface = values <= HIT_VOXELS * h
-    k, z, y, x = np.nonzero(centre_rule(values, result.lipschitz, h) & ~surface)
+    k, z, y, x = np.nonzero(centre_rule(values, lip[:, None, None, None], h) & ~surface)
     corners = np.array(keys, dtype=np.float64) * BRICK
     yield 0.0
     for start in range(0, len(k), chunk):
         part = slice(start, start + chunk)
         centres = r.lo + (corners[k[part]] + np.stack([x[part], y[part], z[part]], 1) + 0.5) * h
-        holds = refine_cells(centres, h, result.lipschitz, evaluate)
+        holds = refine_cells(centres, h, lip[k[part]], evaluate)
         surface[k[part][holds], z[part][holds], y[part][holds], x[part][holds]] = True
         yield min(1.0, (start + chunk) / len(k))
     return {key: surface[i] for i, key in enumerate(keys)}
