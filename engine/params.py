@@ -29,6 +29,7 @@ SDF_HANDOVER_VOXELS = 0.0
 SDF_REENTRY = False
 # A measurement variant: the passes say where the grid handed each ray over
 # to the DE (shaders/trace_lib.glsl FT_SDF_PROBE; bench/sdf_handover.py).
+# One pass only: Compact Rays' lists do not carry the hand-over.
 SDF_PROBE = False
 
 # Whether rays are cut to the fractal's bounding ball (bounding_radius;

@@ -220,10 +220,10 @@ def local_lipschitz(bricks, slopes, h, band):
     """{brick key: lipschitz} for the stored bricks: the largest change per
     unit length between outside neighbours measured in the brick, across its
     faces and in the 26 bricks around it, at least 1, x the safety factor.
-    The DE is steep in few places (at level 10 the Mandelbulb's measures 4.6
-    over the bake, against about 1.3 in most bricks): the bake's one value
-    would thicken the shell of voxels that may hold surface everywhere by
-    what a few bricks need. slopes: {brick key: slope inside it} of every
+    The DE is steep in few places (at level 9 the Mandelbulb's measures 2.4
+    over the bake, against a median of 1.35 over its bricks; 11 % of them
+    measure 2 or more): the bake's one value would thicken the shell of
+    voxels that may hold surface everywhere by what a few bricks need. slopes: {brick key: slope inside it} of every
     brick filled; bricks: the stored values (inside the set: -band x h)."""
     slopes = dict(slopes)
     floor = -band * h

@@ -22,13 +22,14 @@ GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to 
              "voxel, lipschitz here the one measured in its brick, across the brick's faces and in the 26 "
              "bricks around it (x 1.25); of the others, sdf_surface keeps those that still may after halving "
              "the voxel twice (a cell is dropped when its centre's DE - lipschitz x its half diagonal exceeds a "
-             "quarter voxel, lipschitz the brick's or, if steeper, that of the cell and its siblings). The tracer steps by the distance "
-             "from the nearest voxel centre to the nearest voxel that may (sdf_distance, in voxels, 1/16 voxel "
-             "steps rounded down) minus the distance to that centre. Bricks not stored: the DE at the brick's centre - "
-             "lipschitz x its half diagonal; when lipschitz x voxel half diagonal < band only stored bricks hold "
-             "surface (bricks are filled where the centre's DE is within ft_fill_reach >= lipschitz brick half "
-             "diagonals + the band), so a baked brick with nothing in its band is crossed and steps at least by "
-             "its gap to the nearest stored or unbaked brick (sdf_coarse > 0)")
+             "quarter voxel, lipschitz the brick's or, if steeper, that of the cell and its siblings). The "
+             "tracer steps by the distance from the nearest voxel centre to the nearest voxel that may "
+             "(sdf_distance, in voxels, 1/16 voxel steps rounded down) minus the distance to that centre. Bricks "
+             "not stored: the DE at the brick's centre - lipschitz x its half diagonal; when lipschitz x voxel "
+             "half diagonal < band only stored bricks hold surface (bricks are filled where the centre's DE is "
+             "within ft_fill_reach >= lipschitz brick half diagonals + the band), so a baked brick with nothing "
+             "in its band is crossed and steps at least by its gap to the nearest stored or unbaked brick "
+             "(sdf_coarse > 0)")
 
 
 class VDBError(ValueError):
