@@ -125,3 +125,27 @@ def still_cached(bpy, ft, scene, frames, folder, batch, mode='REPROJECT'):
         raise RuntimeError("the still frames were not batched as warm: %s" % [r["batch"] for r in rows])
     ms = sorted(float(r["ms_median"]) for r in rows)
     return ms[0], statistics.median(ms), ms[-1], statistics.mean(float(r["de_per_pixel"]) for r in rows)
+
+
+def sdf_view(bpy, scene, view, preset, resolution, levels, band=None, limit=None):
+    """Set the scene up for a bake-and-trace count of a seed view: the view,
+    a quality preset (presets/quality/NAME.py), the size, the seed's unlit
+    shading (no normals: a pixel's DE evaluations are its trace's), the
+    octree levels and band; a Hall of Pillars view bakes its Camera View
+    (up to `limit`) over the current frame. Returns the settings."""
+    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.script.execute_preset(filepath=os.path.join(session.ROOT, "presets", "quality", preset + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    s = scene.fractal_tracer
+    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+    s.shading = 'SEED'
+    s.sdf_levels = levels
+    if band is not None:
+        s.sdf_band = band
+    if s.fractal != 'MANDELBULB':
+        s.sdf_region = 'CAMERA'
+        if limit is not None:
+            s.sdf_distance_limit = limit
+    scene.frame_start = scene.frame_end = scene.frame_current
+    return s

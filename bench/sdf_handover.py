@@ -41,24 +41,11 @@ def main(argv=None):
 
     bpy, ft, scene, user = measure.start("ft-handover-")
     measure.init_gpu(bpy, scene)
-    bpy.ops.fractal_tracer.seed_view(view=args.view)
-    bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality",
-                                                        args.preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
-    s = scene.fractal_tracer
-    scene.render.resolution_x, scene.render.resolution_y = args.resolution
-    scene.render.resolution_percentage = 100
-    s.shading = 'SEED'  # no normals: a pixel's DE evaluations are its trace's
-    s.sdf_levels = args.levels
-    if args.band is not None:
-        s.sdf_band = args.band
+    s = measure.sdf_view(bpy, scene, args.view, args.preset, args.resolution, args.levels, args.band, args.limit)
     if s.fractal == 'MANDELBULB':
         s.mandelbulb_iterations = args.iterations
         edges = args.edges or []
     else:
-        s.sdf_region = 'CAMERA'
-        s.sdf_distance_limit = args.limit
-        scene.frame_start = scene.frame_end = scene.frame_current
         edges = args.edges or [100.0, 200.0, 300.0]
     s.sdf_filepath = os.path.join(user, "handover.vdb")
 

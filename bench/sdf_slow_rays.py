@@ -33,20 +33,7 @@ def main(argv=None):
 
     bpy, ft, scene, user = measure.start("ft-slow-rays-")
     measure.init_gpu(bpy, scene)
-    bpy.ops.fractal_tracer.seed_view(view=args.view)
-    bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality",
-                                                        args.preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
-    s = scene.fractal_tracer
-    scene.render.resolution_x, scene.render.resolution_y = args.resolution
-    scene.render.resolution_percentage = 100
-    s.shading = 'SEED'
-    s.sdf_levels = args.levels
-    if args.band is not None:
-        s.sdf_band = args.band
-    if s.fractal != 'MANDELBULB':
-        s.sdf_region = 'CAMERA'
-    scene.frame_start = scene.frame_end = scene.frame_current
+    s = measure.sdf_view(bpy, scene, args.view, args.preset, args.resolution, args.levels, args.band)
     s.sdf_filepath = os.path.join(user, "slow.vdb")
 
     def info(acc):
