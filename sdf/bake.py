@@ -223,8 +223,9 @@ def local_lipschitz(bricks, slopes, h, band):
     The DE is steep in few places (at level 9 the Mandelbulb's measures 2.4
     over the bake, against a median of 1.35 over its bricks; 11 % of them
     measure 2 or more): the bake's one value would thicken the shell of
-    voxels that may hold surface everywhere by what a few bricks need. slopes: {brick key: slope inside it} of every
-    brick filled; bricks: the stored values (inside the set: -band x h)."""
+    voxels that may hold surface everywhere by what a few bricks need.
+    slopes: {brick key: slope inside it} of every brick filled; bricks: the
+    stored values (inside the set: -band x h)."""
     slopes = dict(slopes)
     floor = -band * h
     faces = ((0, lambda v: v[:, :, -1], lambda v: v[:, :, 0]), (1, lambda v: v[:, -1, :], lambda v: v[:, 0, :]),

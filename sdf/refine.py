@@ -17,8 +17,8 @@ faces and in the bricks around it, x the safety factor; the bake's own for
 a loaded file) or, if steeper, the cell and its siblings' own (their largest
 change per unit length x the same factor): the DE steepens on finer lattices
 (over a whole bake level 9 measures 2.4 against level 8's 1.6), but in few
-places. A voxel with a point inside
-the set, or a DE under HIT_VOXELS at a point, holds surface at once.
+places. A voxel with a point inside the set, or a DE under HIT_VOXELS at a
+point, holds surface at once.
 
 HIT_VOXELS: any hit epsilon up to it finds no hit in a voxel said empty
 (the seed's 1e-4 is a hundredth of a level-8 voxel, the Final preset's 0.25

@@ -537,3 +537,31 @@ def test_bake_fills_every_brick_in_band_where_the_de_is_steep(ft):
     bricks = set(map(tuple, ((centres[in_band] - region.lo) / h).astype(int) // 8))
     missing = bricks - set(result.bricks)
     assert not missing, "%d bricks with band values not stored" % len(missing)
+
+
+def test_brick_lipschitz_is_the_steepest_change_near_each_brick(ft):
+    """Each stored brick's Lipschitz is the steepest change measured in it,
+    across its faces or in the 26 bricks around it, at least 1, x the safety
+    factor; a change next to a point inside the set (stored as -band x h)
+    is no change of the DE. Hand-built bricks, hand-worked slopes."""
+    bake = ft.sdf.bake
+    h, band = 0.1, 2.0
+    flat = np.full((8, 8, 8), 0.05, dtype=np.float32)
+    a = flat.copy()
+    b = flat.copy()
+    b[:, :, 0] = 0.35  # a step of 0.3 across the x face between (0,0,0) and (1,0,0): slope 3
+    inside = flat.copy()
+    inside[0, 0, 7] = -band * h  # on the face towards (10, 9, 9): a jump to an inside point, not a slope
+    bricks = {(0, 0, 0): a, (1, 0, 0): b, (5, 0, 0): flat, (9, 9, 9): inside, (10, 9, 9): flat}
+    slopes = {key: 0.0 for key in bricks}
+    out = bake.local_lipschitz(bricks, slopes, h, band)
+    safety = bake.LIPSCHITZ_SAFETY
+    assert set(out) == set(bricks)
+    assert out[(0, 0, 0)] == pytest.approx(3.0 * safety, rel=1e-5)
+    assert out[(1, 0, 0)] == pytest.approx(3.0 * safety, rel=1e-5)
+    assert out[(5, 0, 0)] == pytest.approx(1.0 * safety)  # nothing steep within a brick of it
+    assert out[(9, 9, 9)] == pytest.approx(1.0 * safety)
+    assert out[(10, 9, 9)] == pytest.approx(1.0 * safety)
+    # A neighbour's own slope counts, stored or not (a filled brick whose band was empty).
+    slopes[(4, 1, 0)] = 2.5
+    assert bake.local_lipschitz(bricks, slopes, h, band)[(5, 0, 0)] == pytest.approx(2.5 * safety)
