@@ -30,12 +30,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     bpy, ft, scene, user = measure.start("ft-bench-")
-    views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
+    views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
     scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
     rows = []
     for view in views:
-        bpy.ops.fractal_tracer.seed_view(view=view)
+        bpy.ops.fractal_tracer.gallery_view(view=view)
         scene.fractal_tracer.shading = args.shading
         for backend in args.backend:
             scene.fractal_tracer.backend = backend

@@ -98,7 +98,7 @@ def main(argv=None):
         if scene.camera is not None:
             scene.camera.animation_data_clear()
         if view:
-            bpy.ops.fractal_tracer.seed_view(view=view)
+            bpy.ops.fractal_tracer.gallery_view(view=view)
         else:
             bpy.ops.fractal_tracer.seed_animation(animation=animation, time_scale=time_scale)
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
@@ -126,7 +126,7 @@ def main(argv=None):
                                 100 * row["artefact_rate_mean"], 100 * row["artefact_rate_max"]), flush=True)
 
     if "static" in args.scenarios:
-        views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
+        views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
         for view in views:
             for method in args.methods:
                 setup(view=view, frames=args.static_warmup + args.static_frames)

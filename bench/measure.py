@@ -32,7 +32,7 @@ def init_gpu(bpy, scene):
     on that view): in background mode Blender's gpu module works outside
     render() only after that, and bakes then run on the GPU (as in Blender
     with a UI) instead of numpy."""
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     size = scene.render.resolution_x, scene.render.resolution_y
     scene.render.resolution_x, scene.render.resolution_y = 16, 16
     bpy.ops.render.render()
@@ -133,7 +133,7 @@ def sdf_view(bpy, scene, view, preset, resolution, levels, band=None, limit=None
     shading (no normals: a pixel's DE evaluations are its trace's), the
     octree levels and band; a Hall of Pillars view bakes its Camera View
     (up to `limit`) over the current frame. Returns the settings."""
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     bpy.ops.script.execute_preset(filepath=os.path.join(session.ROOT, "presets", "quality", preset + ".py"),
                                   menu_idname="FRACTAL_TRACER_MT_quality_presets")
     s = scene.fractal_tracer

@@ -52,14 +52,14 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     bpy, ft, scene, user = measure.start("ft-quality-")
-    views = args.views or [v[0] for v in ft.engine.seed_scenes.views() if not v[0].startswith("mandelbrot")]
+    views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
     # A shipped preset runs through Blender's preset operator, as in the menu.
     candidates = ({n: preset_path(n) for n in args.candidates} if args.candidates else SWEEP)
     metrics = ft.engine.metrics
     rows = []
 
     def render(values):
-        bpy.ops.fractal_tracer.seed_view(view=view)
+        bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer
         s.shading = 'SEED'
         scene.render.resolution_x, scene.render.resolution_y = args.resolution

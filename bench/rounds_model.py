@@ -54,7 +54,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, nargs=2, default=(640, 360), metavar=("W", "H"))
     ap.add_argument("--views", nargs="+", default=["mandelbulb/default", "hall_of_pillars/default"])
-    ap.add_argument("--presets", nargs="+", default=["Seed", "Final"])
+    ap.add_argument("--presets", nargs="+", default=["MSc Report", "Final"])
     ap.add_argument("--iterations", type=int, default=12, help="DE iterations (kept through the presets)")
     ap.add_argument("--schedules", nargs="+",
                     default=["off", "8,4,4,8", "8,4,4,4,4,8,16", "8,8,16,16,32,32,64", "4,4,8,8,16,16,32,32,64"])
@@ -67,7 +67,7 @@ def main(argv=None):
     rows = []
     for view in args.views:
         for preset in args.presets:
-            bpy.ops.fractal_tracer.seed_view(view=view)
+            bpy.ops.fractal_tracer.gallery_view(view=view)
             s = scene.fractal_tracer
             scene.render.resolution_x, scene.render.resolution_y = args.resolution
             scene.render.resolution_percentage = 100

@@ -217,15 +217,15 @@ def main(argv=None):
               flush=True)
 
     for it in args.iterations:
-        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
         scene.fractal_tracer.mandelbulb_iterations = it
         scene.fractal_tracer.sdf_region = 'BOUNDS'
         run_case("mandelbulb/default", it)
     views = args.pillars_views
     if views is None:
-        views = [v[0] for v in ft.engine.seed_scenes.views() if v[0].startswith("hall_of_pillars")]
+        views = [v[0] for v in ft.engine.gallery.views() if v[0].startswith("hall_of_pillars")]
     for view in views:
-        bpy.ops.fractal_tracer.seed_view(view=view)
+        bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer
         s.sdf_region = 'CAMERA'
         s.sdf_distance_limit = args.pillars_limit

@@ -30,7 +30,7 @@ bpy, ft, scene, user = measure.start("ft-sdf-load-")
 measure.init_gpu(bpy, scene)
 dist = importlib.import_module(ft.__name__ + ".sdf.distance")
 s = scene.fractal_tracer
-bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
 scene.render.resolution_x, scene.render.resolution_y = args.resolution
 scene.render.resolution_percentage = 100
 s.shading = 'SEED'

@@ -8,7 +8,8 @@ import contextlib
 import bpy
 import numpy as np
 
-from . import properties, seed_scenes
+from .. import fractals
+from . import gallery, properties
 
 PARAMETER_PROPERTY = {'MANDELBULB': "mandelbulb_power", 'HALL_OF_PILLARS': "pillars_fold"}
 
@@ -57,7 +58,7 @@ def ensure_camera(scene, name="Fractal Camera"):
 def key_camera(cam, eye, front, frame, previous_quaternion=None, up=(0.0, 1.0, 0.0)):
     """Key location and rotation (quaternion, kept in the hemisphere of the
     previous key so linear interpolation never flips the long way round)."""
-    m = seed_scenes.look_matrix(eye, front, up)
+    m = gallery.look_matrix(eye, front, up)
     q = m.to_quaternion()
     if previous_quaternion is not None and q.dot(previous_quaternion) < 0.0:
         q.negate()
@@ -71,14 +72,14 @@ def key_camera(cam, eye, front, frame, previous_quaternion=None, up=(0.0, 1.0, 0
 
 def _seed_setup(scene, fractal):
     s = scene.fractal_tracer
-    s.fractal = fractal
-    properties.apply_seed_termination(s, fractal)
+    gallery.set_formula(s, fractal)
+    properties.apply_reference_rules(s, fractal)
 
 
 def key_parameter_animation(scene, fractal, time_scale=1.0):
     """The seed's parameter sweep for `fractal`, with its camera, from the
     scene's start frame. Returns the last key's frame."""
-    anim = seed_scenes.load()["animations"]["parameter"]
+    anim = gallery.load()["animations"]["parameter"]
     if fractal == 'MANDELBULB':
         keys, view = anim["mandelbulb_keys"], anim["mandelbulb_camera"]
         group = "mandelbulb"
@@ -88,10 +89,10 @@ def key_parameter_animation(scene, fractal, time_scale=1.0):
     else:
         raise ValueError("the seed animated only the Mandelbulb and Hall of Pillars parameters")
     _seed_setup(scene, fractal)
-    _key, _f, eye, front = seed_scenes.view("%s/%s" % (group, view))
+    _key, _f, eye, front = gallery.view("%s/%s" % (group, view))
     cam = ensure_camera(scene)
-    cam.matrix_world = seed_scenes.look_matrix(eye, front)
-    seed_scenes.apply_camera_model(cam.data, fractal)
+    cam.matrix_world = gallery.look_matrix(eye, front)
+    gallery.apply_camera_model(cam.data, fractal)
     settings = scene.fractal_tracer
     prop = PARAMETER_PROPERTY[fractal]
     start = scene.frame_start
@@ -107,12 +108,12 @@ def key_parameter_animation(scene, fractal, time_scale=1.0):
 def key_camera_path(scene, name, time_scale=1.0):
     """The seed's camera animation `name` ('hall_of_pillars_flythrough' or
     'hall_of_pillars_artefact_slide') as camera keys from the start frame."""
-    anim = seed_scenes.load()["animations"]
+    anim = gallery.load()["animations"]
     if name not in anim or "keys" not in anim[name]:
         raise ValueError("no seed camera animation %r" % name)
     _seed_setup(scene, 'HALL_OF_PILLARS')
     cam = ensure_camera(scene)
-    seed_scenes.apply_camera_model(cam.data, 'HALL_OF_PILLARS')
+    gallery.apply_camera_model(cam.data, 'HALL_OF_PILLARS')
     start = scene.frame_start
     q = None
     with linear_keys():
@@ -186,10 +187,10 @@ def clear_path(scene, cam, clearance, samples_per_segment=8, max_passes=12):
     keys that are too close out along the DE gradient, then sample between
     keys and insert keys where the path dips too close. Returns (moved,
     inserted, still_too_close) counts."""
-    from ..sdf import cpu_de
-    de = cpu_de.for_settings(scene.fractal_tracer)
+    de = fractals.cpu_de(scene.fractal_tracer)
     if de is None:
-        raise ValueError("the 2D Mandelbrot has no distance field to keep clear of")
+        raise ValueError("%s is 2D: it has no distance field to keep clear of"
+                         % fractals.registry().of(scene.fractal_tracer).label)
     curves = _location_curves(cam)
     if any(c is None for c in curves):
         raise ValueError("camera '%s' has no location keyframes to clear" % cam.name)

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from .. import fractals
 from . import gpu_resources
 from . import params as params_mod
 from . import rounds as rounds_mod
@@ -54,7 +55,7 @@ def cache_mode(settings):
     compute backend and a traced (3D) fractal."""
     if settings.acceleration != 'TEMPORAL_CACHE' or settings.backend != 'COMPUTE':
         return None
-    if settings.fractal == 'MANDELBROT':
+    if not fractals.registry().of(settings).is_3d:
         return None
     return settings.cache_mode
 
@@ -64,8 +65,9 @@ def sdf_grid(settings):
     bake that no longer matches the settings is not used, and says why."""
     if settings.acceleration != 'SDF':
         return None, None
-    if settings.fractal == 'MANDELBROT':
-        return None, "not used for the 2D Mandelbrot"
+    formula = fractals.registry().of(settings)
+    if not formula.is_3d:
+        return None, "not used for %s (2D)" % formula.label
     import bpy
     from ..sdf import grid, vdb_io
     path = bpy.path.abspath(settings.sdf_filepath)
@@ -83,8 +85,7 @@ def eye_clearance(settings, view):
     """Float64 DE at the camera: nothing is nearer to it than this. Far out
     the Mandelbulb's estimate outgrows the distance (tests/test_bound.py),
     so no more than the distance to its bounding ball."""
-    from ..sdf import cpu_de
-    de = cpu_de.for_settings(settings)
+    de = fractals.cpu_de(settings)
     if de is None:
         return 0.0
     clearance = float(de(np.asarray(view.eye)[None])[0])
@@ -187,7 +188,7 @@ class DrawCore:
         sdf = grid is not None and ('PROBE' if params_mod.SDF_PROBE else 'REENTRY' if params_mod.SDF_REENTRY
                                     else True)
         budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
-                                         and settings.fractal != 'MANDELBROT'
+                                         and fractals.registry().of(settings).is_3d
                                          and rounds_mod.fit(view.width, view.height)) else ()
         # Shaders are looked up (compiled on first use) before the timed span.
         if budgets:

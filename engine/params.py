@@ -11,9 +11,9 @@ import struct
 
 import numpy as np
 
-from .. import shaders
+from .. import fractals, shaders
 
-_FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*;', re.M)
+_FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*(?:\[(\d+)\])?\s*;', re.M)
 
 # float32 epsilon: rounding of a float32 position relative to its size.
 FLOAT32_FLOOR = 2.0 * 1.1920929e-07
@@ -40,8 +40,9 @@ SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 
 
 def layout():
-    """[(type, name)] of the FractalParams struct, in order."""
-    return _FIELD.findall(shaders.params_struct())
+    """[(type, name, count)] of the FractalParams struct, in order (count:
+    vec4s in the field, an array's length)."""
+    return [(kind, name, int(n or 1)) for kind, name, n in _FIELD.findall(shaders.params_struct())]
 
 
 class View:
@@ -96,27 +97,18 @@ def _unit(v):
     return v / n
 
 
-def fractal_iterations(settings):
-    return {
-        'MANDELBULB': settings.mandelbulb_iterations,
-        'HALL_OF_PILLARS': settings.pillars_iterations,
-        'MANDELBROT': settings.mandelbrot_iterations,
-    }[settings.fractal]
-
-
 def bounding_radius(settings, view):
     """Radius of a ball about the origin outside which no ray hits, or 0.
 
-    The Mandelbulb's surface lies within sdf/bake.py mandelbulb_radius, and
-    so within the box a bake models (mandelbulb_half_size); the larger is
-    taken. A hit is an estimate below the epsilon, not a point of the set:
-    2 % and four epsilons (the largest the camera asks for there) more. The
-    pillars fill space: no ball."""
-    if settings.fractal != 'MANDELBULB':
+    The formula's spec bounds its surface (fractals bound(); the box a
+    BOUNDS bake models holds that ball). A hit is an estimate below the
+    epsilon, not a point of the set: 2 % and four epsilons (the largest the
+    camera asks for there) more. Formulas that fill space (the pillars) have
+    no ball."""
+    formula = fractals.registry().of(settings)
+    radius = formula.bound(formula.values(settings)) if formula.is_3d else None
+    if radius is None:
         return 0.0
-    from ..sdf.bake import mandelbulb_half_size, mandelbulb_radius
-    power, escape = settings.mandelbulb_power, settings.mandelbulb_escape_radius
-    radius = max(mandelbulb_half_size(power, escape), mandelbulb_radius(power, escape))
     if settings.epsilon_mode == 'PIXEL':
         reach = 1.0 if view.ortho else float(np.linalg.norm(view.eye)) + radius
         epsilon = settings.epsilon_pixels * view.footprint() * reach
@@ -144,14 +136,11 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         'clip': (view.clip_start, view.clip_end, settings.view_distance, view.footprint()),
         'trace': (settings.hit_epsilon, settings.epsilon_pixels, settings.step_scale,
                   FLOAT32_FLOOR if settings.float32_guard else 0.0),
-        'fractal': (settings.mandelbulb_power, settings.mandelbulb_escape_radius,
-                    settings.pillars_fold, settings.mandelbrot_start),
-        'pillars': (1.0, 1.0, 1.3, 0.027),
         'light': tuple(light) + (settings.fog_density,),
         'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, settings.secant_reach),
         'resolution': (view.width, view.height, bake_voxel, 0.0),
         'bound': (bounding_radius(settings, view) if BOUND_BALL and not bake_voxel else 0.0, 0.0, 0.0, 0.0),
-        'iparams': (settings.max_steps, fractal_iterations(settings),
+        'iparams': (settings.max_steps, 0,
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,
                   1 if settings.secant_finish else 0, 0),
@@ -178,15 +167,17 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         })
     else:
         values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 0)})
+    reg = fractals.registry()
+    values['formula'] = fractals.pack(reg, reg.of(settings), settings)
     out = bytearray()
-    for kind, name in layout():
+    for kind, name, count in layout():
         v = values.pop(name)
-        if len(v) != 4:
-            raise ValueError("field %s needs 4 values, got %d" % (name, len(v)))
+        if len(v) != 4 * count:
+            raise ValueError("field %s needs %d values, got %d" % (name, 4 * count, len(v)))
         for x in v:
             if kind == 'vec4' and not math.isfinite(float(x)):
                 raise ValueError("parameter %s is not finite: %r" % (name, v))
-        out += struct.pack('<4f' if kind == 'vec4' else '<4i', *v)
+        out += struct.pack('<%d%s' % (4 * count, 'f' if kind == 'vec4' else 'i'), *v)
     if values:
         raise ValueError("parameters not in shaders/params.glsl: %s" % sorted(values))
     return bytes(out)

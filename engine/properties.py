@@ -1,4 +1,5 @@
-"""scene.fractal_tracer: every setting of the engine, one PropertyGroup.
+"""scene.fractal_tracer: every setting of the engine, one PropertyGroup;
+the formulas' parameters are generated from their specs (fractals/).
 
 Ranges are the ones the stability tests render without NaN/Inf; all
 properties are animatable (keyframes and drivers), as Blender's are by
@@ -16,11 +17,7 @@ from bpy.props import (
     StringProperty,
 )
 
-FRACTAL_ITEMS = (
-    ('MANDELBULB', "Mandelbulb", "White/Nylander power Mandelbulb, the seed's distance estimator"),
-    ('HALL_OF_PILLARS', "Hall of Pillars", "The seed's pseudo-Kleinian fractal (after Dave Hoskins)"),
-    ('MANDELBROT', "Mandelbrot 2D", "The 2D Mandelbrot set on the world plane z = 0"),
-)
+from .. import fractals
 
 ACCELERATION_ITEMS = (
     ('NONE', "None", "Sphere trace every pixel from the camera with the distance estimator"),
@@ -58,51 +55,54 @@ BACKEND_ITEMS = (
     ('FRAGMENT', "Fragment", "Trace in a full-screen fragment shader (same GLSL; for measurement)"),
 )
 
-# The seed's termination rules per fractal (seed-scenes.json "termination").
-SEED_TERMINATION = {
-    'MANDELBULB': dict(max_steps=999, hit_epsilon=1e-4, view_distance=256.0, mandelbulb_iterations=4),
-    'HALL_OF_PILLARS': dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0, pillars_iterations=12),
-    'MANDELBROT': dict(mandelbrot_iterations=500),
-}
-
-
-def apply_seed_termination(settings, fractal=None):
-    """Set the seed's termination rules for `fractal` (default: the current one)."""
-    fractal = fractal or settings.fractal
+def apply_reference_rules(settings, fractal=None):
+    """The reference termination rules of `fractal` (default: the current
+    one), the MSc report's for its formulas: absolute epsilon, full steps, no
+    guard or secant, and the spec's TERMINATION. Never the fractal itself."""
+    formula = fractals.registry()[fractal or settings.fractal]
     settings.epsilon_mode = 'ABSOLUTE'
     settings.step_scale = 1.0
     settings.float32_guard = False
     settings.secant_finish = False
-    for name, value in SEED_TERMINATION[fractal].items():
+    for name, value in formula.termination.items():
         setattr(settings, name, value)
 
 
-class FractalTracerSceneSettings(bpy.types.PropertyGroup):
-    fractal: EnumProperty(name="Fractal", items=FRACTAL_ITEMS, default='MANDELBULB')
+def formula_property(reg, formula, param):
+    """The bpy property of one formula parameter, from its spec."""
+    kw = dict(name=param.label, description=param.description or param.label, default=param.default)
+    if param.type == 'ENUM':
+        if param.items == 'FORMULAS':
+            items = [(f.id, f.label, f.description) for f in reg.members()]
+        else:
+            items = [tuple(i) for i in param.items]
+        return EnumProperty(items=items, **kw)
+    kw.update(min=param.min, max=param.max)
+    if param.soft_min is not None:
+        kw["soft_min"] = param.soft_min
+    if param.soft_max is not None:
+        kw["soft_max"] = param.soft_max
+    if param.type == 'INT':
+        return IntProperty(**kw)
+    if param.type == 'VECTOR':
+        return FloatVectorProperty(size=param.size, subtype=param.subtype, **kw)
+    return FloatProperty(**kw)
 
-    mandelbulb_power: FloatProperty(
-        name="Power", description="Exponent of the Mandelbulb iteration (the seed's parameter)",
-        default=8.0, min=2.0, max=32.0, soft_max=16.0)
-    mandelbulb_iterations: IntProperty(
-        name="DE Iterations", description="Iterations of the Mandelbulb formula per distance estimate",
-        default=4, min=1, max=64, soft_max=24)
-    mandelbulb_escape_radius: FloatProperty(
-        name="Escape Radius", description="Orbit radius at which a point counts as escaped",
-        default=2.0, min=1.5, max=16.0)
 
-    pillars_fold: FloatProperty(
-        name="Fold", description="Fold scale of the pseudo-Kleinian (the seed's parameter)",
-        default=2.0, min=1.0, max=3.0)
-    pillars_iterations: IntProperty(
-        name="DE Iterations", description="Fold iterations per distance estimate",
-        default=12, min=1, max=64)
+def formula_annotations(reg):
+    ann = {"fractal": EnumProperty(name="Fractal", items=[(f.id, f.label, f.description) for f in reg],
+                                   default=reg.ids()[0])}
+    for f in reg:
+        for p in f.params:
+            ann[f.prop(p)] = formula_property(reg, f, p)
+    return ann
 
-    mandelbrot_start: FloatProperty(
-        name="Start", description="Real start value z0 of the iteration (the seed's offset parameter)",
-        default=0.0, min=-2.0, max=2.0, soft_min=-0.75, soft_max=0.75)
-    mandelbrot_iterations: IntProperty(
-        name="Iterations", description="Maximum iterations; points that never escape are inside (white)",
-        default=500, min=1, max=10000)
+
+class FractalTracerSceneSettings:
+    """The engine's own settings (the template register() completes with the
+    formulas' parameters and registers as a PropertyGroup)."""
+
+    # The formulas' own properties are added from the registry (register()).
 
     max_steps: IntProperty(
         name="Max Steps", description="Sphere-tracing steps before a ray gives up (the seed: 999)",
@@ -214,14 +214,37 @@ class FractalTracerSceneSettings(bpy.types.PropertyGroup):
         name="Dilation", description="Take the nearest reprojected distance within this many pixels (Reproject)",
         default=1, min=0, max=4)
 
-    @classmethod
-    def register(cls):
-        bpy.types.Scene.fractal_tracer = PointerProperty(
-            name="Fractal Tracer", description="Fractal Tracer render settings", type=cls)
 
-    @classmethod
-    def unregister(cls):
-        del bpy.types.Scene.fractal_tracer
+_registered = []
 
 
-classes = (FractalTracerSceneSettings,)
+def register():
+    """Build the settings from the formula registry (the built-in formulas,
+    the user's formula folder, $FRACTAL_TRACER_FORMULAS) and attach them."""
+    reg = fractals.reload(extra=[user_formula_folder()])
+    ann = dict(FractalTracerSceneSettings.__annotations__)
+    ann.update(formula_annotations(reg))
+    cls = type("FractalTracerSceneSettings", (bpy.types.PropertyGroup,),
+               {"__annotations__": ann, "__doc__": FractalTracerSceneSettings.__doc__,
+                "__module__": __name__})
+    bpy.utils.register_class(cls)
+    bpy.types.Scene.fractal_tracer = PointerProperty(
+        name="Fractal Tracer", description="Fractal Tracer render settings", type=cls)
+    _registered.append(cls)
+
+
+def unregister():
+    del bpy.types.Scene.fractal_tracer
+    while _registered:
+        bpy.utils.unregister_class(_registered.pop())
+
+
+def user_formula_folder():
+    """<extension user folder>/formulas: the user's own formula pairs."""
+    try:
+        return bpy.utils.extension_path_user(__package__.rsplit(".", 1)[0], path="formulas", create=False)
+    except (ValueError, AttributeError):
+        return ""  # not installed as an extension (no user folder)
+
+
+classes = ()

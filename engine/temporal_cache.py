@@ -9,17 +9,24 @@ image of scattered nearest distances."""
 
 import numpy as np
 
-# Settings that move the surface or change where rays stop: a change
-# invalidates the cache (the next frame starts cold).
-SURFACE_SETTINGS = (
-    "fractal", "mandelbulb_power", "mandelbulb_iterations", "mandelbulb_escape_radius", "pillars_fold",
-    "pillars_iterations", "mandelbrot_start", "mandelbrot_iterations", "max_steps", "hit_epsilon", "epsilon_mode",
-    "epsilon_pixels", "step_scale", "view_distance", "float32_guard", "secant_finish", "secant_reach", "cache_mode",
-    "cache_history",
+from .. import fractals
+
+# Settings that change where rays stop: a change invalidates the cache (the
+# next frame starts cold), as does any parameter of the current formula
+# (fractals.surface_props: the fractal and its spec's parameters).
+TRACE_SETTINGS = (
+    "max_steps", "hit_epsilon", "epsilon_mode", "epsilon_pixels", "step_scale", "view_distance", "float32_guard",
+    "secant_finish", "secant_reach", "cache_mode", "cache_history",
 )
 
+
 def surface_key(settings):
-    return tuple(getattr(settings, name) for name in SURFACE_SETTINGS)
+    names = fractals.surface_props(settings) + list(TRACE_SETTINGS)
+    return tuple(_hashable(getattr(settings, name)) for name in names)
+
+
+def _hashable(v):
+    return v if isinstance(v, (int, float, str, bool)) else tuple(v)
 
 
 def same_view(a, b):

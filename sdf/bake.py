@@ -21,20 +21,6 @@ BRICK = 8
 HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
 LIPSCHITZ_SAFETY = 1.25
 
-def mandelbulb_radius(power, escape):
-    """A ball about the origin holding the Mandelbulb's surface: past
-    2^(1/(power-1)) an orbit grows at every iteration (|z^p + c| >=
-    |z|^p - |c|, and the triplex power keeps |z^p| = |z|^p), and a point past
-    the escape radius has escaped at once."""
-    return min(escape, 2.0 ** (1.0 / (power - 1.0)))
-
-
-# Half size of the box baked when the region is 'BOUNDS': the seed's 1.25
-# (1.2 for power 8), or more where low powers swell towards the escape radius.
-def mandelbulb_half_size(power, escape):
-    return max(1.25, 1.02 * mandelbulb_radius(power, escape))
-
-
 class Region:
     """Box [lo, lo + dims * voxel] with dims a multiple of BRICK."""
 

@@ -6,20 +6,15 @@ import os
 
 import numpy as np
 
+from .. import fractals
 from . import distance
 from .bake import BRICK
 
 
 def fractal_meta(settings):
-    """The settings a bake depends on, as OpenVDB metadata."""
-    s = settings
-    meta = {"ft_fractal": s.fractal}
-    if s.fractal == 'MANDELBULB':
-        meta.update(ft_power=float(s.mandelbulb_power), ft_de_iterations=int(s.mandelbulb_iterations),
-                    ft_escape_radius=float(s.mandelbulb_escape_radius))
-    elif s.fractal == 'HALL_OF_PILLARS':
-        meta.update(ft_fold=float(s.pillars_fold), ft_de_iterations=int(s.pillars_iterations))
-    return meta
+    """The settings a bake depends on, as OpenVDB metadata: the fractal and
+    every parameter of its spec (fractals.bake_meta)."""
+    return fractals.bake_meta(settings)
 
 
 def stale_reason(meta, settings):
@@ -27,7 +22,11 @@ def stale_reason(meta, settings):
     now = fractal_meta(settings)
     for key, value in now.items():
         baked = meta.get(key)
-        if isinstance(value, float):
+        if isinstance(value, list):
+            if baked is None or len(baked) != len(value) or not all(
+                    math.isclose(float(b), v, rel_tol=1e-6, abs_tol=1e-9) for b, v in zip(baked, value)):
+                return "%s baked %s, now %s" % (key[3:], baked, value)
+        elif isinstance(value, float):
             if baked is None or not math.isclose(float(baked), value, rel_tol=1e-6, abs_tol=1e-9):
                 return "%s baked %s, now %s" % (key[3:], baked, value)
         elif baked != value:

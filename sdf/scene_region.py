@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from .bake import Region, mandelbulb_half_size
+from .. import fractals
+from .bake import Region
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64
@@ -12,10 +13,11 @@ def region_for_scene(scene):
     s = scene.fractal_tracer
     mode = s.sdf_region
     if mode == 'BOUNDS':
-        if s.fractal != 'MANDELBULB':
-            raise ValueError("Fractal Bounds needs a bounded fractal (the Mandelbulb); the Hall of Pillars "
-                             "goes on for ever: bake the Camera View or an object's bounds")
-        r = mandelbulb_half_size(s.mandelbulb_power, s.mandelbulb_escape_radius)
+        formula = fractals.registry().of(s)
+        r = formula.bound(formula.values(s)) if formula.is_3d else None
+        if r is None:
+            raise ValueError("Fractal Bounds needs a bounded fractal; %s goes on for ever: bake the Camera "
+                             "View or an object's bounds" % formula.label)
         return Region.from_box((-r, -r, -r), (r, r, r), levels=s.sdf_levels, contains_fractal=True)
     if mode == 'OBJECT':
         ob = s.sdf_object

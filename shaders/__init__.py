@@ -9,19 +9,15 @@ the file it came from (`describe_line`). Pure Python: no bpy, no gpu.
 import os
 import re
 
-SHADER_DIR = os.path.dirname(os.path.abspath(__file__))
+from .. import fractals
 
-# One fractal library per `fractal` enum value of the scene settings.
-FRACTAL_LIBS = {
-    'MANDELBULB': "mandelbulb_lib.glsl",
-    'HALL_OF_PILLARS': "pillars_lib.glsl",
-    'MANDELBROT': "mandelbrot_lib.glsl",
-}
+SHADER_DIR = os.path.dirname(os.path.abspath(__file__))
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 
 
 def read(name):
+    """A file of this folder, or any file by its absolute path (a formula's)."""
     with open(os.path.join(SHADER_DIR, name), encoding="utf-8") as f:
         return f.read()
 
@@ -32,17 +28,22 @@ class Assembled:
     def __init__(self):
         self.parts = []
         self.files = []
+        self.texts = []  # each file's text as it was read (for the line map's tests)
         self.defines = []
         self._seen = set()
 
-    def add(self, name):
+    def add(self, name, text=None, label=None):
+        """Append a file (and its includes once each); text and label for
+        generated code or a formula's file outside this folder."""
         if name in self._seen:
             return
         self._seen.add(name)
         index = len(self.files)
-        self.files.append(name)
+        self.files.append(label or os.path.basename(name))
+        text = read(name) if text is None else text
+        self.texts.append(text)
         self.parts.append("#line 1 %d\n" % index)
-        for number, line in enumerate(read(name).splitlines(), start=1):
+        for number, line in enumerate(text.splitlines(), start=1):
             m = _INCLUDE.match(line)
             if m:
                 self.add(m.group(1))
@@ -84,8 +85,7 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     over: FT_SDF_PROBE in trace_lib.glsl); rounds None (one pass), 'FIRST' or 'LIST'
     (compute, no cache, a 3D fractal). Defines are returned with the source
     (`defines`)."""
-    if fractal not in FRACTAL_LIBS:
-        raise ValueError("unknown fractal %r (expected one of %s)" % (fractal, sorted(FRACTAL_LIBS)))
+    formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
         raise ValueError("unknown stage %r" % (stage,))
     if cache is not None and (stage != 'COMPUTE' or cache not in CACHE_DEFINES):
@@ -93,10 +93,10 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     if rounds is not None:
         if rounds not in ROUND_DEFINES:
             raise ValueError("unknown rounds variant %r" % (rounds,))
-        if stage != 'COMPUTE' or cache is not None or fractal == 'MANDELBROT':
+        if stage != 'COMPUTE' or cache is not None or not formula.is_3d:
             raise ValueError("compute rounds need the compute stage, no temporal cache and a 3D fractal")
     a = Assembled()
-    a.add(FRACTAL_LIBS[fractal])
+    add_formula(a, formula)
     if sdf:
         a.add("sdf_lib.glsl")
         a.defines.append("ACCEL_SDF")
@@ -114,12 +114,23 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     return a
 
 
+def add_formula(a, formula):
+    """The formula's parameter macros, its GLSL (a hybrid's members' first)
+    and the contract the tracer calls (fractals.glsl_contract)."""
+    reg = fractals.registry()
+    a.add("formula_params", fractals.glsl_glue(reg, formula), "<formula parameters>")
+    for f in reg.uses(formula)[1:] + [formula]:
+        a.add(f.glsl_path, f.glsl, os.path.basename(f.glsl_path))
+    a.add("formula_contract", fractals.glsl_contract(formula), "<formula contract>")
+
+
 def points_source(fractal):
     """The bake's compute shader: the fractal's DE at a batch of points."""
-    if fractal not in ('MANDELBULB', 'HALL_OF_PILLARS'):
-        raise ValueError("no distance field to bake for %r" % (fractal,))
+    formula = fractals.registry()[fractal]
+    if not formula.is_3d:
+        raise ValueError("no distance field to bake for %s (a 2D formula)" % formula.label)
     a = Assembled()
-    a.add(FRACTAL_LIBS[fractal])
+    add_formula(a, formula)
     a.add("points_comp.glsl")
     return a
 

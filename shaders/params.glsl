@@ -9,13 +9,11 @@ struct FractalParams {
   vec4 frustum;    /* xy: camera-plane units per NDC unit; zw: NDC offset (lens shift) */
   vec4 clip;       /* x: near, y: far (view-space z); z: view distance along the ray; w: footprint per pixel (radians persp, world units ortho) */
   vec4 trace;      /* x: absolute hit epsilon, y: epsilon in pixel footprints, z: step scale, w: float32 floor factor */
-  vec4 fractal;    /* x: Mandelbulb power, y: Mandelbulb escape radius, z: pillars fold, w: Mandelbrot start */
-  vec4 pillars;    /* xyz: size clamp, w: k floor */
   vec4 light;      /* xyz: unit direction towards the key light, w: fog density */
   vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: secant reach in pixel footprints */
   vec4 resolution; /* xy: image size in pixels (bake: 512 x bricks), z: bake voxel size, w: unused */
   vec4 bound;      /* x: radius of a ball about the origin outside which no ray hits (0: none), yzw: unused */
-  ivec4 iparams;   /* x: max steps, y: DE iterations, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
+  ivec4 iparams;   /* x: max steps, y: unused, z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
   ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, z: 1 for the secant finish, w: unused */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
   vec4 prev_eye;   /* xyz: previous camera position, w: its clip start */
@@ -29,4 +27,7 @@ struct FractalParams {
   vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
   vec4 sdf_info;   /* x: lipschitz, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
   ivec4 sdf_dims;  /* xyz: bricks per axis, w: unused */
+  /* The formula's parameters, packed from its spec (fractals/__init__.py
+   * layout; read through the generated macros, e.g. MANDELBULB_POWER). */
+  vec4 formula[16];
 };

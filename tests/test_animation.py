@@ -102,7 +102,7 @@ def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
 def test_frames_per_fence_trace_the_same_frame_and_are_logged(scene, ft, tmp_path, backend):
     """Frames per Fence submits several traces before one wait: the frame is
     the one a single trace gives, and the log says how it was timed."""
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_x, scene.render.resolution_y = 64, 36
     s = scene.fractal_tracer
     s.backend = backend
@@ -177,7 +177,7 @@ def test_chunked_render_equals_single_run(scene, tmp_path):
 
 
 def test_clear_camera_path_keeps_flight_out_of_the_bulb(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     cam = scene.camera
     cam.rotation_mode = 'QUATERNION'
     for frame, x in ((1, -2.0), (41, 2.0)):  # straight through the bulb
@@ -197,7 +197,7 @@ def test_clear_camera_path_keeps_flight_out_of_the_bulb(scene):
 
 
 def test_clear_camera_path_on_2d_fractal_is_an_error(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbrot_2d/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbrot_2d/default")
     scene.camera.keyframe_insert("location", frame=1)
     with pytest.raises(RuntimeError, match="no distance field"):
         bpy.ops.fractal_tracer.clear_camera_path()

@@ -45,19 +45,19 @@ def _hit_points(ft, scene, info):
 CASES = [
     # power, escape radius, iterations, preset, camera distance factor (lens
     # alike; further out the uncut trace is no reference: see the far test)
-    (8.0, 2.0, 12, "Seed", 1.0),
+    (8.0, 2.0, 12, "MSc Report", 1.0),
     (8.0, 2.0, 12, "Final", 1.0),
     (8.0, 2.0, 2, "Final", 1.0),
-    (2.0, 16.0, 8, "Seed", 2.0),
+    (2.0, 16.0, 8, "MSc Report", 2.0),
     (2.0, 1.5, 16, "Final", 1.0),
     (3.0, 4.0, 6, "Final", 1.0),
-    (4.0, 2.0, 12, "Seed", 1.0),  # the set reaches 1.246, the bound 2^(1/3) = 1.26
+    (4.0, 2.0, 12, "MSc Report", 1.0),  # the set reaches 1.246, the bound 2^(1/3) = 1.26
     (32.0, 2.0, 4, "Final", 1.0),
 ]
 
 
 def _setup(scene, power, escape, iterations, preset, far):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_x, scene.render.resolution_y = W, H
     bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", preset + ".py"),
                                   menu_idname="FRACTAL_TRACER_MT_quality_presets")

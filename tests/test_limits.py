@@ -46,7 +46,7 @@ def test_range_limits_render_finite(scene, identifier, limit, value, view):
     scene.render.resolution_x, scene.render.resolution_y = 32, 18
     vl = scene.view_layers[0]
     vl.use_pass_z = vl.use_pass_normal = True
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     s = scene.fractal_tracer
     s.shading = 'LIT'
     setattr(s, identifier, value)
@@ -65,7 +65,7 @@ def _rss_mb():
 
 def test_two_hundred_renders_keep_memory_flat(scene):
     scene.render.resolution_x, scene.render.resolution_y = 48, 27
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     for _ in range(20):
         render_passes(scene)
     before = _rss_mb()

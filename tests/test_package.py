@@ -33,7 +33,7 @@ def test_register_unregister_cycles_cleanly(scene, ft):
         addon_utils.enable(ft.__name__, default_set=True)
         assert hasattr(bpy.types.Scene, "fractal_tracer")
     scene.render.engine = 'FRACTAL_TRACER'
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     passes = render_passes(scene)
     assert np_any_hit(passes)
 

@@ -23,7 +23,7 @@ def _render(scene, view, shading):
     if hasattr(bpy.types, "FRACTAL_TRACER_OT_gallery_view"):
         bpy.ops.fractal_tracer.gallery_view(view=view)
     else:  # the code before the registry, writing the baseline
-        bpy.ops.fractal_tracer.seed_view(view=view)
+        bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.shading = shading
     p = render_passes(scene)
     return {"combined": p["Combined"], "depth": p["Depth"][..., 0], "steps": p["Steps"][..., 0]}

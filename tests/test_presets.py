@@ -12,17 +12,17 @@ def _preset(ft, name):
 
 @pytest.mark.parametrize("name,mode,steps", [("Draft", 'PIXEL', 150), ("Preview", 'PIXEL', 400),
                                              ("Final", 'PIXEL', 999), ("Reference", 'PIXEL', 5000),
-                                             ("Seed", 'ABSOLUTE', 999)])
+                                             ("MSc Report", 'ABSOLUTE', 999)])
 def test_shipped_preset_applies(scene, ft, name, mode, steps):
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
     s = scene.fractal_tracer
     s.max_steps = 7
     path = _preset(ft, name)
     assert os.path.isfile(path)
     assert bpy.ops.script.execute_preset(filepath=path, menu_idname="FRACTAL_TRACER_MT_quality_presets") == {'FINISHED'}
     assert s.epsilon_mode == mode and s.max_steps == steps
-    assert s.float32_guard == (name != "Seed")
-    if name == "Seed":
+    assert s.float32_guard == (name != "MSc Report")
+    if name == "MSc Report":
         assert s.view_distance == 24000.0 and s.pillars_iterations == 12
 
 

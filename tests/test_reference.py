@@ -30,7 +30,7 @@ def _seed_views():
 @pytest.mark.parametrize("group,name,eye,front", _seed_views())
 def test_seed_view_matches_cpu_reference(scene, group, name, eye, front):
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="%s/%s" % (group, name))
+    bpy.ops.fractal_tracer.gallery_view(view="%s/%s" % (group, name))
     # float64 has no stall: compare with our float32 guard on (see below).
     scene.fractal_tracer.float32_guard = True
     passes = render_passes(scene)
@@ -65,7 +65,7 @@ def test_float32_guard_removes_the_seeds_stall_far_from_the_origin(scene):
     above the seed's 1e-4: with the seed's exact rule rays stall until Max
     Steps; the guard stops them where float64 does, at the same depth."""
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/large_hall")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/large_hall")
     assert scene.fractal_tracer.float32_guard is False  # seed rules: exact
     seed = render_passes(scene, "seed")
     scene.fractal_tracer.float32_guard = True

@@ -14,7 +14,7 @@ from helpers import hit_mask, render_passes
 @pytest.mark.parametrize("view", ["mandelbulb/default", "hall_of_pillars/default", "mandelbrot_2d/default"])
 @pytest.mark.parametrize("backend", ["COMPUTE", "FRAGMENT"])
 def test_each_fractal_renders(scene, view, backend):
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.backend = backend
     p = render_passes(scene)
     rgb = p["Combined"][..., :3]
@@ -24,7 +24,7 @@ def test_each_fractal_renders(scene, view, backend):
 
 
 def test_compute_and_fragment_trace_the_same(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/bottleneck")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/bottleneck")
     scene.view_layers[0].use_pass_z = True
     scene.fractal_tracer.backend = 'COMPUTE'
     a = render_passes(scene, "compute")
@@ -38,7 +38,7 @@ def test_passes_in_multilayer_exr(scene):
     vl = scene.view_layers[0]
     vl.use_pass_z = True
     vl.use_pass_normal = True
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     p = render_passes(scene)
     assert {"Combined", "Depth", "Normal", "Steps"} <= set(p)
     depth = p["Depth"][..., 0]
@@ -57,14 +57,14 @@ def test_passes_in_multilayer_exr(scene):
 
 
 def test_steps_pass_without_depth(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     p = render_passes(scene)
     assert "Depth" not in p and "Steps" in p
 
 
 def test_orthographic_camera_matches_cpu_reference(scene):
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     cam = scene.camera
     cam.data.type = 'ORTHO'
     cam.data.ortho_scale = 3.0
@@ -85,7 +85,7 @@ def test_orthographic_camera_matches_cpu_reference(scene):
 
 def test_lens_shift_translates_the_image(scene):
     scene.render.resolution_x, scene.render.resolution_y = 80, 40
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     cam = scene.camera.data
     cam.sensor_fit = 'HORIZONTAL'
     a = render_passes(scene, "unshifted")["Combined"]
@@ -96,14 +96,14 @@ def test_lens_shift_translates_the_image(scene):
 
 
 def test_resolution_percentage(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_percentage = 50
     p = render_passes(scene)
     assert p["Combined"].shape[:2] == (18, 32)
 
 
 def test_keyframed_parameter_is_evaluated_per_frame(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.mandelbulb_power = 8.0
     s.keyframe_insert("mandelbulb_power", frame=1)
@@ -122,7 +122,7 @@ def test_keyframed_parameter_is_evaluated_per_frame(scene):
 
 
 def test_driver_drives_a_setting(scene):
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/simple_geometry")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/simple_geometry")
     fc = scene.driver_add("fractal_tracer.pillars_fold")
     fc.driver.type = 'SCRIPTED'
     fc.driver.expression = "1.6 + frame * 0.1"  # a simple expression: no Python needed
@@ -142,7 +142,7 @@ def test_scene_without_camera_is_a_clear_error(scene):
 
 
 def test_panoramic_camera_is_a_clear_error(scene):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.camera.data.type = 'PANO'
     with pytest.raises(RuntimeError, match="Panoramic"):
         render_passes(scene)
@@ -160,7 +160,7 @@ def test_viewport_stats_from_gpu_tile_sums_match_full_readback(scene, ft):
     """view_draw takes its mean DE evaluations from per-tile sums on the GPU;
     they equal the mean of the whole info pass read back."""
     from helpers import in_gpu_context
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
     camera = ft.engine.camera
 
     def run(depsgraph):

@@ -33,13 +33,13 @@ def _preset(name):
 
 
 @pytest.mark.parametrize("view, preset, acceleration", [
-    ("mandelbulb/default", "Seed", 'NONE'),
-    ("hall_of_pillars/default", "Seed", 'SECANT_LIT'),  # secant finish, normals
+    ("mandelbulb/default", "MSc Report", 'NONE'),
+    ("hall_of_pillars/default", "MSc Report", 'SECANT_LIT'),  # secant finish, normals
     ("mandelbulb/default", "Final", 'SDF'),  # pixel epsilon
-    ("mandelbulb/default", "Seed", 'SDF_REENTRY'),
+    ("mandelbulb/default", "MSc Report", 'SDF_REENTRY'),
 ])
 def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.render.resolution_x, scene.render.resolution_y = 96, 54
     _preset(preset)
     s = scene.fractal_tracer
@@ -73,14 +73,14 @@ def test_rounds_only_where_they_apply(scene, ft, rounds):
     cache and the 2D Mandelbrot trace in one pass all the same."""
     rounds.BUDGETS = (4, 4)
     s = scene.fractal_tracer
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].rounds == 1, "Compact Rays is off by default"
     s.compact_rays = True
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].rounds == 3
     for change in (dict(backend='FRAGMENT'), dict(acceleration='TEMPORAL_CACHE'), dict(fractal='MANDELBROT')):
-        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
         for k, v in change.items():
             setattr(s, k, v)
         bpy.ops.render.render()
@@ -91,7 +91,7 @@ def test_rounds_fall_back_to_one_pass_where_the_lists_do_not_fit(scene, ft, roun
     """The lists take 2 x height rows: past the GPU's largest texture the
     frame is traced in one pass, not refused."""
     s = scene.fractal_tracer
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s.compact_rays = True
     scene.render.resolution_x, scene.render.resolution_y = 8, 64
     bpy.ops.render.render()

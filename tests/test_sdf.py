@@ -24,7 +24,7 @@ def _openvdb():
 
 
 def _bake(scene, tmp_path, levels=6, **kw):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.sdf_levels = levels
     s.sdf_filepath = str(tmp_path / "bulb.vdb")
@@ -39,8 +39,8 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     g = {x.name: x for x in grids}["sdf"]
     assert g.gridClass == vdb.GridClass.LEVEL_SET
     meta = g.metadata
-    assert meta["ft_fractal"] == "MANDELBULB" and meta["ft_power"] == pytest.approx(8.0)
-    assert meta["ft_de_iterations"] == 4
+    assert meta["ft_fractal"] == "MANDELBULB" and meta["ft_mandelbulb_power"] == pytest.approx(8.0)
+    assert meta["ft_mandelbulb_iterations"] == 4 and meta["ft_mandelbulb_escape_radius"] == pytest.approx(2.0)
     h = meta["ft_voxel_size"]
     assert h == pytest.approx(2 * 1.25 / 2 ** 6)
     assert "lipschitz" in meta["ft_guarantee"] and meta["ft_lipschitz"] >= 1.0
@@ -72,7 +72,7 @@ def test_stored_distances_are_what_a_load_would_compute(scene, tmp_path, ft):
     old = str(tmp_path / "old.vdb")
     result.surface = None
     ft.sdf.vdb_io.write(old, result, {k: v for k, v in meta.items() if not k.startswith("ft_") or k in (
-        "ft_fractal", "ft_power", "ft_de_iterations", "ft_escape_radius")})
+        "ft_fractal", "ft_mandelbulb_power", "ft_mandelbulb_iterations", "ft_mandelbulb_escape_radius")})
     again, _meta = ft.sdf.vdb_io.read(old)
     assert again.distance is None and again.surface is None
     codes, _bounds = distance.distance_bricks(again)
@@ -220,7 +220,7 @@ def test_volume_object_loads_its_grid(scene, tmp_path):
 @pytest.mark.parametrize("iterations", [4, 12])
 def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.mandelbulb_iterations = iterations
     _bake_current(scene, tmp_path)
     scene.fractal_tracer.acceleration = 'NONE'
@@ -245,7 +245,7 @@ def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
     view fails (the 64x36 renders above need 3); the Hall of Pillars view
     covers the Camera View box, whose face ends each step."""
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.render.resolution_x, scene.render.resolution_y = 256, 144
     s = scene.fractal_tracer
     if s.fractal == 'HALL_OF_PILLARS':
@@ -270,7 +270,7 @@ def test_probe_says_where_the_grid_handed_over(scene, tmp_path, ft):
     says where each ray left the grid and the DE there: before the hit, and
     a DE no larger than the way on to the surface the ray then hit (the DE
     is a lower bound of the distance)."""
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_x, scene.render.resolution_y = 128, 72
     _bake_current(scene, tmp_path)
     s = scene.fractal_tracer
@@ -337,7 +337,7 @@ def test_stale_bake_is_not_used(scene, tmp_path, ft):
 def test_existing_file_is_not_overwritten_without_asking(scene, tmp_path):
     path = tmp_path / "bulb.vdb"
     path.write_bytes(b"precious")
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.sdf_filepath = str(path)
     with pytest.raises(RuntimeError, match="exists"):
         bpy.ops.fractal_tracer.bake_sdf()
@@ -345,7 +345,7 @@ def test_existing_file_is_not_overwritten_without_asking(scene, tmp_path):
 
 
 def test_unwritable_folder_is_a_clear_error(scene, tmp_path):
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.sdf_levels = 5
     scene.fractal_tracer.sdf_filepath = str(tmp_path / "no" / "such" / "dir" / "x.vdb")
     with pytest.raises(RuntimeError, match="does not exist"):
@@ -353,7 +353,7 @@ def test_unwritable_folder_is_a_clear_error(scene, tmp_path):
 
 
 def test_hall_of_pillars_bounds_region_is_refused(scene, tmp_path):
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
     scene.fractal_tracer.sdf_filepath = str(tmp_path / "h.vdb")
     with pytest.raises(RuntimeError, match="goes on for ever"):
         bpy.ops.fractal_tracer.bake_sdf()
@@ -375,7 +375,7 @@ def test_corrupt_missing_and_foreign_vdb_are_clear_errors(scene, tmp_path, ft):
     with pytest.raises(RuntimeError, match="not a level set"):
         bpy.ops.fractal_tracer.load_sdf(filepath=str(foreign))
     # A render with a missing bake falls back to the DE and says so.
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.acceleration = 'SDF'
     scene.fractal_tracer.sdf_filepath = str(tmp_path / "missing.vdb")
     bpy.ops.render.render()
@@ -388,7 +388,7 @@ def test_load_without_rebaking(scene, tmp_path, ft):
     sc = bpy.context.scene
     sc.render.engine = 'FRACTAL_TRACER'
     sc.render.resolution_x, sc.render.resolution_y = W, H
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     assert bpy.ops.fractal_tracer.load_sdf(filepath=path) == {'FINISHED'}
     assert sc.fractal_tracer.acceleration == 'SDF'
     bpy.ops.render.render()
@@ -397,12 +397,12 @@ def test_load_without_rebaking(scene, tmp_path, ft):
 
 def test_gpu_bake_matches_cpu_bake(scene, ft):
     from helpers import in_gpu_context
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.sdf_levels = 5
-    scene_region, cpu_de = _sdf_module(ft, "scene_region"), _sdf_module(ft, "cpu_de")
+    scene_region = _sdf_module(ft, "scene_region")
     region = scene_region.region_for_scene(scene)
-    de = cpu_de.bounded_for_settings(s)
+    de = ft.fractals.cpu_de_inside(s)
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
@@ -483,15 +483,15 @@ def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     """The Camera View region is the box around the frusta; inside it only
     the bricks a frustum meets are baked, and the render is still the DE's."""
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/default")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
     s = scene.fractal_tracer
     s.sdf_region = 'CAMERA'
     s.sdf_distance_limit = 60.0
     s.sdf_levels = 7
     scene.frame_start = scene.frame_end = scene.frame_current
-    scene_region, cpu_de = _sdf_module(ft, "scene_region"), _sdf_module(ft, "cpu_de")
+    scene_region = _sdf_module(ft, "scene_region")
     region = scene_region.region_for_scene(scene)
-    de = cpu_de.bounded_for_settings(s)
+    de = ft.fractals.cpu_de_inside(s)
     seen = ft.sdf.bake.bake(de, region)
     region.seen = None
     every = ft.sdf.bake.bake(de, region)
@@ -519,10 +519,10 @@ def test_bake_fills_every_brick_in_band_where_the_de_is_steep(ft):
     in the band lies in a stored brick. A DE three times as steep as the
     Mandelbulb's (a stand-in for the steepening seen on finer lattices)."""
     bake = ft.sdf.bake
-    cpu_de = _sdf_module(ft, "cpu_de")
+    de = ft.fractals.registry()["MANDELBULB"].module.mandelbulb
 
     def steep(p):
-        d, inside = cpu_de.mandelbulb(p, 8.0, 4, 2.0, bounded=True)
+        d, inside = de(p, 8.0, 4, 2.0, bounded=True)
         return 3.0 * d, inside
 
     region = bake.Region.from_box((-1.25,) * 3, (1.25,) * 3, levels=5, contains_fractal=True)

@@ -23,8 +23,8 @@ def _frame(scene, ft, secant):
                                        ("hall_of_pillars/intricate_geometry", 0.9)])
 def test_secant_matches_the_plain_trace_with_fewer_steps(scene, ft, view, most):
     scene.render.resolution_x, scene.render.resolution_y = W, H
-    bpy.ops.fractal_tracer.seed_view(view=view)
-    bpy.ops.fractal_tracer.seed_termination()
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    bpy.ops.fractal_tracer.reference_rules()
     scene.fractal_tracer.float32_guard = True
     _f, plain_stats, plain = _frame(scene, ft, False)
     _f, stats, fast = _frame(scene, ft, True)
@@ -38,7 +38,7 @@ def test_secant_matches_the_plain_trace_with_fewer_steps(scene, ft, view, most):
 
 def test_secant_with_a_still_cached_view_costs_one_evaluation(scene, ft):
     scene.render.resolution_x, scene.render.resolution_y = W, H
-    bpy.ops.fractal_tracer.seed_view(view="hall_of_pillars/bottleneck_corridor")
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/bottleneck_corridor")
     s = scene.fractal_tracer
     s.float32_guard = True
     s.secant_finish = True

@@ -23,7 +23,7 @@ def _setup(scene, view):
     scene.render.resolution_x, scene.render.resolution_y = W, H
     vl = scene.view_layers[0]
     vl.use_pass_z = vl.use_pass_normal = True
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.shading = 'LIT'
 
 
@@ -79,8 +79,8 @@ def test_camera_a_millionth_from_the_surface(scene):
 
 
 def _look(eye, front):
-    from bl_ext.user_default.fractal_tracer.engine import seed_scenes
-    return seed_scenes.look_matrix(tuple(eye), tuple(front))
+    from bl_ext.user_default.fractal_tracer.engine import gallery
+    return gallery.look_matrix(tuple(eye), tuple(front))
 
 
 def test_eye_a_million_away(scene):
@@ -136,7 +136,7 @@ def test_fuzz_legal_settings_give_finite_passes(scene, case):
     scene.render.resolution_x, scene.render.resolution_y = 16, 9
     vl = scene.view_layers[0]
     vl.use_pass_z = vl.use_pass_normal = True
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     s = scene.fractal_tracer
     for k, v in values.items():
         setattr(s, k, v)
@@ -148,7 +148,7 @@ def test_deep_zoom_matches_float64(scene):
     hit mask and depth against the float64 tracer with the same rule."""
     scene.render.resolution_x, scene.render.resolution_y = 48, 27
     scene.view_layers[0].use_pass_z = True
-    bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.epsilon_mode = 'PIXEL'
     s.epsilon_pixels = 0.5

@@ -22,7 +22,7 @@ def _job(scene, ft, acceleration, mode=None):
 
 def _setup(scene, view, frames=6):
     scene.render.resolution_x, scene.render.resolution_y = W, H
-    bpy.ops.fractal_tracer.seed_view(view=view)
+    bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.float32_guard = True
     scene.frame_start, scene.frame_end = 1, frames
 

@@ -37,7 +37,7 @@ def main(argv=None):
     else:
         scene = bpy.context.scene
         scene.render.engine = 'FRACTAL_TRACER'
-        bpy.ops.fractal_tracer.seed_view(view=args.view)
+        bpy.ops.fractal_tracer.gallery_view(view=args.view)
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         scene.fractal_tracer.shading = args.shading

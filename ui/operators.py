@@ -7,78 +7,72 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..engine import animation, properties, seed_scenes
+from .. import fractals
+from ..engine import animation, gallery, properties
 
 
-_ITEMS = []
+_ITEMS = {}
 
 
-def _seed_view_items(self, context):
-    # Blender keeps only pointers to these strings: hold them for good.
-    if not _ITEMS:
-        _ITEMS.extend((key, key.replace("_", " ").replace("/", ": ").title(), "Seed view %s" % key)
-                      for key, _f, _e, _fr in seed_scenes.views())
-    return _ITEMS
+def _gallery_items(self, context):
+    # Blender keeps only pointers to these strings: hold them for as long as
+    # the registry they came from (a reload of the formulas makes new ones).
+    reg = fractals.registry()
+    if id(reg) not in _ITEMS:
+        _ITEMS[id(reg)] = [(key, gallery.label(key), "%s, view %s" % (gallery.view(key)[1], key))
+                           for key, _f, _e, _fr in gallery.views()]
+    return _ITEMS[id(reg)]
 
 
-class FRACTAL_TRACER_OT_seed_view(bpy.types.Operator):
-    """Put the scene camera at a representative view of the seed and set its fractal"""
-    bl_idname = "fractal_tracer.seed_view"
-    bl_label = "Seed View"
+class FRACTAL_TRACER_OT_gallery_view(bpy.types.Operator):
+    """Put the scene camera at a formula's reference view, with its parameters"""
+    bl_idname = "fractal_tracer.gallery_view"
+    bl_label = "Gallery View"
     bl_options = {'REGISTER', 'UNDO'}
 
-    view: EnumProperty(name="View", items=_seed_view_items)
+    view: EnumProperty(name="View", items=_gallery_items)
     termination: BoolProperty(
-        name="Seed Termination", default=True,
-        description="Also set the seed's termination rules (steps, epsilon, view distance, DE iterations)")
-    resolution: BoolProperty(name="Seed Resolution", default=False,
-                             description="Also set the render resolution to the seed's 1280x720 at 100%")
+        name="Reference Rules", default=True,
+        description="Also set the formula's reference termination rules (steps, epsilon, view distance; the MSc "
+                    "report's for its formulas)")
+    resolution: BoolProperty(name="Report Resolution", default=False,
+                             description="Also set the render resolution to the MSc report's 1280x720 at 100%")
 
     def execute(self, context):
         scene = context.scene
         try:
-            key, fractal, eye, front = seed_scenes.view(self.view)
+            formula, v = fractals.registry().view(self.view)
         except KeyError as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
         cam_ob = scene.camera
         if cam_ob is None or cam_ob.type != 'CAMERA':
-            cam_ob = bpy.data.objects.new("Seed Camera", bpy.data.cameras.new("Seed Camera"))
+            cam_ob = bpy.data.objects.new("Gallery Camera", bpy.data.cameras.new("Gallery Camera"))
             scene.collection.objects.link(cam_ob)
             scene.camera = cam_ob
-        cam_ob.matrix_world = seed_scenes.look_matrix(eye, front)
-        seed_scenes.apply_camera_model(cam_ob.data, fractal)
+        cam_ob.matrix_world = gallery.look_matrix(v["eye"], v["front"], v.get("up", (0.0, 1.0, 0.0)))
+        gallery.apply_camera_model(cam_ob.data, formula.id)
         settings = scene.fractal_tracer
-        settings.fractal = fractal
-        data = seed_scenes.load()["fractals"]
-        if fractal == 'MANDELBULB':
-            settings.mandelbulb_power = data["mandelbulb"]["default"]
-            settings.mandelbulb_escape_radius = data["mandelbulb"]["escape_radius"]
-        elif fractal == 'HALL_OF_PILLARS':
-            settings.pillars_fold = data["hall_of_pillars"]["default"]
-        else:
-            settings.mandelbrot_start = data["mandelbrot_2d"]["default"]
+        gallery.set_formula(settings, formula.id, v.get("parameters"))
         if self.termination:
-            properties.apply_seed_termination(settings, fractal)
+            properties.apply_reference_rules(settings, formula.id)
         if self.resolution:
-            w, h = seed_scenes.load()["camera"]["resolution"]
+            w, h = gallery.load()["camera"]["resolution"]
             scene.render.resolution_x, scene.render.resolution_y = w, h
             scene.render.resolution_percentage = 100
-        self.report({'INFO'}, "Camera at seed view %s" % key)
+        self.report({'INFO'}, "Camera at %s" % gallery.label(self.view))
         return {'FINISHED'}
 
 
-class FRACTAL_TRACER_OT_seed_termination(bpy.types.Operator):
-    """Set the seed's termination rules for the current fractal (999 steps, 1e-4, its view distance and DE iterations)"""
-    bl_idname = "fractal_tracer.seed_termination"
-    bl_label = "Seed Termination"
+class FRACTAL_TRACER_OT_reference_rules(bpy.types.Operator):
+    """Set the current formula's reference termination rules (the MSc report's for its formulas: 999 steps, absolute epsilon 1e-4, its view distance)"""
+    bl_idname = "fractal_tracer.reference_rules"
+    bl_label = "Reference Rules"
     bl_options = {'REGISTER', 'UNDO'}
 
     def execute(self, context):
-        properties.apply_seed_termination(context.scene.fractal_tracer)
+        properties.apply_reference_rules(context.scene.fractal_tracer)
         return {'FINISHED'}
-
-
 
 
 class FRACTAL_TRACER_OT_seed_animation(bpy.types.Operator):
@@ -165,8 +159,8 @@ class FRACTAL_TRACER_OT_clear_camera_path(bpy.types.Operator):
 
 
 classes = (
-    FRACTAL_TRACER_OT_seed_view,
-    FRACTAL_TRACER_OT_seed_termination,
+    FRACTAL_TRACER_OT_gallery_view,
+    FRACTAL_TRACER_OT_reference_rules,
     FRACTAL_TRACER_OT_seed_animation,
     FRACTAL_TRACER_OT_key_current_view,
     FRACTAL_TRACER_OT_clear_camera_path,
@@ -213,12 +207,12 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
     _steps = None
 
     def _start(self, context):
-        from ..sdf import bake, cpu_de, gpu_bake, grid, scene_region
+        from ..sdf import bake, gpu_bake, grid, scene_region
         scene = context.scene
         s = scene.fractal_tracer
-        de = cpu_de.bounded_for_settings(s)
+        de = fractals.cpu_de_inside(s)
         if de is None:
-            raise ValueError("the 2D Mandelbrot has no distance field to bake")
+            raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
         region = scene_region.region_for_scene(scene)
         path = bpy.path.abspath(s.sdf_filepath)
         if not path:

@@ -5,6 +5,8 @@ import os
 import bpy
 from bl_operators.presets import AddPresetBase
 
+from .. import fractals
+
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
 # Presets shipped with the extension (Draft, Preview, Final, Reference, Seed).
@@ -51,17 +53,39 @@ class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
         layout.use_property_split = True
         s = context.scene.fractal_tracer
         layout.prop(s, "fractal")
-        if s.fractal == 'MANDELBULB':
-            layout.prop(s, "mandelbulb_power")
-            layout.prop(s, "mandelbulb_iterations")
-            layout.prop(s, "mandelbulb_escape_radius")
-        elif s.fractal == 'HALL_OF_PILLARS':
-            layout.prop(s, "pillars_fold")
-            layout.prop(s, "pillars_iterations")
-        else:
-            layout.prop(s, "mandelbrot_start")
-            layout.prop(s, "mandelbrot_iterations")
-        layout.operator_menu_enum("fractal_tracer.seed_view", "view", text="Seed View", icon='CAMERA_DATA')
+        reg = fractals.registry()
+        formula = reg.of(s)
+        # The spec's parameters under their groups; a hybrid's members after it.
+        for f in reg.uses(formula):
+            if formula.members and f is not formula:
+                if f.id not in {getattr(s, formula.prop(p)) for p in formula.params if p.type == 'ENUM'}:
+                    continue
+                layout.label(text=f.label)
+            groups = []
+            for p in f.params:
+                if p.group not in groups:
+                    groups.append(p.group)
+            for group in groups:
+                col = layout.column(heading=group if len(groups) > 1 else "", align=True)
+                for p in f.params:
+                    if p.group == group:
+                        col.prop(s, f.prop(p))
+        layout.menu("FRACTAL_TRACER_MT_gallery", icon='CAMERA_DATA')
+
+
+class FRACTAL_TRACER_MT_gallery(bpy.types.Menu):
+    """Every formula's reference views: camera, parameters and rules"""
+    bl_label = "Gallery"
+
+    def draw(self, context):
+        from ..engine import gallery
+        layout = self.layout
+        for f in fractals.registry():
+            if not f.views:
+                continue
+            layout.label(text=f.label)
+            for key in f.view_keys():
+                layout.operator("fractal_tracer.gallery_view", text=gallery.label(key)).view = key
 
 
 class FRACTAL_TRACER_MT_quality_presets(bpy.types.Menu):
@@ -129,7 +153,7 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         row = layout.row()
         row.active = s.backend == 'COMPUTE' and s.acceleration != 'TEMPORAL_CACHE'
         row.prop(s, "compact_rays")
-        layout.operator("fractal_tracer.seed_termination", icon='FILE_REFRESH')
+        layout.operator("fractal_tracer.reference_rules", icon='FILE_REFRESH')
 
 
 class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
@@ -205,7 +229,7 @@ class RENDER_PT_fractal_tracer_animation(FractalTracerPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.operator_menu_enum("fractal_tracer.seed_animation", "animation", text="Seed Animation")
+        layout.operator_menu_enum("fractal_tracer.seed_animation", "animation", text="MSc Report Animation")
         layout.operator("fractal_tracer.clear_camera_path", icon='CON_DISTLIMIT')
 
 
@@ -223,6 +247,7 @@ class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
 
 
 classes = (
+    FRACTAL_TRACER_MT_gallery,
     FRACTAL_TRACER_MT_quality_presets,
     FRACTAL_TRACER_OT_quality_preset_add,
     RENDER_PT_fractal_tracer_fractal,

@@ -114,7 +114,7 @@ def start():
     scene.view_settings.view_transform = 'Standard'
     window, area, region = view3d()
     with bpy.context.temp_override(window=window, area=area, region=region):
-        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.shading = 'SEED'
     scene.render.resolution_x, scene.render.resolution_y = region.width, region.height
@@ -290,7 +290,7 @@ def after_walk():
           "camera at %s, view at %s" % (tuple(round(x, 4) for x in cam.location), tuple(round(x, 4) for x in eye)))
     cam.animation_data_clear()
     with bpy.context.temp_override(window=window, area=area, region=region):
-        bpy.ops.fractal_tracer.seed_view(view="mandelbulb/default")
+        bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     bake_and_render()
 
 

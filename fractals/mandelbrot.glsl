@@ -1,16 +1,13 @@
-#ifndef FT_MANDELBROT_LIB
-#define FT_MANDELBROT_LIB
 #include "common_lib.glsl"
 /* The 2D Mandelbrot set on the world plane z = 0 (c = x + iy), iterated from
  * z0 = (start, 0) and banded by escape count as the seed drew it: points
  * inside the set are white. Not a distance field: the tracer intersects the
- * plane once (FRACTAL_2D). Returns the iteration count. */
-#define FRACTAL_2D
+ * plane once (FRACTAL_2D, set by the registry for a 2D formula). */
 
-int fractal_escape_count(vec2 c)
+int mandelbrot_escape_count(vec2 c)
 {
-  int iterations = P.iparams.y;
-  vec2 z = vec2(P.fractal.w, 0.0);
+  int iterations = MANDELBROT_ITERATIONS;
+  vec2 z = vec2(MANDELBROT_START, 0.0);
   for (int i = 0; i < iterations; i++) {
     z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
     if (dot(z, z) > 4.0) {
@@ -20,12 +17,11 @@ int fractal_escape_count(vec2 c)
   return iterations;
 }
 
-vec3 fractal_2d_colour(int n)
+vec3 mandelbrot_colour(int n)
 {
-  if (n >= P.iparams.y) {
+  if (n >= MANDELBROT_ITERATIONS) {
     return vec3(1.0);
   }
   float t = float(n) / 32.0;
   return ft_palette(t, vec3(0.25), vec3(0.25), vec3(1.0), vec3(0.0, 0.1, 0.2));
 }
-#endif

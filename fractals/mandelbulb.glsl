@@ -1,14 +1,12 @@
-#ifndef FT_MANDELBULB_LIB
-#define FT_MANDELBULB_LIB
 #include "common_lib.glsl"
 /* The seed's Mandelbulb (its figure 4.2), guarded against NaN/Inf.
- * Fulfils the fractal contract: fractal_de(p) and fractal_albedo(p). */
+ * Fulfils the formula contract (fractals/__init__.py), iterate() included. */
 
-float fractal_de(vec3 pos)
+float mandelbulb_de(vec3 pos)
 {
-  float power = P.fractal.x;
-  float escape = P.fractal.y;
-  int iterations = P.iparams.y;
+  float power = MANDELBULB_POWER;
+  float escape = MANDELBULB_ESCAPE_RADIUS;
+  int iterations = MANDELBULB_ITERATIONS;
   vec3 z = pos;
   float dr = 1.0;
   float r = 0.0;
@@ -37,13 +35,13 @@ float fractal_de(vec3 pos)
 }
 
 /* Inside the set: the orbit never escapes (the DE is no distance there). */
-bool fractal_bounded(vec3 pos)
+bool mandelbulb_bounded(vec3 pos)
 {
-  float power = P.fractal.x;
+  float power = MANDELBULB_POWER;
   vec3 z = pos;
-  for (int i = 0; i < P.iparams.y; i++) {
+  for (int i = 0; i < MANDELBULB_ITERATIONS; i++) {
     float r = length(z);
-    if (r > P.fractal.y) {
+    if (r > MANDELBULB_ESCAPE_RADIUS) {
       return false;
     }
     float rs = max(r, 1e-30);
@@ -51,19 +49,19 @@ bool fractal_bounded(vec3 pos)
     float phi = atan(z.y, z.x) * power;
     z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
   }
-  return length(z) <= P.fractal.y;
+  return length(z) <= MANDELBULB_ESCAPE_RADIUS;
 }
 
-vec3 fractal_albedo(vec3 pos)
+vec3 mandelbulb_albedo(vec3 pos)
 {
   /* Orbit trap: the orbit's closest approach to a fixed point, as the seed. */
-  float power = P.fractal.x;
-  int iterations = P.iparams.y;
+  float power = MANDELBULB_POWER;
+  int iterations = MANDELBULB_ITERATIONS;
   vec3 z = pos;
   float trap = 1e10;
   for (int i = 0; i < iterations; i++) {
     float r = length(z);
-    if (r > P.fractal.y) {
+    if (r > MANDELBULB_ESCAPE_RADIUS) {
       break;
     }
     float rs = max(r, 1e-30);
@@ -75,4 +73,15 @@ vec3 fractal_albedo(vec3 pos)
   float t = clamp(ft_finite_or(trap, 1.0), 0.0, 1.0);
   return ft_palette(t, vec3(0.55), vec3(0.45), vec3(1.0), vec3(0.0, 0.1, 0.2));
 }
-#endif
+
+/* One iteration for hybrids: z -> z^power + c with the running derivative. */
+void mandelbulb_iterate(inout vec3 z, inout float dr, vec3 c)
+{
+  float power = MANDELBULB_POWER;
+  float r = length(z);
+  float rs = max(r, 1e-30);
+  float theta = ((r > 0.0) ? atan(length(z.xy), z.z) : 0.0) * power;
+  float phi = atan(z.y, z.x) * power;
+  dr = pow(rs, power - 1.0) * power * dr + 1.0;
+  z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + c;
+}

@@ -1,0 +1,50 @@
+"""Hall of Pillars: the MSc report's pseudo-Kleinian (its figure 4.4, after
+Dave Hoskins), with its size clamp (1, 1, 1.3) and k floor 0.027 fixed; the
+Pseudo-Kleinian formula opens those up."""
+
+import json
+import os
+
+import numpy as np
+
+ID = 'HALL_OF_PILLARS'
+LABEL = "Hall of Pillars"
+DESCRIPTION = "The MSc report's pseudo-Kleinian fractal (after Dave Hoskins)"
+PREFIX = "pillars"
+DIMENSIONS = 3
+PARAMETERS = (
+    dict(name="fold", label="Fold", default=2.0, min=1.0, max=3.0,
+         description="Fold scale of the pseudo-Kleinian (the report's animated parameter)"),
+    dict(name="iterations", type='INT', label="DE Iterations", default=12, min=1, max=64, group="Detail",
+         description="Fold iterations per distance estimate"),
+)
+TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0)
+VIEW_GROUP = "hall_of_pillars"
+
+_DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "seed-scenes.json")
+with open(_DATA, encoding="utf-8") as _f:
+    VIEWS = tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]),
+                       label="MSc Report: Hall of Pillars " + v["name"].replace("_", " "))
+                  for v in json.load(_f)["views"]["hall_of_pillars"])
+
+
+def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_floor=0.027):
+    p = np.atleast_2d(np.asarray(p, dtype=np.float64))
+    z = p[:, [0, 2, 1]].copy()
+    scale = np.full(len(p), max(0.1, fold - 1.0))
+    size = np.asarray(size_clamp)
+    for _ in range(iterations):
+        z = fold * np.clip(z, -size, size) - z
+        r2 = np.maximum(np.einsum("ij,ij->i", z, z), 1e-30)
+        k = np.maximum(fold / r2, k_floor)
+        z *= k[:, None]
+        scale *= k
+    l = np.hypot(z[:, 0], z[:, 1])
+    rxy = np.maximum(l - 4.0, -l * z[:, 2] / 4.0)
+    with np.errstate(all="ignore"):
+        d = rxy / np.abs(scale)
+    return np.where(np.isfinite(d), d, 0.0)
+
+
+def de(p, v):
+    return hall_of_pillars(p, v["fold"], v["iterations"])
