@@ -130,6 +130,8 @@ class Formula:
         self.view_group = get("VIEW_GROUP", self.prefix)
         self.views = tuple(dict(v) for v in get("VIEWS", ()))
         self.hybrid_de = get("HYBRID_DE")
+        if self.hybrid_de and get("step") is None:
+            raise SpecError("%s: a hybrid member (HYBRID_DE) needs its numpy step(z, dr, c, v)" % name)
         self.members = bool(get("MEMBERS", False))
         self._bound = get("bound")
         self._de = get("de")
@@ -162,11 +164,14 @@ class Formula:
 
     # -- values ------------------------------------------------------------------
     def values(self, settings):
-        """{parameter name: value} from anything with the scene properties."""
+        """{parameter name: value} from anything with the scene properties; a
+        hybrid's also "members": {member ID: (its numpy step, its values)}."""
         out = {}
         for p in self.params:
             v = getattr(settings, self.prop(p))
             out[p.name] = tuple(float(x) for x in v) if p.type == 'VECTOR' else v
+        if self.members:
+            out["members"] = {m.id: (m.module.step, m.values(settings)) for m in registry().members()}
         return out
 
     def reference_values(self):
@@ -363,6 +368,16 @@ def glsl_glue(reg, formula):
     if formula.members:
         for i, m in enumerate(reg.members()):
             lines.append("#define FT_MEMBER_%s %d" % (m.prefix.upper(), i))
+    return "\n".join(lines) + "\n"
+
+
+def glsl_members(reg):
+    """ft_hybrid_step(m, z, dr, c): member m's <prefix>_iterate (after the
+    members' files, before the hybrid's)."""
+    lines = ["void ft_hybrid_step(int member, inout vec3 z, inout float dr, vec3 c)", "{"]
+    for i, m in enumerate(reg.members()):
+        lines.append("  %sif (member == %d) {\n    %s_iterate(z, dr, c);\n  }" % ("else " if i else "", i, m.prefix))
+    lines.append("}")
     return "\n".join(lines) + "\n"
 
 

@@ -85,3 +85,13 @@ def de(p, v):
 
 def inside(p, v):
     return mandelbulb(p, v["power"], v["iterations"], v["escape_radius"], bounded=True)[1]
+
+
+def step(z, dr, c, v):
+    """One hybrid iteration (mandelbulb_iterate): z^power + c, dr' = k r^(k-1) dr + 1."""
+    k = v["power"]
+    r = np.maximum(np.linalg.norm(z, axis=1), 1e-300)
+    theta = np.arctan2(np.hypot(z[:, 0], z[:, 1]), z[:, 2]) * k
+    phi = np.arctan2(z[:, 1], z[:, 0]) * k
+    zn = (r ** k)[:, None] * np.stack([np.sin(theta) * np.cos(phi), np.sin(phi) * np.sin(theta), np.cos(theta)], 1)
+    return zn + c, k * r ** (k - 1.0) * dr + 1.0

@@ -119,8 +119,11 @@ def add_formula(a, formula):
     and the contract the tracer calls (fractals.glsl_contract)."""
     reg = fractals.registry()
     a.add("formula_params", fractals.glsl_glue(reg, formula), "<formula parameters>")
-    for f in reg.uses(formula)[1:] + [formula]:
+    for f in reg.uses(formula)[1:]:
         a.add(f.glsl_path, f.glsl, os.path.basename(f.glsl_path))
+    if formula.members:
+        a.add("formula_members", fractals.glsl_members(reg), "<hybrid members>")
+    a.add(formula.glsl_path, formula.glsl, os.path.basename(formula.glsl_path))
     a.add("formula_contract", fractals.glsl_contract(formula), "<formula contract>")
 
 

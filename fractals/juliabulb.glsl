@@ -1,0 +1,68 @@
+#include "common_lib.glsl"
+/* Juliabulb: the Mandelbulb's triplex power with a constant Julia seed in
+ * place of the point (docs/formulas.md). */
+
+vec3 juliabulb_power(vec3 z, float r, float k)
+{
+  float rs = max(r, 1e-30);
+  float theta = ((r > 0.0) ? atan(length(z.xy), z.z) : 0.0) * k;
+  float phi = atan(z.y, z.x) * k;
+  return pow(rs, k) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta));
+}
+
+void juliabulb_iterate(inout vec3 z, inout float dr, vec3 c)
+{
+  float k = JULIABULB_POWER;
+  float r = length(z);
+  dr = k * pow(max(r, 1e-30), k - 1.0) * dr;
+  z = juliabulb_power(z, r, k) + JULIABULB_JULIA;
+}
+
+float juliabulb_de(vec3 p)
+{
+  float k = JULIABULB_POWER;
+  vec3 z = p;
+  float dr = 1.0;
+  float r = length(z);
+  for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
+    r = length(z);
+    if (r > JULIABULB_ESCAPE_RADIUS) {
+      break;
+    }
+    dr = k * pow(max(r, 1e-30), k - 1.0) * dr;
+    z = juliabulb_power(z, r, k) + JULIABULB_JULIA;
+  }
+  /* Inside, dr shrinks (no +1) and d would reach -1e11: 0 is a hit, and a
+   * ray never steps backwards (docs/formulas.md). */
+  float d = max(0.5 * log(max(r, 1e-30)) * r / max(dr, 1e-30), 0.0);
+  return ft_finite_or(d, 0.5 * max(length(p) - 1.2, 0.0));
+}
+
+bool juliabulb_bounded(vec3 p)
+{
+  vec3 z = p;
+  for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
+    float r = length(z);
+    if (r > JULIABULB_ESCAPE_RADIUS) {
+      return false;
+    }
+    z = juliabulb_power(z, r, JULIABULB_POWER) + JULIABULB_JULIA;
+  }
+  return length(z) <= JULIABULB_ESCAPE_RADIUS;
+}
+
+vec3 juliabulb_albedo(vec3 p)
+{
+  vec3 z = p;
+  float trap = 1e10;
+  for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
+    float r = length(z);
+    if (r > JULIABULB_ESCAPE_RADIUS) {
+      break;
+    }
+    z = juliabulb_power(z, r, JULIABULB_POWER) + JULIABULB_JULIA;
+    trap = min(trap, length(z - JULIABULB_JULIA));
+  }
+  float t = clamp(ft_finite_or(trap, 1.0), 0.0, 1.0);
+  return ft_palette(t, vec3(0.5), vec3(0.45), vec3(1.0), vec3(0.6, 0.4, 0.2));
+}

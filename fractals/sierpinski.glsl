@@ -1,0 +1,63 @@
+#include "common_lib.glsl"
+/* Sierpinski tetrahedron as a kaleidoscopic IFS (Knighty): three reflection
+ * folds, a rotation, scale about the offset, a second rotation
+ * (docs/formulas.md). (|z| - |offset|) / s^n bounds the distance to the
+ * level-n set from below: reflections and rotations are isometries. */
+
+vec3 sierpinski_rotate_z(vec3 z, float a)
+{
+  float c = cos(a), s = sin(a);
+  return vec3(c * z.x - s * z.y, s * z.x + c * z.y, z.z);
+}
+
+vec3 sierpinski_rotate_x(vec3 z, float a)
+{
+  float c = cos(a), s = sin(a);
+  return vec3(z.x, c * z.y - s * z.z, s * z.y + c * z.z);
+}
+
+void sierpinski_fold(inout vec3 z)
+{
+  float s = SIERPINSKI_SCALE;
+  if (z.x + z.y < 0.0) {
+    z.xy = -z.yx;
+  }
+  if (z.x + z.z < 0.0) {
+    z.xz = -z.zx;
+  }
+  if (z.y + z.z < 0.0) {
+    z.zy = -z.yz;
+  }
+  z = sierpinski_rotate_z(z, radians(SIERPINSKI_ANGLE1));
+  z = s * z - SIERPINSKI_OFFSET * (s - 1.0);
+  z = sierpinski_rotate_x(z, radians(SIERPINSKI_ANGLE2));
+}
+
+void sierpinski_iterate(inout vec3 z, inout float dr, vec3 c)
+{
+  sierpinski_fold(z);
+  dr *= SIERPINSKI_SCALE;
+}
+
+float sierpinski_de(vec3 p)
+{
+  vec3 z = p;
+  float scale = 1.0;
+  for (int i = 0; i < SIERPINSKI_ITERATIONS; i++) {
+    sierpinski_fold(z);
+    scale *= SIERPINSKI_SCALE;
+  }
+  return ft_finite_or((length(z) - length(SIERPINSKI_OFFSET)) / scale, 0.0);
+}
+
+vec3 sierpinski_albedo(vec3 p)
+{
+  vec3 z = p;
+  float trap = 1e10;
+  for (int i = 0; i < min(SIERPINSKI_ITERATIONS, 6); i++) {
+    sierpinski_fold(z);
+    trap = min(trap, length(z - SIERPINSKI_OFFSET));
+  }
+  float t = clamp(ft_finite_or(trap, 1.0) * 0.3, 0.0, 1.0);
+  return ft_palette(t, vec3(0.55), vec3(0.4), vec3(1.0), vec3(0.1, 0.3, 0.5));
+}

@@ -1,0 +1,184 @@
+"""The formula library: every registered formula against the tests' own
+float64 reference (tests/formula_reference.py, written from docs/formulas.md
+apart from the GLSL and the specs): its views traced on the GPU agree with a
+float64 sphere trace, its DE stays a lower bound after its step factor, it
+renders finite at its parameter extremes, bakes, and keeps a still camera's
+cached frame exact. Parametrised from the registry: a new formula with a
+reference DE here is tested without editing this file."""
+
+import math
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+import formula_reference as fref
+from helpers import hit_mask, render_animation_frames, render_passes
+
+W, H = 48, 27
+FOOTPRINT = 2.0 / H  # the gallery camera: image plane 2 ahead, half-height 1
+
+
+def _registry():
+    # The installed extension's registry (conftest installed it before this runs).
+    import importlib
+    return importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+
+
+NEW = [f.id for f in _registry() if f.id in fref.DE]
+VIEWS = [(f.id, key) for f in _registry() if f.id in fref.DE for key in f.view_keys()]
+
+
+def _values(formula, reg, overrides=None):
+    """The reference parameter values (and a view's overrides), a hybrid's
+    members' too, in the reference module's shape."""
+    v = formula.reference_values()
+    v.update(overrides or {})
+    if formula.members:
+        v["members"] = {m.id: m.reference_values() for m in reg.members()}
+    return v
+
+
+def _reference_de(formula, values):
+    de, k = fref.DE[formula.id], formula.step_factor
+    return lambda p: k * de(p, values)
+
+
+@pytest.mark.parametrize("fid,key", VIEWS)
+def test_view_matches_the_float64_trace(scene, fid, key):
+    reg = _registry()
+    formula, view = reg.view(key)
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    scene.fractal_tracer.float32_guard = True  # float64 has no stall
+    passes = render_passes(scene)
+    gpu_hit, gpu_depth = hit_mask(passes), passes["Depth"][..., 0]
+
+    origins, dirs, f = ref.seed_rays(view["eye"], view["front"], W, H)
+    t, hit, _steps = ref.sphere_trace(_reference_de(formula, _values(formula, reg, view.get("parameters"))),
+                                      origins, dirs, view_distance=formula.termination["view_distance"])
+    cpu_hit = hit.reshape(H, W)
+    cpu_depth = (t * (dirs @ f)).reshape(H, W)
+    assert 0.05 < cpu_hit.mean(), "the view shows too little of %s to test" % formula.label
+    agree = (gpu_hit == cpu_hit).mean()
+    assert agree >= 0.97, "%s: hit masks agree on %.1f%% of pixels" % (key, 100 * agree)
+    both = gpu_hit & cpu_hit
+    close = (np.abs(gpu_depth - cpu_depth) <= np.maximum(cpu_depth * FOOTPRINT, 1e-4))[both].mean()
+    assert close >= 0.95, "%s: depth within a footprint on %.1f%% of hit pixels" % (key, 100 * close)
+
+
+def _lattice(formula, values, n=36):
+    # The bounding ball's cube, or for a formula that fills space the cube
+    # out to its first view's eye.
+    half = formula.bound(values) or float(np.linalg.norm(formula.views[0]["eye"]))
+    g = np.linspace(-half, half, n)
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3), g[1] - g[0]
+
+
+@pytest.mark.parametrize("fid", NEW)
+def test_de_is_a_lower_bound_after_the_step_factor(fid):
+    """No step leaves a lattice point past a point where the tracer stops:
+    step_factor x DE(p) is at most the distance from p to the nearest lattice
+    point whose estimate is below a twentieth of the spacing (on the surface
+    for the tracer), for the reference parameters and every view's own."""
+    reg = _registry()
+    formula = reg[fid]
+    for overrides in [None] + [v.get("parameters") for v in formula.views if v.get("parameters")]:
+        values = _values(formula, reg, overrides)
+        de = _reference_de(formula, values)
+        points, h = _lattice(formula, values)
+        d = de(points)
+        hits = points[d < 0.05 * h]
+        assert len(hits) > 20, "%s: the lattice misses the surface" % fid
+        sample = points[np.random.default_rng(1).choice(len(points), 3000, replace=False)]
+        near = np.full(len(sample), np.inf)
+        for i in range(0, len(hits), 2000):
+            near = np.minimum(near, np.linalg.norm(sample[:, None] - hits[None, i:i + 2000], axis=-1).min(1))
+        ok = near > 2 * h
+        worst = float((de(sample[ok]) / near[ok]).max())
+        assert worst <= 1.0, "%s %s: a step of %.2fx the distance to the surface" % (fid, overrides or "", worst)
+
+
+def _extremes():
+    out = []
+    for f in _registry():
+        if not f.is_3d or f.id not in fref.DE:
+            continue
+        for p in f.params:
+            for value in p.extremes():
+                out.append(pytest.param(f.id, p.name, value, id="%s-%s-%s" % (f.id, p.name, value)))
+    return out
+
+
+@pytest.mark.parametrize("fid,name,value", _extremes())
+def test_finite_at_parameter_extremes(scene, fid, name, value):
+    formula = _registry()[fid]
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    vl = scene.view_layers[0]
+    vl.use_pass_z = vl.use_pass_normal = True
+    bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
+    s = scene.fractal_tracer
+    s.shading, s.max_steps = 'LIT', 300
+    setattr(s, formula.prop(next(p for p in formula.params if p.name == name)), value)
+    p = render_passes(scene)
+    for pass_name, arr in p.items():
+        assert np.isfinite(arr).all(), "non-finite pixels in %s" % pass_name
+    assert (p["Depth"][..., 0] >= 0).all()
+
+
+@pytest.mark.parametrize("fid", NEW)
+def test_bake_records_every_parameter_and_goes_stale(scene, fid, tmp_path):
+    formula = _registry()[fid]
+    bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
+    s = scene.fractal_tracer
+    s.sdf_filepath = str(tmp_path / "bake.vdb")
+    s.sdf_levels = 5
+    scene.view_layers[0].use_pass_z = True
+    if formula.bound(formula.values(s)) is None:
+        empty = bpy.data.objects.new("Region", None)
+        empty.empty_display_size = 0.6
+        scene.collection.objects.link(empty)
+        s.sdf_region, s.sdf_object = 'OBJECT', empty
+    assert bpy.ops.fractal_tracer.bake_sdf(backend='CPU') == {'FINISHED'}
+    import importlib
+    ft = importlib.import_module("bl_ext.user_default.fractal_tracer")
+    meta = ft.sdf.grid.file_meta(s.sdf_filepath)
+    assert meta["ft_fractal"] == fid
+    assert ft.sdf.grid.stale_reason(meta, s) is None
+    for p in formula.params:
+        assert "ft_" + formula.prop(p) in meta
+    first = next(p for p in formula.params if p.type in ('FLOAT', 'VECTOR'))
+    prop = formula.prop(first)
+    old = getattr(s, prop)
+    setattr(s, prop, tuple(x * 0.9 + 0.01 for x in old) if first.type == 'VECTOR' else old * 0.9 + 0.01)
+    reason = ft.sdf.grid.stale_reason(meta, s)
+    assert reason is not None and prop in reason
+    # The bake traces: same hits as the DE on the view.
+    setattr(s, prop, old)
+    s.acceleration = 'NONE'
+    plain = render_passes(scene, "plain")
+    s.acceleration = 'SDF'
+    baked = render_passes(scene, "baked")
+    assert (hit_mask(plain) == hit_mask(baked)).mean() > 0.97
+
+
+@pytest.mark.parametrize("fid", NEW)
+def test_still_camera_cache_is_exact(scene, ft, fid):
+    formula = _registry()[fid]
+    bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
+    s = scene.fractal_tracer
+    s.acceleration = 'NONE'
+    scene.frame_start = scene.frame_end = 1
+    plain = render_animation_frames(scene, ft)[0][2]
+    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
+    scene.frame_start, scene.frame_end = 1, 3
+    frames = render_animation_frames(scene, ft)
+    assert frames[-1][1].cache.endswith("warm")
+    for _f, _stats, passes in frames:
+        assert np.array_equal(passes["info"][..., 2] > 0, plain["info"][..., 2] > 0)
+        assert np.allclose(passes["info"][..., 1], plain["info"][..., 1], rtol=1e-5, atol=1e-6)
+    # A parameter change invalidates the cache: the next frame is cold.
+    assert formula.prop(formula.params[0]) in ft.fractals.surface_props(s)
