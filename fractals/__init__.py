@@ -122,7 +122,7 @@ class Formula:
             raise SpecError("%s: its GLSL %s is missing" % (name, os.path.basename(self.glsl_path)))
         self.description = get("DESCRIPTION", self.label)
         self.dimensions = int(get("DIMENSIONS", 3))
-        self.params = tuple(Param(self.id, p) for p in get("PARAMETERS", ()))
+        self.params = tuple(Param(name, p) for p in get("PARAMETERS", ()))
         self.step_factor = float(get("STEP_FACTOR", 1.0))
         if not 0.0 < self.step_factor <= 1.0:
             raise SpecError("%s: STEP_FACTOR must be in (0, 1]" % name)

@@ -62,6 +62,8 @@ def render_animation_frames(scene, ft):
 
     bpy.app.handlers.render_post.append(grab)
     try:
+        if hasattr(scene.render.image_settings, "media_type"):  # Blender 5.0: after a multilayer EXR
+            scene.render.image_settings.media_type = 'IMAGE'
         scene.render.image_settings.file_format = 'PNG'
         bpy.ops.render.render(animation=True, scene=scene.name)
     finally:
