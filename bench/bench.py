@@ -30,7 +30,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     bpy, ft, scene, user = measure.start("ft-bench-")
-    views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
+    views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
     scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
     rows = []

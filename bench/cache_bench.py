@@ -126,7 +126,7 @@ def main(argv=None):
                                 100 * row["artefact_rate_mean"], 100 * row["artefact_rate_max"]), flush=True)
 
     if "static" in args.scenarios:
-        views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
+        views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
         for view in views:
             for method in args.methods:
                 setup(view=view, frames=args.static_warmup + args.static_frames)

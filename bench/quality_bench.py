@@ -52,7 +52,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     bpy, ft, scene, user = measure.start("ft-quality-")
-    views = args.views or [v[0] for v in ft.engine.gallery.views() if not v[0].startswith("mandelbrot")]
+    views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
     # A shipped preset runs through Blender's preset operator, as in the menu.
     candidates = ({n: preset_path(n) for n in args.candidates} if args.candidates else SWEEP)
     metrics = ft.engine.metrics
