@@ -5,7 +5,7 @@
 
 A grid that hands a ray over to the DE at distance x can at best remove the
 DE evaluations made further than x from the surface; the ones closer stay.
-This traces the Mandelbulb's seed view on the CPU (float64, sdf/cpu_de.py,
+This traces the Mandelbulb's seed view on the CPU (float64, fractals/mandelbulb.py,
 the same formula as the shader) and prints, for hand-over distances given in
 voxels of a `--levels` bake, the share of the DE's cost made beyond them:
 over all pixels (what a mean cost sees) and over the slowest ray of each
@@ -23,7 +23,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-from sdf import cpu_de  # noqa: E402
+from fractals import mandelbulb as cpu_de  # noqa: E402  (the float64 Mandelbulb lives with its spec)
 import measure  # noqa: E402
 
 FIELDS = ("rules", "handover_voxels", "handover_distance", "share_evaluations", "share_cost_all",

@@ -409,7 +409,6 @@ def surface_props(settings):
 
 def bake_meta(settings):
     """The settings a bake depends on, as OpenVDB metadata (ft_<property>)."""
-    reg = registry()
     meta = {"ft_fractal": settings.fractal}
     for name in surface_props(settings)[1:]:
         v = getattr(settings, name)
@@ -422,7 +421,6 @@ def bake_meta(settings):
         elif not isinstance(v, str):
             v = [float(x) for x in v]
         meta["ft_" + name] = v
-    del reg
     return meta
 
 
