@@ -5,10 +5,10 @@ Registration errors are not hidden: they reach Blender's add-on manager."""
 
 import bpy
 
-from .engine import gpu_resources, properties, render_engine
+from .engine import gpu_resources, handlers, properties, render_engine
 from .ui import operators, panels
 
-_MODULES = (properties, render_engine, operators, panels)
+_MODULES = (properties, handlers, render_engine, operators, panels)
 
 
 def register():

@@ -2,13 +2,13 @@
 
     .venv/bin/python bench/sdf_bench.py                     # 1280x720, levels 8
     .venv/bin/python bench/sdf_bench.py --resolution 320 180 --levels 7 --iterations 4 12
-    .venv/bin/python bench/sdf_bench.py --levels 8 9 --handover 0.5 0.866 --presets Seed Final \
-        --reentry off on --pillars-views
+    .venv/bin/python bench/sdf_bench.py --levels 8 9 --handover 0.5 0.866 --presets "MSc Report" Final \
+        --pillars-views
 
 For the Mandelbulb (seed default view) at each DE iteration count, and for
 the Hall of Pillars seed views (region: what the camera sees up to
 --pillars-limit), it bakes at each --levels, then under each --presets
-renders NONE and SDF at each --handover and --reentry (fenced ms,
+renders NONE and SDF at each --handover (fenced ms,
 min/median/max, DE evaluations and grid steps per pixel) and reports bake
 seconds, .vdb bytes and GPU bytes against a dense float32 grid of the same
 resolution. Each time is measured twice: a fence per frame (none_ms, sdf_ms:
@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "reentry", "rounds", "none_ms", "sdf_ms",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
@@ -71,9 +71,6 @@ def main(argv=None):
                     help="Mandelbulb DE iterations (none: only the Hall of Pillars views)")
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
-    ap.add_argument("--reentry", nargs="+", choices=("off", "on"), default=None,
-                    help="back to the grid where the DE finds the ray far from the surface again "
-                         "(default: the engine's)")
     ap.add_argument("--rounds", nargs="+", default=None,
                     help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
                          "as 16,16,32,64 (Compact Rays, engine/rounds.py; default: off, as a new scene); "
@@ -113,9 +110,8 @@ def main(argv=None):
                     gpu_bytes=st.grid_bytes, info=info.copy(),
                     sdf=st.sdf)
 
-    # The engine's own hand-over and re-entry, before the variants change them.
-    handovers = args.handover or [ft.engine.params.SDF_HANDOVER_VOXELS]
-    reentries = args.reentry or [("on" if ft.engine.params.SDF_REENTRY else "off")]
+    # The engine's own hand-over unless asked for others.
+    handovers = args.handover or [ft.engine.options.current.sdf_handover_voxels]
     # Compact Rays is off by default: one pass.
     schedules = [ft.engine.rounds.parse(r) for r in args.rounds] if args.rounds else [()]
 
@@ -136,15 +132,13 @@ def main(argv=None):
                     bpy.ops.script.execute_preset(
                         filepath=os.path.join(measure.session.ROOT, "presets", "quality", preset + ".py"),
                         menu_idname="FRACTAL_TRACER_MT_quality_presets")
-                    # Termination rules only: the Seed preset also resets the DE iterations.
+                    # The presets leave the DE iterations alone; set the row's.
                     if s.fractal == 'MANDELBULB':
                         s.mandelbulb_iterations = iterations
                     else:
                         s.pillars_iterations = iterations
                 for budgets in schedules:
                     s.compact_rays = bool(budgets)
-                    if budgets:
-                        ft.engine.rounds.BUDGETS = budgets
                     # Warm up after the bake (measure.warm_frames), then
                     # measure NONE, SDF, SDF, NONE (drift cancels); each time
                     # is the mean of its two medians. Where the two NONE
@@ -157,9 +151,10 @@ def main(argv=None):
                     if args.floor:
                         floor = measure.still_cached(bpy, ft, scene, args.frames, user, args.batch)
                     for handover in handovers:
-                        for reentry in reentries:
-                            ft.engine.params.SDF_HANDOVER_VOXELS = handover
-                            ft.engine.params.SDF_REENTRY = reentry == "on"
+                        changes = dict(sdf_handover_voxels=handover)
+                        if budgets:
+                            changes["round_budgets"] = budgets
+                        with ft.engine.options.using(**changes):
                             for attempt in range(1, ATTEMPTS + 1):
                                 first = fenced('NONE', warm)
                                 sdf = _pair(fenced('SDF', warm), fenced('SDF'))
@@ -170,7 +165,7 @@ def main(argv=None):
                             if sdf["sdf"] != "on":
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
                             case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
-                                        levels=levels, handover_voxels=handover, reentry=reentry,
+                                        levels=levels, handover_voxels=handover,
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
                                         none_agree=_agree(first, last))
                             report(case, none, sdf, result, meta, floor)
@@ -205,12 +200,12 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f re %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-9s it %2d  L%d h%.2f rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  bake %.1fs %s  "
               "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
-                  row["reentry"], row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
+                  row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
                   row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], row["bake_s"],
                   row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),

@@ -6,12 +6,13 @@ the images of one consumer (a viewport region or a render job) and
 rebuilds them only when the size changes. Must be used inside a GPU
 context (RenderEngine with bl_use_gpu_context)."""
 
+import os
 import time
 
 import numpy as np
 
 from .. import fractals
-from . import gpu_resources
+from . import frame_plan, gpu_resources, options
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -50,16 +51,6 @@ class FrameStats:
         return text
 
 
-def cache_mode(settings):
-    """The temporal-cache variant in use, or None. The cache needs the
-    compute backend and a traced (3D) fractal."""
-    if settings.acceleration != 'TEMPORAL_CACHE' or settings.backend != 'COMPUTE':
-        return None
-    if not fractals.registry().of(settings).is_3d:
-        return None
-    return settings.cache_mode
-
-
 def sdf_grid(settings):
     """(GPUGrid or None, note): the baked SDF to trace with this frame. A
     bake that no longer matches the settings is not used, and says why."""
@@ -69,16 +60,38 @@ def sdf_grid(settings):
     if not formula.is_3d:
         return None, "not used for %s (2D)" % formula.label
     import bpy
-    from ..sdf import grid, vdb_io
-    path = bpy.path.abspath(settings.sdf_filepath)
-    try:
-        g = grid.load(path)
-    except vdb_io.VDBError as ex:
-        return None, "unavailable (%s): tracing with the DE" % ex
-    reason = grid.stale_reason(g.meta, settings)
+    from ..sdf import grid
+    # No file I/O here: the bake was read when the setting changed, by the
+    # Load or Bake operator or at the render job's start (sync_bakes).
+    entry = grid.stored(bpy.path.abspath(settings.sdf_filepath))
+    if entry is None:
+        return None, "not loaded (Load SDF or Bake SDF): tracing with the DE"
+    if entry.error is not None:
+        return None, "unavailable (%s): tracing with the DE" % entry.error
+    reason = grid.stale_reason(entry.meta, settings)
     if reason is not None:
         return None, "stale (%s): tracing with the DE" % reason
-    return g, "on"
+    return entry.gpu_grid(), "on"
+
+
+def sync_bakes(scenes, reload=()):
+    """Read the bake each scene traces with into memory (file I/O, once per
+    path, or again for the paths in reload) and evict the bakes no scene
+    uses. Called when Acceleration or SDF File change, after a .blend loads,
+    by the Bake and Load operators and at a render job's start."""
+    import bpy
+    from ..sdf import grid
+    reload = {os.path.abspath(p) for p in reload}
+    keep = set()
+    for scene in scenes:
+        s = scene.fractal_tracer
+        if s.acceleration != 'SDF' or not fractals.registry().of(s).is_3d:
+            continue
+        path = os.path.abspath(bpy.path.abspath(s.sdf_filepath))
+        keep.add(path)
+        if path in reload or grid.stored(path) is None:
+            grid.load(path)
+    grid.evict(keep)
 
 
 def eye_clearance(settings, view):
@@ -164,11 +177,9 @@ class DrawCore:
         read_info=False (the viewport) the mean comes from per-tile sums on
         the GPU and the info pass stays there. batch > 1 submits that many
         identical traces before the fence and times one of them: the GPU's
-        work alone. A temporal cache must see each frame once: it is traced
-        once, except on a warm frame whose camera has not moved, where each
-        of the batch reads the same history and writes the same result."""
+        work alone (engine/frame_plan.py says when a temporal cache may)."""
         import gpu
-        mode = cache_mode(settings)
+        mode = frame_plan.cache_mode(settings)
         frame = None
         if mode is None:
             self._free_cache()
@@ -177,53 +188,33 @@ class DrawCore:
                 self.cache = TemporalCache()
             clearance = eye_clearance(settings, view) if mode == 'REPROJECT' else 0.0
             frame = self.cache.begin(settings, view, clearance)
-            if not (frame.warm and frame.static):
-                batch = 1
         grid, sdf_note = sdf_grid(settings)
-        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
         w, h = view.width, view.height
+        plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,
+                               rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True)
+        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
         self._ensure(w, h)
         self._upload(block)
-        backend = settings.backend
-        sdf = grid is not None and ('PROBE' if params_mod.SDF_PROBE else 'REENTRY' if params_mod.SDF_REENTRY
-                                    else True)
-        budgets = rounds_mod.BUDGETS if (settings.compact_rays and backend == 'COMPUTE' and mode is None
-                                         and fractals.registry().of(settings).is_3d
-                                         and rounds_mod.fit(view.width, view.height)) else ()
-        # Shaders are looked up (compiled on first use) before the timed span.
-        if budgets:
-            shader = [gpu_resources.trace_shader(settings.fractal, backend, None, sdf, r) for r in ('FIRST', 'LIST')]
-        else:
+        if not plan.budgets:
             self._free_rounds()
-            shader = gpu_resources.trace_shader(settings.fractal, backend, mode, sdf)
+        # Shaders are looked up (compiled on first use) before the timed span.
+        shaders = [gpu_resources.trace_shader(key) for key in plan.shaders]
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
         fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
         t0 = time.perf_counter()
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
-        moving = frame is not None and mode == 'REPROJECT' and frame.warm and not frame.static
-        for _ in range(batch):
-            if moving:
-                self.cache.cold_count.clear(format='UINT', value=(0,))
-                # +inf bits: above every finite distance, so atomicMin keeps the nearest.
-                self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
-                scatter = gpu_resources.reproject_shader()
-                scatter.bind()
-                scatter.uniform_block('P', self._ubo)
-                scatter.uniform_sampler('cache_in', self.cache.images[0])
-                scatter.image('reproj', self.cache.reproj)
-                gpu.compute.dispatch(scatter, *groups)
-            if budgets:
-                self._trace_rounds(settings, grid, shader, budgets, groups)
-            elif backend == 'COMPUTE':
-                self._bind_compute(shader, grid, frame, mode)
-                gpu.compute.dispatch(shader, *groups)
-                if moving:
-                    # The deferred pixels, packed (shaders/trace_comp.glsl says why).
-                    cold = gpu_resources.trace_shader(settings.fractal, backend, 'REPROJECT_COLD', sdf)
-                    self._bind_compute(cold, grid, frame, mode)
-                    gpu.compute.dispatch(cold, *groups)
+        for _ in range(plan.batch):
+            if plan.scatter:
+                self._scatter(groups)
+            if plan.budgets:
+                self._trace_rounds(settings, grid, shaders, plan.budgets, groups)
+            elif plan.backend == 'COMPUTE':
+                for shader in shaders:  # the trace; under motion then the deferred pixels, packed
+                    self._bind_compute(shader, grid, frame, mode)
+                    gpu.compute.dispatch(shader, *groups)
             else:
+                shader = shaders[0]
                 with fb.bind():
                     gpu.state.viewport_set(0, 0, w, h)
                     gpu.state.blend_set('NONE')
@@ -235,7 +226,7 @@ class DrawCore:
         # The fence: a one-pixel read blocks until the GPU has finished.
         with fb.bind():
             fb.read_color(0, 0, 1, 1, 4, 0, 'FLOAT')
-        ms = (time.perf_counter() - t0) * 1000.0 / batch
+        ms = (time.perf_counter() - t0) * 1000.0 / plan.batch
         if frame is not None:
             self.cache.end()
         if read_info:
@@ -246,11 +237,24 @@ class DrawCore:
             self._info = None
             mean_evaluations = self._mean_on_gpu(w, h)
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
-        stats = FrameStats(ms, mean_evaluations, w, h, backend, cache_state,
+        stats = FrameStats(ms, mean_evaluations, w, h, plan.backend, cache_state,
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note,
-                           grid.gpu_bytes if grid is not None else 0, len(budgets) + 1 if budgets else 1, batch)
+                           grid.gpu_bytes if grid is not None else 0, plan.rounds, plan.batch)
         self.last_stats = stats
         return stats
+
+    def _scatter(self, groups):
+        """REPROJECT under motion: last frame's end points into this frame's pixels."""
+        import gpu
+        self.cache.cold_count.clear(format='UINT', value=(0,))
+        # +inf bits: above every finite distance, so atomicMin keeps the nearest.
+        self.cache.reproj.clear(format='UINT', value=(0x7F800000,))
+        scatter = gpu_resources.reproject_shader()
+        scatter.bind()
+        scatter.uniform_block('P', self._ubo)
+        scatter.uniform_sampler('cache_in', self.cache.images[0])
+        scatter.image('reproj', self.cache.reproj)
+        gpu.compute.dispatch(scatter, *groups)
 
     def _trace_rounds(self, settings, grid, shaders, budgets, groups):
         """The frame in rounds (engine/rounds.py): each round's budget of DE

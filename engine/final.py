@@ -4,7 +4,7 @@ with the drawing core and write the passes into the render result."""
 import numpy as np
 
 from . import camera, metrics, perf_log
-from . import core as core_mod
+from . import frame_plan
 from .core import DrawCore
 
 STEPS_PASS = "Steps"
@@ -33,8 +33,19 @@ class FinalRender:
         self.core = DrawCore()
         self.reference = None  # a second core tracing without acceleration
         self.log = None
+        self.bakes_read = False
+
+    def start(self):
+        """Once per job, before its first frame: read the bakes it traces
+        with (a .blend rendered with -b had no setting change to do it)."""
+        import bpy
+        from .core import sync_bakes
+        sync_bakes(bpy.data.scenes)
+        self.bakes_read = True
 
     def render(self, engine, depsgraph):
+        if not self.bakes_read:
+            self.start()
         scene = depsgraph.scene
         settings = scene.fractal_tracer
         width, height = camera.render_size(scene)
@@ -44,7 +55,7 @@ class FinalRender:
         need_normals = view_layer.use_pass_normal
         # A repeated trace would see its own frame in a temporal cache: with
         # the cache on, each frame is traced once (repeat whole jobs instead).
-        cached = core_mod.cache_mode(settings) is not None
+        cached = frame_plan.cache_mode(settings) is not None
         if settings.log_performance and self.log is None:
             self.log = perf_log.PerfLog.for_scene(scene)
             for _ in range(0 if cached else settings.log_warmup):

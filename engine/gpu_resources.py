@@ -98,13 +98,11 @@ def _trace(fractal, stage, cache, sdf, rounds):
     return info, assembled
 
 
-def trace_shader(fractal, stage, cache=None, sdf=False, rounds=None):
-    """The compiled trace shader for one fractal, stage, temporal-cache mode
-    (None, 'SEED', 'REPROJECT', 'REPROJECT_COLD': REPROJECT's pass over the
-    deferred pixels), baked SDF (False, True, 'REENTRY', 'PROBE') and compute round
-    (None, 'FIRST', 'LIST'): shaders.trace_source; each variant is compiled
-    once."""
-    return _trace(fractal, stage, cache, sdf, rounds)
+def trace_shader(key):
+    """The compiled trace shader of a frame_plan.ShaderKey (fractal, stage,
+    temporal-cache mode, baked SDF, compute round): shaders.trace_source;
+    each variant is compiled once."""
+    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds)
 
 
 @_compiled_once

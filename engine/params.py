@@ -12,30 +12,12 @@ import struct
 import numpy as np
 
 from .. import fractals, shaders
+from . import options
 
 _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*(?:\[(\d+)\])?\s*;', re.M)
 
 # float32 epsilon: rounding of a float32 position relative to its size.
 FLOAT32_FLOOR = 2.0 * 1.1920929e-07
-# The baked grid hands over to the DE once its bound is below this many
-# voxels. 0: at the shell of voxels that may hold surface itself, since the
-# grid crosses every other voxel whole (shaders/sdf_lib.glsl), so its steps
-# no longer shrink geometrically towards the shell; on an H100 that beat
-# half a voxel on every view (docs/results/gpu_h100_sdf_exit_*.csv;
-# bench/sdf_bench.py --handover measures others).
-SDF_HANDOVER_VOXELS = 0.0
-# Whether a ray the DE finds far from the surface again goes back to the
-# grid (shaders/trace_lib.glsl FT_SDF_REENTRY; bench/sdf_bench.py --reentry).
-SDF_REENTRY = False
-# A measurement variant: the passes say where the grid handed each ray over
-# to the DE (shaders/trace_lib.glsl FT_SDF_PROBE; bench/sdf_handover.py).
-# One pass only: Compact Rays' lists do not carry the hand-over.
-SDF_PROBE = False
-
-# Whether rays are cut to the fractal's bounding ball (bounding_radius;
-# tests compare against the uncut trace).
-BOUND_BALL = True
-
 SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 
 
@@ -139,7 +121,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         'light': tuple(light) + (settings.fog_density,),
         'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, settings.secant_reach),
         'resolution': (view.width, view.height, bake_voxel, 0.0),
-        'bound': (bounding_radius(settings, view) if BOUND_BALL and not bake_voxel else 0.0, 0.0, 0.0, 0.0),
+        'bound': (bounding_radius(settings, view) if options.current.bound_ball and not bake_voxel else 0.0,
+                  0.0, 0.0, 0.0),
         'iparams': (settings.max_steps, 0,
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,
@@ -162,7 +145,7 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         r = sdf.region
         values.update({
             'sdf_origin': tuple(r.lo) + (r.voxel,),
-            'sdf_info': (sdf.lipschitz, SDF_HANDOVER_VOXELS * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
+            'sdf_info': (sdf.lipschitz, options.current.sdf_handover_voxels * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
             'sdf_dims': tuple(r.bricks) + (0,),
         })
     else:

@@ -55,6 +55,12 @@ BACKEND_ITEMS = (
     ('FRAGMENT', "Fragment", "Trace in a full-screen fragment shader (same GLSL; for measurement)"),
 )
 
+def _bake_setting_changed():
+    # The bake is read here, when the setting changes, never while drawing.
+    from . import core
+    core.sync_bakes(bpy.data.scenes)
+
+
 def apply_reference_rules(settings, fractal=None):
     """The reference termination rules of `fractal` (default: the current
     one), the MSc report's for its formulas: absolute epsilon, full steps, no
@@ -171,7 +177,8 @@ class FractalTracerSceneSettings:
                     "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
                     "cache is batched only on a warm frame of a still camera")
 
-    acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE')
+    acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE',
+                               update=lambda self, context: _bake_setting_changed())
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
     compact_rays: BoolProperty(
         name="Compact Rays", default=False,
@@ -183,7 +190,8 @@ class FractalTracerSceneSettings:
 
     sdf_filepath: StringProperty(
         name="SDF File", subtype='FILE_PATH', default="//fractal_sdf.vdb", options=set(),
-        description="OpenVDB file the SDF is baked to and traced from")
+        description="OpenVDB file the SDF is baked to and traced from",
+        update=lambda self, context: _bake_setting_changed())
     sdf_region: EnumProperty(name="Region", items=SDF_REGION_ITEMS, default='BOUNDS', options=set())
     sdf_object: PointerProperty(name="Region Object", type=bpy.types.Object, options=set(),
                                 description="Object whose bounds are baked (Object Bounds region)")

@@ -9,14 +9,14 @@ are fixed before the frame: the GPU never waits for the CPU to read a
 count back. A round's dispatch covers the whole list capacity; the groups
 past the count return at once."""
 
-# DE steps per ray in each round but the last, which runs the rays still
-# going to the end, when Compact Rays is on. The first round already ends
-# most rays (misses, direct hits); later rounds grow as fewer rays are left.
-# On an H200 at 1280x720 (docs/results/gpu_h200_sdf_rounds_1280x720_run*.csv)
-# this beat 4,4,8,8,16,16,32,32,64, 8,8,16,16,32,32,64 and 8,4,4,4,4,8,16
-# where rounds pay at all: every dispatch costs ~0.1 ms, fewer won.
-# bench/sdf_bench.py --rounds measures others.
-BUDGETS = (16, 16, 32, 64)
+# The DE steps per ray in each round but the last (which runs the rays still
+# going to the end) are engine/options.py round_budgets: (16, 16, 32, 64).
+# The first round already ends most rays (misses, direct hits); later rounds
+# grow as fewer rays are left. On an H200 at 1280x720
+# (docs/results/gpu_h200_sdf_rounds_1280x720_run*.csv) this beat
+# 4,4,8,8,16,16,32,32,64, 8,8,16,16,32,32,64 and 8,4,4,4,4,8,16 where rounds
+# pay at all: every dispatch costs ~0.1 ms, fewer won. bench/sdf_bench.py
+# --rounds measures others.
 
 
 def parse(text):

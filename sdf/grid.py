@@ -102,8 +102,56 @@ class GPUGrid:
         self.active_bricks = len(keys)
 
 
-_loaded = {}
+class Stored:
+    """A bake read into memory (result and metadata), or why it could not
+    be; its GPUGrid is uploaded at the first frame that traces it, and the
+    voxels in memory are dropped then."""
+
+    def __init__(self, result=None, meta=None, error=None):
+        self.result = result
+        self.meta = meta
+        self.error = error
+        self.gpu = None
+
+    def gpu_grid(self):
+        """The GPUGrid (needs a GPU context; no file I/O)."""
+        if self.gpu is None:
+            self.gpu = GPUGrid(self.result, self.meta)
+            self.result = None
+        return self.gpu
+
+
+# Bakes in memory by absolute path: filled by load() when a setting changes,
+# by the Load and Bake operators and at a render job's start, never while
+# drawing (which reads stored() only).
+_store = {}
 _meta = {}
+
+
+def load(path):
+    """Read a bake into memory (file I/O); a failure is stored with its message."""
+    from . import vdb_io
+    path = os.path.abspath(path)
+    try:
+        result, meta = vdb_io.read(path)
+        entry = Stored(result, meta)
+    except vdb_io.VDBError as ex:
+        entry = Stored(error=str(ex))
+    _store[path] = entry
+    return entry
+
+
+def stored(path):
+    """The bake in memory for this path, or None: no file I/O."""
+    return _store.get(os.path.abspath(path))
+
+
+def evict(keep):
+    """Drop the bakes (and their GPU copies) whose paths are not in keep."""
+    keep = {os.path.abspath(p) for p in keep}
+    for path in list(_store):
+        if path not in keep:
+            del _store[path]
 
 
 def file_meta(path):
@@ -126,20 +174,6 @@ def file_meta(path):
     return meta
 
 
-def load(path):
-    """The GPUGrid of a .vdb, read once per file version (path, mtime)."""
-    from . import vdb_io
-    path = os.path.abspath(path)
-    key = (path, os.path.getmtime(path) if os.path.exists(path) else None)
-    grid = _loaded.get(path)
-    if grid is not None and grid[0] == key:
-        return grid[1]
-    result, meta = vdb_io.read(path)
-    g = GPUGrid(result, meta)
-    _loaded[path] = (key, g)
-    return g
-
-
 def free():
-    _loaded.clear()
+    _store.clear()
     _meta.clear()

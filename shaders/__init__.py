@@ -79,11 +79,9 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
-    'REPROJECT_COLD' (compute only); sdf False, True (march the baked grid, then
-    the DE), 'REENTRY' (and back to the grid where the DE finds the ray far
-    from the surface again) or 'PROBE' (True, writing where the grid handed
-    over: FT_SDF_PROBE in trace_lib.glsl); rounds None (one pass), 'FIRST' or 'LIST'
-    (compute, no cache, a 3D fractal). Defines are returned with the source
+    'REPROJECT_COLD' (compute only); sdf False or True (march the baked grid,
+    then the DE); rounds None (one pass), 'FIRST' or 'LIST' (compute, no
+    cache, a 3D fractal). engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
     (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -100,10 +98,6 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
     if sdf:
         a.add("sdf_lib.glsl")
         a.defines.append("ACCEL_SDF")
-        if sdf == 'REENTRY':
-            a.defines.append("FT_SDF_REENTRY")
-        elif sdf == 'PROBE':
-            a.defines.append("FT_SDF_PROBE")
     a.add("trace_lib.glsl")
     if cache is not None:
         a.add("cache_lib.glsl")

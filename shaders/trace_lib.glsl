@@ -128,9 +128,6 @@ struct FtMarch {
   float grid_steps; /* baked-grid samples */
   float status;     /* 0 miss (so far), 1 hit */
   int i;            /* loop index: steps before t_start (a cached ray's) + steps */
-#ifdef FT_SDF_PROBE
-  float t_handover; /* where the grid handed the ray over to the DE */
-#endif
 };
 
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
@@ -147,12 +144,9 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
    * Kept apart, the DE loop is exactly the one without a grid (in one loop
    * the grid's code slowed every DE step), and a warp runs each phase
    * together. A ray that leaves the surface's neighbourhood again goes on
-   * with the DE, cheap and nearly exact far from the surface, or, with
-   * FT_SDF_REENTRY, through the grid again (see reentry in ft_march). */
+   * with the DE, cheap and nearly exact far from the surface (going back to
+   * the grid was slower on an H100: docs/engineering.md). */
   t_start = ft_sdf_march(ray, max(ray.t_min, t_start), m.grid_steps);
-#ifdef FT_SDF_PROBE
-  m.t_handover = t_start;
-#endif
 #endif
   m.t = max(ray.t_min, t_start);
   m.t_last = m.t;
@@ -174,15 +168,6 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
    * below the threshold or the ray has gone past the view distance. */
   int max_steps = P.iparams.x;
   float step_scale = P.trace.z;
-#ifdef FT_SDF_REENTRY
-  /* Back to the grid once the DE is this far from the surface: well above
-   * anything the DE can read where the grid handed over (hand-over +
-   * lipschitz x half diagonal), so the two do not take turns. */
-  float reentry = 2.0 * (P.sdf_info.y + P.sdf_info.x * 0.8660254 * P.sdf_origin.w);
-  /* Every phase takes at least one DE step (i), so Max Steps bounds them. */
-  for (int phase = 0; phase <= max_steps; phase++) {
-    bool back_to_grid = false;
-#endif /* FT_SDF_REENTRY */
   for (; m.i <= max_steps && m.i < i_stop; m.i++) {
     if (m.t >= ray.t_max) {
       return true; /* a start at or past the view distance (the baked grid's miss) */
@@ -234,22 +219,7 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
     if (m.t >= ray.t_max) {
       return true;
     }
-#ifdef FT_SDF_REENTRY
-    if (d > reentry && ft_sdf_covers(ray.origin + ray.dir * m.t)) {
-      back_to_grid = true;
-      m.i++;
-      break;
-    }
-#endif
   }
-#ifdef FT_SDF_REENTRY
-    if (!back_to_grid) {
-      break;
-    }
-    m.t = ft_sdf_march(ray, m.t, m.grid_steps);
-    m.d_prev = 1e30; /* no secant across grid steps */
-  }
-#endif
   return m.i > max_steps;
 }
 #endif
@@ -310,12 +280,6 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
   }
   geom = vec4(normal, depth);
   info = vec4(evaluations, t, status, steps + m.grid_steps);
-#ifdef FT_SDF_PROBE
-  /* Where the DE took over, and its estimate there: geom.x and info.w
-   * (the normal's x and the trace steps) give way to them. */
-  geom.x = fractal_de(ray.origin + ray.dir * min(m.t_handover, ray.t_max));
-  info.w = m.t_handover;
-#endif
 }
 
 /* A whole trace in one go (fragment entry, temporal cache). */

@@ -20,12 +20,11 @@ PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
 @pytest.fixture
 def ball(ft):
     yield ft.engine.params
-    ft.engine.params.BOUND_BALL = True
 
 
 def _frame(ft, scene, on):
-    ft.engine.params.BOUND_BALL = on
-    bpy.ops.render.render()
+    with ft.engine.options.using(bound_ball=on):
+        bpy.ops.render.render()
     _f, stats, passes = ft.engine.final.last_frame
     return stats, {k: v.copy() for k, v in passes.items()}
 

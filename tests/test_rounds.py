@@ -13,16 +13,13 @@ from conftest import ROOT
 
 @pytest.fixture
 def rounds(ft):
-    saved = ft.engine.rounds.BUDGETS, ft.engine.params.SDF_REENTRY
     yield ft.engine.rounds
-    ft.engine.rounds.BUDGETS, ft.engine.params.SDF_REENTRY = saved
 
 
 def _trace(ft, scene, budgets):
     scene.fractal_tracer.compact_rays = bool(budgets)
-    if budgets:
-        ft.engine.rounds.BUDGETS = budgets
-    bpy.ops.render.render()
+    with ft.engine.options.using(**({"round_budgets": budgets} if budgets else {})):
+        bpy.ops.render.render()
     _frame, stats, passes = ft.engine.final.last_frame
     return stats, {k: v.copy() for k, v in passes.items()}
 
@@ -36,7 +33,6 @@ def _preset(name):
     ("mandelbulb/default", "MSc Report", 'NONE'),
     ("hall_of_pillars/default", "MSc Report", 'SECANT_LIT'),  # secant finish, normals
     ("mandelbulb/default", "Final", 'SDF'),  # pixel epsilon
-    ("mandelbulb/default", "MSc Report", 'SDF_REENTRY'),
 ])
 def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
     bpy.ops.fractal_tracer.gallery_view(view=view)
@@ -51,7 +47,6 @@ def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, 
         s.sdf_filepath = str(tmp_path / "bulb.vdb")
         assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
         s.acceleration = 'SDF'
-        ft.engine.params.SDF_REENTRY = acceleration == 'SDF_REENTRY'
     one_stats, one = _trace(ft, scene, ())
     # Short rounds of uneven length: rays go through many lists and stop
     # at every kind of step (first, converging, mid-secant).
@@ -71,7 +66,11 @@ def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, 
 def test_rounds_only_where_they_apply(scene, ft, rounds):
     """Rounds when Compact Rays is on; the fragment backend, the temporal
     cache and the 2D Mandelbrot trace in one pass all the same."""
-    rounds.BUDGETS = (4, 4)
+    with ft.engine.options.using(round_budgets=(4, 4)):
+        _only_where_they_apply(scene, ft)
+
+
+def _only_where_they_apply(scene, ft):
     s = scene.fractal_tracer
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     bpy.ops.render.render()

@@ -265,42 +265,6 @@ def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
     assert b["Steps"].mean() < 0.95 * a["Steps"].mean()
 
 
-def test_probe_says_where_the_grid_handed_over(scene, tmp_path, ft):
-    """The probe variant (bench/sdf_handover.py) traces the same image and
-    says where each ray left the grid and the DE there: before the hit, and
-    a DE no larger than the way on to the surface the ray then hit (the DE
-    is a lower bound of the distance)."""
-    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
-    scene.render.resolution_x, scene.render.resolution_y = 128, 72
-    _bake_current(scene, tmp_path)
-    s = scene.fractal_tracer
-    s.acceleration = 'SDF'
-    bpy.ops.render.render()
-    plain = ft.engine.final.last_frame[2]
-    ft.engine.params.SDF_PROBE = True
-    try:
-        bpy.ops.render.render()
-    finally:
-        ft.engine.params.SDF_PROBE = False
-    probe = ft.engine.final.last_frame[2]
-    assert ft.engine.final.last_frame[1].sdf == "on"
-    assert np.array_equal(plain["colour"], probe["colour"])
-    assert np.array_equal(plain["info"][..., :3], probe["info"][..., :3])
-    info, de = probe["info"], probe["geom"][..., 0]
-    hit = info[..., 2] == 1
-    t_hit, t_over = info[..., 1][hit], info[..., 3][hit]
-    assert hit.mean() > 0.2 and np.isfinite(de[hit]).all()
-    assert (t_over <= t_hit).all()
-    gap = t_hit - t_over
-    assert (gap > 0).mean() > 0.9  # the grid marched most of the way
-    epsilon = 2.0 * t_hit / 72.0  # the hit test's footprints, generously
-    assert (de[hit] <= gap + epsilon).all()
-    assert (de[hit] > 0).mean() > 0.9
-    # At the shell of voxels that may hold surface, not where the march began.
-    voxel = 2.5 / 2 ** s.sdf_levels
-    assert np.median(de[hit]) < 2.0 * voxel
-
-
 def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
     """A band under lipschitz x half a voxel diagonal leaves the tracer no
     bricks it may cross: the bake says so, and by how much to widen it."""
@@ -565,3 +529,23 @@ def test_brick_lipschitz_is_the_steepest_change_near_each_brick(ft):
     # A neighbour's own slope counts, stored or not (a filled brick whose band was empty).
     slopes[(4, 1, 0)] = 2.5
     assert bake.local_lipschitz(bricks, slopes, h, band)[(5, 0, 0)] == pytest.approx(2.5 * safety)
+
+
+def test_bake_is_read_when_the_setting_changes_never_while_drawing(scene, tmp_path, ft):
+    """The bake is in memory from the bake (or a setting change) on: frames
+    trace it with the file gone; switching the acceleration off evicts it,
+    and a path set to a missing file says why once, at the change."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    _bake_current(scene, tmp_path)
+    s = scene.fractal_tracer
+    s.acceleration = 'SDF'
+    path = bpy.path.abspath(s.sdf_filepath)
+    os.remove(path)
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].sdf == "on"
+    s.acceleration = 'NONE'
+    assert ft.sdf.grid.stored(path) is None
+    s.acceleration = 'SDF'  # the file is gone now: read at the change, and the frame says so
+    assert "does not exist" in ft.sdf.grid.stored(path).error
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].sdf.startswith("unavailable")

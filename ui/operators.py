@@ -231,6 +231,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
     def _finish(self, context, result):
         from ..sdf import bake, distance, vdb_io
         nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
+        from ..engine import core
+        core.sync_bakes(bpy.data.scenes, reload=[self._path])
         _sdf_volume_object(context, self._path, self.iso_mesh)
         dense = bake.dense_bytes(result.region)
         self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)" % (
@@ -313,16 +315,18 @@ class FRACTAL_TRACER_OT_load_sdf(bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def execute(self, context):
-        from ..sdf import grid, vdb_io
+        from ..engine import core
+        from ..sdf import grid
         path = bpy.path.abspath(self.filepath)
-        try:
-            _result, meta = vdb_io.read(path)
-        except vdb_io.VDBError as ex:
-            self.report({'ERROR'}, str(ex))
+        entry = grid.load(path)
+        if entry.error is not None:
+            self.report({'ERROR'}, entry.error)
             return {'CANCELLED'}
+        meta = entry.meta
         s = context.scene.fractal_tracer
         s.sdf_filepath = self.filepath
         s.acceleration = 'SDF'
+        core.sync_bakes(bpy.data.scenes)  # keeps this one, evicts what no scene uses
         if self.show_volume:
             _sdf_volume_object(context, path, False)
         reason = grid.stale_reason(meta, s)

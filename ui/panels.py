@@ -177,11 +177,13 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
         row.operator("fractal_tracer.bake_sdf", icon='VOLUME_DATA')
         row.operator("fractal_tracer.load_sdf", icon='FILE_FOLDER')
         if s.acceleration == 'SDF':
-            from ..sdf import grid, vdb_io
-            try:
-                reason = grid.stale_reason(grid.file_meta(bpy.path.abspath(s.sdf_filepath)), s)
-            except vdb_io.VDBError as ex:
-                reason = str(ex)
+            from ..sdf import grid
+            # What was read when the setting changed: no file I/O in draw().
+            entry = grid.stored(bpy.path.abspath(s.sdf_filepath))
+            if entry is None:
+                reason = "not loaded (Load SDF or Bake SDF)"
+            else:
+                reason = entry.error or grid.stale_reason(entry.meta, s)
             if reason:
                 layout.label(text="Not used: " + reason, icon='ERROR')
 

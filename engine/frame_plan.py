@@ -1,0 +1,72 @@
+"""What a frame traces, decided before anything is dispatched: the shader
+variants, the passes (the temporal cache's scatter and cold pass, compute
+rounds) and how many traces go before the fence. Pure: settings, a view,
+the cache's state for this frame and whether a baked grid is in use; no bpy,
+no gpu (tests/test_frame_plan.py). engine/core.py dispatches a plan."""
+
+import dataclasses
+
+from .. import fractals
+
+
+@dataclasses.dataclass(frozen=True)
+class ShaderKey:
+    """One compiled trace variant (shaders.trace_source's arguments)."""
+    fractal: str
+    stage: str               # 'COMPUTE' or 'FRAGMENT'
+    cache: str = None        # None, 'SEED', 'REPROJECT', 'REPROJECT_COLD'
+    sdf: bool = False        # march the baked grid first
+    rounds: str = None       # None (one pass), 'FIRST', 'LIST'
+
+
+@dataclasses.dataclass(frozen=True)
+class FramePlan:
+    backend: str
+    cache_mode: str          # None (no temporal cache), 'SEED' or 'REPROJECT'
+    batch: int               # traces before the fence
+    scatter: bool            # REPROJECT under motion: scatter, trace, then the deferred pixels
+    budgets: tuple           # compute rounds' step budgets; () = one pass
+    shaders: tuple           # ShaderKeys: the trace (rounds: first, later; scatter: then the cold pass)
+
+    @property
+    def rounds(self):
+        return len(self.budgets) + 1 if self.budgets else 1
+
+
+def cache_mode(settings):
+    """The temporal-cache variant in use, or None. The cache needs the
+    compute backend and a traced (3D) formula."""
+    if settings.acceleration != 'TEMPORAL_CACHE' or settings.backend != 'COMPUTE':
+        return None
+    if not fractals.registry().of(settings).is_3d:
+        return None
+    return settings.cache_mode
+
+
+def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
+    """The FramePlan of one frame.
+
+    cache_frame: the temporal cache's CacheFrame (None with the cache off);
+    sdf: whether a baked grid is traced; options: engine.options.TraceOptions;
+    batch: traces wanted before the fence; rounds_fit: whether the compute
+    rounds' lists fit the GPU's largest texture at this size."""
+    mode = cache_mode(settings)
+    if mode is not None and not (cache_frame is not None and cache_frame.warm and cache_frame.static):
+        # A cache must see each frame once, except a warm frame of a still
+        # camera: every trace of the batch reads the same history and
+        # writes the same result.
+        batch = 1
+    backend = settings.backend
+    formula = fractals.registry().of(settings)
+    budgets = tuple(options.round_budgets) if (
+        settings.compact_rays and backend == 'COMPUTE' and mode is None and formula.is_3d and rounds_fit) else ()
+    scatter = mode == 'REPROJECT' and cache_frame is not None and cache_frame.warm and not cache_frame.static
+    fid = settings.fractal
+    if budgets:
+        keys = (ShaderKey(fid, backend, None, sdf, 'FIRST'), ShaderKey(fid, backend, None, sdf, 'LIST'))
+    else:
+        keys = (ShaderKey(fid, backend, mode, sdf),)
+        if scatter:
+            keys += (ShaderKey(fid, backend, 'REPROJECT_COLD', sdf),)
+    return FramePlan(backend=backend, cache_mode=mode, batch=max(int(batch), 1), scatter=scatter,
+                     budgets=budgets, shaders=keys)

@@ -1,0 +1,46 @@
+"""Trace options that are not scene settings: the knobs a benchmark or a
+test turns to compare against the product's choice. One frozen object, one
+place; code reads `options.current` and never patches a module.
+
+    with options.using(bound_ball=False):
+        ...  # renders in here trace without the bounding ball
+"""
+
+import contextlib
+import dataclasses
+
+
+@dataclasses.dataclass(frozen=True)
+class TraceOptions:
+    # Cut rays to the formula's bounding ball (engine/params.py bounding_radius).
+    bound_ball: bool = True
+    # The baked grid hands over to the DE once its bound is below this many
+    # voxels. 0: at the shell of voxels that may hold surface itself, since
+    # the grid crosses every other voxel whole (shaders/sdf_lib.glsl), so
+    # its steps no longer shrink geometrically towards the shell; on an H100
+    # that beat half a voxel on every view (docs/results/gpu_h100_sdf_exit_*.csv).
+    sdf_handover_voxels: float = 0.0
+    # DE steps per ray in each round but the last when Compact Rays is on
+    # (engine/rounds.py says why these).
+    round_budgets: tuple = (16, 16, 32, 64)
+
+    def __post_init__(self):
+        if any(int(b) < 1 for b in self.round_budgets):
+            raise ValueError("round budgets must be positive step counts, got %r" % (self.round_budgets,))
+        if self.sdf_handover_voxels < 0:
+            raise ValueError("the SDF hand-over cannot be negative")
+
+
+current = TraceOptions()
+
+
+@contextlib.contextmanager
+def using(**changes):
+    """Trace with these options changed inside the block."""
+    global current
+    saved = current
+    current = dataclasses.replace(current, **changes)
+    try:
+        yield current
+    finally:
+        current = saved

@@ -1,0 +1,66 @@
+"""The frame plan (engine/frame_plan.py) without a GPU: which variants and
+passes a frame gets, and when a batch may go before one fence."""
+
+from types import SimpleNamespace
+
+import pytest
+
+
+def _settings(**kw):
+    base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
+                compact_rays=False)
+    base.update(kw)
+    return SimpleNamespace(**base)
+
+
+def _frame(ft, warm, static):
+    return ft.engine.temporal_cache.CacheFrame('REPROJECT', warm, None, 0.0, static=static)
+
+
+def _plan(ft, settings, frame=None, sdf=False, batch=4, fit=True, options=None):
+    fp = ft.engine.frame_plan
+    return fp.plan(settings, None, frame, sdf, options or ft.engine.options.TraceOptions(), batch, rounds_fit=fit)
+
+
+def test_plain_frame_is_one_variant_batched(ft):
+    p = _plan(ft, _settings())
+    key = ft.engine.frame_plan.ShaderKey('MANDELBULB', 'COMPUTE')
+    assert p.shaders == (key,) and p.batch == 4 and not p.scatter and p.budgets == () and p.rounds == 1
+
+
+@pytest.mark.parametrize("warm,static,batch,scatter,keys", [
+    (False, False, 1, False, ('REPROJECT',)),              # cold: traced once
+    (True, True, 4, False, ('REPROJECT',)),                # warm and still: the batch reads one history
+    (True, False, 1, True, ('REPROJECT', 'REPROJECT_COLD')),  # moving: scatter, trace, deferred pixels
+])
+def test_temporal_cache_passes(ft, warm, static, batch, scatter, keys):
+    p = _plan(ft, _settings(acceleration='TEMPORAL_CACHE'), _frame(ft, warm, static))
+    assert p.cache_mode == 'REPROJECT' and p.batch == batch and p.scatter == scatter
+    assert tuple(k.cache for k in p.shaders) == keys
+
+
+def test_cache_needs_compute_and_a_3d_formula(ft):
+    assert _plan(ft, _settings(acceleration='TEMPORAL_CACHE', backend='FRAGMENT')).cache_mode is None
+    assert _plan(ft, _settings(acceleration='TEMPORAL_CACHE', fractal='MANDELBROT')).cache_mode is None
+
+
+def test_compact_rays_where_they_apply(ft):
+    options = ft.engine.options.TraceOptions(round_budgets=(4, 8))
+    p = _plan(ft, _settings(compact_rays=True), sdf=True, options=options)
+    assert p.budgets == (4, 8) and p.rounds == 3
+    assert [(k.rounds, k.sdf) for k in p.shaders] == [('FIRST', True), ('LIST', True)]
+    for change in (dict(backend='FRAGMENT'), dict(fractal='MANDELBROT'), dict(acceleration='TEMPORAL_CACHE')):
+        assert _plan(ft, _settings(compact_rays=True, **change), _frame(ft, False, False),
+                     options=options).budgets == (), change
+    assert _plan(ft, _settings(compact_rays=True), fit=False).budgets == ()  # lists too large: one pass
+
+
+def test_options_are_frozen_and_checked(ft):
+    opts = ft.engine.options
+    with pytest.raises(Exception):
+        opts.current.bound_ball = False
+    with pytest.raises(ValueError, match="positive"):
+        opts.TraceOptions(round_budgets=(4, 0))
+    with opts.using(bound_ball=False) as inner:
+        assert inner.bound_ball is False and opts.current is inner
+    assert opts.current.bound_ball is True
