@@ -62,8 +62,7 @@ def summarise(scenario, method, rows, skip, renderer):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
-    ap.add_argument("--views", nargs="*", default=None, help="static seed views (default: all 3D views)")
+    measure.add_common(ap, "temporal_cache.csv")
     ap.add_argument("--static-warmup", type=int, default=5, help="still frames before measuring")
     ap.add_argument("--static-frames", type=int, default=10, help="measured still frames")
     ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
@@ -79,12 +78,12 @@ def main(argv=None):
     ap.add_argument("--secant-reach", type=float, default=None, help="secant reach in footprints")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
-    ap.add_argument("--csv", default=os.path.join("bench", "results", "temporal_cache.csv"))
     ap.add_argument("--frames-csv", default=os.path.join("bench", "results", "temporal_cache_frames.csv"),
                     help="per-frame rows of the animations (for the report's plots)")
     ap.add_argument("--heatmap", default=os.path.join("bench", "results", "heatmaps.npz"),
                     help="DE-evaluation maps, NONE and cached, of the last still frame of each view")
     args = ap.parse_args(argv)
+    measure.check_common(ap, args)
 
     bpy, ft, scene, user = measure.start("ft-cache-bench-")
     out_dir = os.path.join(user, "frames")
@@ -126,7 +125,7 @@ def main(argv=None):
                                 100 * row["artefact_rate_mean"], 100 * row["artefact_rate_max"]), flush=True)
 
     if "static" in args.scenarios:
-        views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
+        views = measure.gallery_views(ft, args.views)
         for view in views:
             for method in args.methods:
                 setup(view=view, frames=args.static_warmup + args.static_frames)

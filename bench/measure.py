@@ -17,6 +17,37 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from tools import session  # noqa: E402
 
 
+def add_common(ap, csv, frames=None, batch=None):
+    """The options every benchmark shares: --resolution, --views (gallery
+    keys; default: every 3D view), --frames and --batch where it measures
+    frames, and --csv under bench/results/."""
+    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    ap.add_argument("--views", nargs="*", default=None,
+                    help="gallery views (formula/view, as the Gallery menu; default: every 3D view)")
+    if frames is not None:
+        ap.add_argument("--frames", type=int, default=frames, help="measured frames per row")
+    if batch is not None:
+        ap.add_argument("--batch", type=int, default=batch,
+                        help="frames per fence: above 1, the GPU's work per frame without each frame's sync")
+    ap.add_argument("--csv", default=os.path.join("bench", "results", csv))
+
+
+def check_common(ap, args):
+    """Refuse bad shared options before Blender starts."""
+    if min(args.resolution) <= 0:
+        ap.error("--resolution must be positive, got %d %d" % tuple(args.resolution))
+    for name in ("frames", "batch"):
+        if getattr(args, name, 1) < 1:
+            ap.error("--%s must be at least 1" % name)
+
+
+def gallery_views(ft, keys=None):
+    """The views a benchmark runs: the given gallery keys, or every 3D view."""
+    if keys:
+        return keys
+    return [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
+
+
 def start(prefix):
     """(bpy, extension package, scene, scratch folder), engine selected."""
     user = tempfile.mkdtemp(prefix=prefix)

@@ -42,17 +42,15 @@ def psnr(a, b):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
-    ap.add_argument("--views", nargs="*", default=None)
+    measure.add_common(ap, "quality.csv", frames=3)
     ap.add_argument("--candidates", nargs="*", default=None,
                     help="preset names (presets/quality/*.py); default: the built-in sweep")
-    ap.add_argument("--frames", type=int, default=3)
-    ap.add_argument("--csv", default=os.path.join("bench", "results", "quality.csv"))
     ap.add_argument("--plot", default=os.path.join("bench", "results", "pareto.png"))
     args = ap.parse_args(argv)
+    measure.check_common(ap, args)
 
     bpy, ft, scene, user = measure.start("ft-quality-")
-    views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
+    views = measure.gallery_views(ft, args.views)
     # A shipped preset runs through Blender's preset operator, as in the menu.
     candidates = ({n: preset_path(n) for n in args.candidates} if args.candidates else SWEEP)
     metrics = ft.engine.metrics

@@ -59,7 +59,7 @@ def _pair(a, b):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    measure.add_common(ap, "sdf.csv", frames=5, batch=16)
     ap.add_argument("--levels", type=int, nargs="+", default=[8])
     ap.add_argument("--band", type=float, default=None,
                     help="narrow-band half width in voxels (default: the scene's); above lipschitz x half a "
@@ -78,13 +78,10 @@ def main(argv=None):
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
-    ap.add_argument("--frames", type=int, default=5)
-    ap.add_argument("--batch", type=int, default=16,
-                    help="frames per fence for the GPU-work times (the per-frame fence is always measured too)")
     ap.add_argument("--floor", action="store_true",
                     help="also time the floor under any hand-over to the DE (a warm still temporal cache)")
-    ap.add_argument("--csv", default=os.path.join("bench", "results", "sdf.csv"))
     args = ap.parse_args(argv)
+    measure.check_common(ap, args)
 
     bpy, ft, scene, user = measure.start("ft-sdf-bench-")
     measure.init_gpu(bpy, scene)
@@ -216,7 +213,7 @@ def main(argv=None):
         scene.fractal_tracer.mandelbulb_iterations = it
         scene.fractal_tracer.sdf_region = 'BOUNDS'
         run_case("mandelbulb/default", it)
-    views = args.pillars_views
+    views = args.pillars_views if args.pillars_views is not None else args.views
     if views is None:
         views = [v[0] for v in ft.engine.gallery.views() if v[0].startswith("hall_of_pillars")]
     for view in views:

@@ -32,21 +32,22 @@ SDF_REGION_ITEMS = (
 )
 
 CACHE_MODE_ITEMS = (
-    ('SEED', "Seed", "The seed's rule: the last frames' distances per pixel; if they agree, start at a fraction "
-     "of their minimum (artefacts under motion, as the seed showed)"),
+    ('SEED', "Distance History", "The MSc report's rule: the last frames' distances per pixel; if they agree, "
+     "start at a fraction of their minimum (artefacts under motion, as the report showed)"),
     ('REPROJECT', "Reproject", "Reproject last frame's ray end points into the moving camera, start a margin "
      "before the nearest; pixels the camera could not have seen trace from the camera"),
 )
 
 EPSILON_ITEMS = (
-    ('ABSOLUTE', "Absolute", "Stop when the distance estimate is below Hit Epsilon (the seed's rule)"),
+    ('ABSOLUTE', "Absolute", "Stop when the distance estimate is below Hit Epsilon (the MSc report's rule)"),
     ('PIXEL', "Pixel Footprint", "Stop when the estimate is below a fraction of the pixel's width at that distance: "
      "no detail smaller than a pixel is resolved"),
 )
 
 SHADING_ITEMS = (
-    ('SEED', "Seed", "The seed's colouring times step-count ambient occlusion; misses white"),
-    ('LIT', "Lit", "Seed colouring with DE-gradient normals, a key light, ambient occlusion and distance fog"),
+    ('SEED', "Step Occlusion", "The MSc report's colouring times step-count ambient occlusion; misses white"),
+    ('LIT', "Lit", "The formula's colouring with DE-gradient normals, a key light, ambient occlusion and distance "
+     "fog"),
     ('HEATMAP', "Step Heat Map", "DE evaluations per pixel as a heat map"),
 )
 
@@ -111,10 +112,10 @@ class FractalTracerSceneSettings:
     # The formulas' own properties are added from the registry (register()).
 
     max_steps: IntProperty(
-        name="Max Steps", description="Sphere-tracing steps before a ray gives up (the seed: 999)",
+        name="Max Steps", description="Sphere-tracing steps before a ray gives up (the MSc report: 999)",
         default=999, min=1, max=10000)
     hit_epsilon: FloatProperty(
-        name="Hit Epsilon", description="Absolute distance under which a ray has hit (the seed: 1e-4)",
+        name="Hit Epsilon", description="Absolute distance under which a ray has hit (the MSc report: 1e-4)",
         default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001)
     epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE')
     epsilon_pixels: FloatProperty(
@@ -124,7 +125,7 @@ class FractalTracerSceneSettings:
         name="Float32 Guard", default=True,
         description="Never stop at less than a few float32 rounding steps of the position: far from the origin "
                     "an absolute epsilon is below float32 resolution and rays stall until Max Steps "
-                    "(off in the seed's rules, which had this stall)")
+                    "(off in the MSc report's rules, which had this stall)")
     secant_finish: BoolProperty(
         name="Secant Finish", default=False,
         description="Near a surface the estimate shrinks geometrically and a ray spends most of its steps there: "
@@ -139,12 +140,12 @@ class FractalTracerSceneSettings:
         name="Step Scale", description="Multiplier of each step; below 1 trades speed for safety",
         default=1.0, min=0.05, max=1.0)
     view_distance: FloatProperty(
-        name="View Distance", description="Rays stop after this distance (the seed: 256 / 24000)",
+        name="View Distance", description="Rays stop after this distance (the MSc report: 256 / 24000)",
         default=256.0, min=1e-3, max=1e6, unit='LENGTH')
 
     shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='LIT')
     ao_strength: FloatProperty(
-        name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the seed)",
+        name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the MSc report)",
         default=1.0, min=0.0, max=100.0, soft_max=20.0)
     light_direction: FloatVectorProperty(
         name="Key Light", description="Direction towards the key light (Lit shading)",
@@ -169,11 +170,11 @@ class FractalTracerSceneSettings:
                     "(pixels whose hit/miss or distance differ by more than a pixel footprint); doubles the cost")
     log_repeats: IntProperty(
         name="Repeats", default=1, min=1, max=1000, options=set(),
-        description="Traces per frame; the log keeps their median (the seed: 25)")
+        description="Traces per frame; the log keeps their median (the MSc report: 25)")
     log_batch: IntProperty(
         name="Frames per Fence", default=1, min=1, max=256, options=set(),
         description="Traces submitted back to back before each wait for the GPU, the log giving the time per "
-                    "trace: above 1 it times the GPU's work (as the seed's GPU timer did) without each frame's "
+                    "trace: above 1 it times the GPU's work (as the MSc report's GPU timer did) without each frame's "
                     "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
                     "cache is batched only on a warm frame of a still camera")
 
@@ -184,7 +185,7 @@ class FractalTracerSceneSettings:
         name="Compact Rays", default=False,
         description="Trace in rounds of a few steps and pack the rays still going after each, so the GPU waits "
                     "less for the slowest ray of each group (the same image). Pays off on long traces (the "
-                    "seed's rules on the Hall of Pillars: 1.35-2.2x faster on an H200); a frame of a "
+                    "MSc report's rules on the Hall of Pillars: 1.35-2.2x faster on an H200); a frame of a "
                     "millisecond or two pays about 0.3 ms for the extra dispatches and gets slower. "
                     "Compute only, no temporal cache")
 
@@ -197,7 +198,7 @@ class FractalTracerSceneSettings:
                                 description="Object whose bounds are baked (Object Bounds region)")
     sdf_levels: IntProperty(
         name="Octree Levels", default=8, min=4, max=10, options=set(),
-        description="2^levels voxels along the region's longest side (the seed: 8 = 256^3, 9 = 512^3)")
+        description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
                             description="Half width of the stored band around the surface, in voxels")
     sdf_distance_limit: FloatProperty(
@@ -206,14 +207,14 @@ class FractalTracerSceneSettings:
 
     cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT')
     cache_history: IntProperty(
-        name="History", description="Frames of ray distances kept per pixel (Seed mode; the seed: 4)",
+        name="History", description="Frames of ray distances kept per pixel (Distance History mode; the MSc report: 4)",
         default=4, min=1, max=4)
     cache_threshold: FloatProperty(
         name="Invalidation Threshold", description="Recast when the kept distances differ by more than this "
-        "fraction of their minimum (Seed mode; the seed: 1e-4)",
+        "fraction of their minimum (Distance History mode; the MSc report: 1e-4)",
         default=1e-4, min=0.0, max=1.0, precision=6, step=0.001)
     cache_underestimate: FloatProperty(
-        name="Underestimate", description="Start at this fraction of the kept minimum (Seed mode; the seed: 0.9)",
+        name="Underestimate", description="Start at this fraction of the kept minimum (Distance History mode; the MSc report: 0.9)",
         default=0.9, min=0.0, max=1.0)
     reproject_margin: FloatProperty(
         name="Margin", description="Start this many pixel footprints before the reprojected distance (Reproject)",

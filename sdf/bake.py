@@ -16,56 +16,8 @@ import math
 
 import numpy as np
 
-BRICK = 8
-# A unit cube's half diagonal: how far any point of a cell is from its centre, in cell sides.
-HALF_DIAGONAL = 0.5 * math.sqrt(3.0)
-LIPSCHITZ_SAFETY = 1.25
-
-class Region:
-    """Box [lo, lo + dims * voxel] with dims a multiple of BRICK."""
-
-    def __init__(self, lo, voxel, dims, contains_fractal, seen=None):
-        self.lo = np.asarray(lo, dtype=np.float64)
-        self.voxel = float(voxel)
-        self.dims = tuple(int(d) for d in dims)
-        if self.voxel <= 0 or any(d <= 0 or d % BRICK for d in self.dims):
-            raise ValueError("bad SDF region: voxel %r dims %r" % (voxel, dims))
-        self.contains_fractal = bool(contains_fractal)
-        # seen(centres, radius) -> mask of the bricks a camera can see (None:
-        # all). The others are not baked; they stay "surface may be here".
-        self.seen = seen
-
-    @classmethod
-    def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False, seen=None):
-        """A box resolved by octree levels (2^levels voxels on its longest
-        side, as the seed's 8 = 256^3) or by a voxel size."""
-        lo = np.asarray(lo, dtype=np.float64)
-        hi = np.asarray(hi, dtype=np.float64)
-        size = hi - lo
-        if not np.all(size > 0):
-            raise ValueError("the SDF region is empty (size %s)" % size)
-        if voxel is None:
-            if levels is None:
-                raise ValueError("give levels or a voxel size")
-            voxel = float(size.max()) / (2 ** int(levels))
-        dims = [int(math.ceil(s / voxel / BRICK)) * BRICK for s in size]
-        return cls(lo, voxel, dims, contains_fractal, seen)
-
-    @property
-    def bricks(self):
-        return tuple(d // BRICK for d in self.dims)
-
-    @property
-    def hi(self):
-        return self.lo + np.asarray(self.dims) * self.voxel
-
-    def voxel_centres(self, brick):
-        """(8^3, 3) world positions of a brick's voxel centres, x fastest."""
-        b = np.asarray(brick)
-        k = np.arange(BRICK) + 0.5
-        z, y, x = np.meshgrid(k, k, k, indexing="ij")
-        local = np.stack([x.ravel(), y.ravel(), z.ravel()], 1)
-        return self.lo + (b * BRICK + local) * self.voxel
+from . import distance, refine
+from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY, Region, run, scaled  # noqa: F401 (the bake's API)
 
 
 class BakeResult:
@@ -113,9 +65,8 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     the BakeResult (StopIteration.value). de_bounded (float64 CPU) selects
     the bricks from their centres; evaluate_points(points (n, 3)) -> (DE,
     inside) fills them and samples the shell (default: the same CPU DE; the
-    GPU bake passes sdf/gpu_bake.py's compute evaluator)."""
+    GPU bake passes engine/gpu_bake.py's compute evaluator)."""
     import time
-    from . import distance, refine
     t0 = time.perf_counter()
     evaluate_points = evaluate_points or de_bounded
     bx, by, bz = region.bricks
@@ -257,26 +208,6 @@ def brick_gap(mask, reach=4):
                 shifted = pad[o[0]:o[0] + n[0], o[1]:o[1] + n[1], o[2]:o[2] + n[2]]
                 gap[shifted] = np.minimum(gap[shifted], dist)
     return gap
-
-
-def scaled(steps, start, share):
-    """Yield a stage's fractions done as fractions of the whole bake (start
-    to start + share); return the stage's result."""
-    while True:
-        try:
-            fraction = next(steps)
-        except StopIteration as done:
-            return done.value
-        yield start + share * fraction
-
-
-def run(steps):
-    """A generator of progress run to the end: its result."""
-    while True:
-        try:
-            next(steps)
-        except StopIteration as done:
-            return done.value
 
 
 def bake(de_bounded, region, band=2.0, **kwargs):

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import fractals
 from . import distance
-from .bake import BRICK
+from .region import BRICK
 
 
 def fractal_meta(settings):

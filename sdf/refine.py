@@ -26,7 +26,7 @@ pixel about a tenth at 720 rows)."""
 
 import numpy as np
 
-from .bake import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY
+from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY
 
 HIT_VOXELS = 0.25
 LEVELS = 2

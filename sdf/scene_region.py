@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import fractals
-from .bake import Region
+from .region import Region
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64

@@ -13,7 +13,8 @@ import os
 
 import numpy as np
 
-from .bake import BRICK, BakeResult, Region
+from .bake import BakeResult
+from .region import BRICK, Region
 
 FORMAT = "fractal_tracer_sdf_1"
 GUARANTEE = ("values: the DE at voxel centres, a lower bound of the distance to the surface; lipschitz = "

@@ -111,3 +111,14 @@ def in_gpu_context(scene, fn):
     if isinstance(_CoreProbe.result, Exception):
         raise _CoreProbe.result
     return _CoreProbe.result
+
+
+def pixel_footprint(scene):
+    """One pixel's angle (radians per unit of distance) of the scene camera,
+    from Blender's own camera data (perspective, vertical sensor fit as the
+    gallery sets it): 2 tan(angle_y / 2) / height."""
+    import math
+    cam = scene.camera.data
+    assert cam.type == 'PERSP' and cam.sensor_fit == 'VERTICAL', "pixel_footprint expects the gallery camera"
+    height = scene.render.resolution_y * scene.render.resolution_percentage / 100.0
+    return 2.0 * math.tan(cam.angle_y / 2.0) / height

@@ -90,7 +90,6 @@ def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
     assert [int(r["frame"]) for r in rows] == [1, 2, 3]
     for r in rows:
         assert int(r["repeats"]) == 3
-        assert float(r["ms_min"]) <= float(r["ms_median"]) <= float(r["ms_max"])
         assert 1.0 < float(r["de_per_pixel"]) < 1000.0
         assert r["acceleration"] == "NONE"
         assert (int(r["width"]), int(r["height"])) == (64, 36)

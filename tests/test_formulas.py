@@ -15,10 +15,9 @@ import pytest
 
 import cpu_reference as ref
 import formula_reference as fref
-from helpers import hit_mask, render_animation_frames, render_passes
+from helpers import hit_mask, pixel_footprint, render_animation_frames, render_passes
 
 W, H = 48, 27
-FOOTPRINT = 2.0 / H  # the gallery camera: image plane 2 ahead, half-height 1
 
 
 def _registry():
@@ -66,7 +65,7 @@ def test_view_matches_the_float64_trace(scene, fid, key):
     agree = (gpu_hit == cpu_hit).mean()
     assert agree >= 0.97, "%s: hit masks agree on %.1f%% of pixels" % (key, 100 * agree)
     both = gpu_hit & cpu_hit
-    close = (np.abs(gpu_depth - cpu_depth) <= np.maximum(cpu_depth * FOOTPRINT, 1e-4))[both].mean()
+    close = (np.abs(gpu_depth - cpu_depth) <= np.maximum(cpu_depth * pixel_footprint(scene), 1e-4))[both].mean()
     assert close >= 0.95, "%s: depth within a footprint on %.1f%% of hit pixels" % (key, 100 * close)
 
 

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 
 import cpu_reference as ref
-from helpers import hit_mask, render_passes
+from helpers import hit_mask, pixel_footprint, render_passes
 
 W, H = 64, 36
-FOOTPRINT = 2.0 / H  # seed camera: plane 2 ahead, half-height 1 -> radians per pixel (approx)
 
 
 def _seed_views():
@@ -34,6 +33,7 @@ def test_seed_view_matches_cpu_reference(scene, group, name, eye, front):
     # float64 has no stall: compare with our float32 guard on (see below).
     scene.fractal_tracer.float32_guard = True
     passes = render_passes(scene)
+    footprint = pixel_footprint(scene)
     gpu_hit = hit_mask(passes)
     gpu_depth = passes["Depth"][..., 0]
 
@@ -50,7 +50,7 @@ def test_seed_view_matches_cpu_reference(scene, group, name, eye, front):
     assert agree >= 0.97, "hit masks agree on only %.1f%% of pixels" % (100 * agree)
     both = gpu_hit & cpu_hit
     assert both.sum() > 0.05 * W * H or cpu_hit.sum() < 0.05 * W * H
-    tol = np.maximum(cpu_depth * FOOTPRINT, 1e-3)
+    tol = np.maximum(cpu_depth * footprint, 1e-3)
     close = (np.abs(gpu_depth - cpu_depth) <= tol)[both].mean() if both.any() else 1.0
     assert close >= 0.95, "depth within one footprint on only %.1f%% of hit pixels" % (100 * close)
     # The Steps pass counts DE evaluations like the seed's loop does.
@@ -68,10 +68,11 @@ def test_float32_guard_removes_the_seeds_stall_far_from_the_origin(scene):
     bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/large_hall")
     assert scene.fractal_tracer.float32_guard is False  # seed rules: exact
     seed = render_passes(scene, "seed")
+    footprint = pixel_footprint(scene)
     scene.fractal_tracer.float32_guard = True
     guarded = render_passes(scene, "guarded")
     both = hit_mask(seed) & hit_mask(guarded)
     assert (seed["Steps"][..., 0] >= 999).mean() > 0.2  # the stall
     assert (guarded["Steps"][..., 0] >= 999).mean() < 0.02
     d_seed, d_guard = seed["Depth"][..., 0][both], guarded["Depth"][..., 0][both]
-    assert (np.abs(d_seed - d_guard) <= d_guard * FOOTPRINT).mean() > 0.97
+    assert (np.abs(d_seed - d_guard) <= d_guard * footprint).mean() > 0.97

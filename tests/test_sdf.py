@@ -370,7 +370,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
-        return ft.sdf.bake.bake(de, region, backend="GPU", evaluate_points=ft.sdf.gpu_bake.gpu_point_evaluator(s))
+        return ft.sdf.bake.bake(de, region, backend="GPU", evaluate_points=ft.engine.gpu_bake.gpu_point_evaluator(s))
 
     gpu = in_gpu_context(scene, run)
     assert gpu.backend == "GPU" and set(gpu.bricks) == set(cpu.bricks)

@@ -1,4 +1,4 @@
-"""Operators: seed views, the seed's termination rules and animations,
+"""Operators: gallery views, reference rules, the MSc report's animations,
 camera keys and clearance, SDF bake and load."""
 
 import os
@@ -76,15 +76,15 @@ class FRACTAL_TRACER_OT_reference_rules(bpy.types.Operator):
 
 
 class FRACTAL_TRACER_OT_seed_animation(bpy.types.Operator):
-    """Write one of the seed's animations as keyframes from the scene's start frame"""
+    """Write one of the MSc report's animations as keyframes from the scene's start frame"""
     bl_idname = "fractal_tracer.seed_animation"
-    bl_label = "Seed Animation"
+    bl_label = "MSc Report Animation"
     bl_options = {'REGISTER', 'UNDO'}
 
     animation: EnumProperty(name="Animation", items=(
         ('MANDELBULB_PARAMETER', "Mandelbulb Power Sweep", "Power 10 -> 16 -> 4 -> 10 over 8000 frames"),
         ('PILLARS_PARAMETER', "Hall of Pillars Fold Sweep", "Fold 2.0 -> 2.4 -> 1.6 -> 2.0 over 8000 frames"),
-        ('FLYTHROUGH', "Hall of Pillars Flythrough", "The seed's 25-key camera flight, 11300 frames"),
+        ('FLYTHROUGH', "Hall of Pillars Flythrough", "The MSc report's 25-key camera flight, 11300 frames"),
         ('ARTEFACT_SLIDE', "Artefact Slide", "The slow sideways slide that shows temporal-cache artefacts"),
     ))
     time_scale: FloatProperty(
@@ -110,7 +110,7 @@ class FRACTAL_TRACER_OT_seed_animation(bpy.types.Operator):
 
 
 class FRACTAL_TRACER_OT_key_current_view(bpy.types.Operator):
-    """Key the scene camera at the 3D viewport's current view (the seed's print-position key)"""
+    """Key the scene camera at the 3D viewport's current view (the MSc report's print-position key)"""
     bl_idname = "fractal_tracer.key_current_view"
     bl_label = "Key Current View"
     bl_options = {'REGISTER', 'UNDO'}
@@ -207,7 +207,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
     _steps = None
 
     def _start(self, context):
-        from ..sdf import bake, gpu_bake, grid, scene_region
+        from ..engine import gpu_bake
+        from ..sdf import bake, grid, scene_region
         scene = context.scene
         s = scene.fractal_tracer
         de = fractals.cpu_de_inside(s)

@@ -9,7 +9,7 @@ from .. import fractals
 
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
-# Presets shipped with the extension (Draft, Preview, Final, Reference, Seed).
+# Presets shipped with the extension (Draft, Preview, Final, Reference, MSc Report).
 SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "presets", "quality")
 
 # Built-in panels that apply to this engine (format, output, colour

@@ -23,7 +23,7 @@ _POINTS_ROWS = 256
 def gpu_point_evaluator(settings):
     """points (n, 3) -> (DE, inside) on the GPU (shaders/points_comp.glsl)."""
     import gpu
-    from ..engine import gpu_resources, params
+    from . import gpu_resources, params
     shader = gpu_resources.points_shader(settings.fractal)
     per_batch = _POINTS_WIDTH * _POINTS_ROWS
 

@@ -1,7 +1,7 @@
-"""Benchmark: fenced trace time and DE evaluations per pixel per seed view.
+"""Benchmark: fenced trace time and DE evaluations per pixel per gallery view.
 
-    .venv/bin/python bench/bench.py                       # every seed view, 1280x720
-    .venv/bin/python bench/bench.py --views mandelbulb/default --frames 20 --backend COMPUTE FRAGMENT
+    .venv/bin/python -m bench views                       # every 3D gallery view, 1280x720
+    .venv/bin/python -m bench views --views mandelbulb/default --frames 20 --backend COMPUTE FRAGMENT
 
 Each measured frame is a real final render (bpy.ops.render.render); the
 time is the drawing core's fenced trace (dispatch, then a 1-pixel read that
@@ -16,21 +16,17 @@ import measure
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--views", nargs="*", default=None, help="seed views (default: all 3D views)")
-    ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    measure.add_common(ap, "baseline.csv", frames=5, batch=1)
     ap.add_argument("--warmup", type=int, default=1, help="unmeasured frames first (shader compile)")
     ap.add_argument("--warm-seconds", type=float, default=1.0,
                     help="at least this long of unmeasured frames first (a GPU idle before runs slow at first)")
-    ap.add_argument("--frames", type=int, default=5, help="measured frames per row")
-    ap.add_argument("--batch", type=int, default=1,
-                    help="frames per fence: above 1, the GPU's work per frame without each frame's sync")
     ap.add_argument("--backend", nargs="+", default=["COMPUTE"], choices=("COMPUTE", "FRAGMENT"))
     ap.add_argument("--shading", default="SEED", choices=("SEED", "LIT", "HEATMAP"))
-    ap.add_argument("--csv", default=os.path.join("bench", "results", "baseline.csv"))
     args = ap.parse_args(argv)
+    measure.check_common(ap, args)
 
     bpy, ft, scene, user = measure.start("ft-bench-")
-    views = args.views or [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
+    views = measure.gallery_views(ft, args.views)
     scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
     rows = []

@@ -1,0 +1,35 @@
+"""The benchmarks' one entry point:
+
+    .venv/bin/python -m bench views   [--resolution W H --frames N --batch N --views ... --csv F]
+    .venv/bin/python -m bench cache   [...]   temporal cache: still views and the report's animations
+    .venv/bin/python -m bench sdf     [...]   baked SDF against the DE
+    .venv/bin/python -m bench quality [...]   termination rules: cost against error
+    .venv/bin/python -m bench report  [...]   the Markdown report from the CSVs
+
+`python -m bench COMMAND --help` lists a command's options; the ones they
+share (resolution, views, frames, batch, csv) are measure.add_common's."""
+
+import importlib
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+COMMANDS = {"views": "views", "cache": "cache_bench", "sdf": "sdf_bench", "quality": "quality_bench",
+            "report": "report"}
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0] not in COMMANDS:
+        print(__doc__.strip(), file=sys.stderr)
+        if argv and argv[0] not in ("-h", "--help"):
+            print("\nunknown command %r (have: %s)" % (argv[0], ", ".join(COMMANDS)), file=sys.stderr)
+            return 2
+        return 0 if argv else 2
+    sys.argv[0] = "python -m bench %s" % argv[0]
+    return importlib.import_module(COMMANDS[argv[0]]).main(argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())
