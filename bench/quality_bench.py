@@ -77,7 +77,7 @@ def main(argv=None):
         seed_de = None
         for name, values in candidates.items():
             ms, de, p, _v = render(values)
-            if name.lower() == "seed":
+            if name.lower() in ("seed", "msc report"):
                 seed_de = de
             flips, off = metrics.error_rates(ref["info"], p["info"], v.footprint(), v.ortho)
             row = dict(view=view, candidate=name, ms=round(ms, 3), de_per_px=round(de, 3),
@@ -106,7 +106,7 @@ def main(argv=None):
             vr = [r for r in rows if r["view"] == view]
             for r in vr:
                 ax.scatter(r["de_per_px"], 100 * r["hit_flip_rate"] + 1e-3,
-                           c="red" if r["candidate"].lower() == "seed" else "tab:blue", s=18)
+                           c="red" if r["candidate"].lower() in ("seed", "msc report") else "tab:blue", s=18)
                 ax.annotate(r["candidate"], (r["de_per_px"], 100 * r["hit_flip_rate"] + 1e-3), fontsize=6)
             ax.set_xscale("log")
             ax.set_yscale("log")

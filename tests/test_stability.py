@@ -106,26 +106,38 @@ def test_orthographic_camera_with_huge_scale(scene):
 
 @st.composite
 def legal_settings(draw):
+    """A gallery view of any registered formula, its parameters anywhere in
+    their legal ranges (from the properties the spec made), and the trace
+    and shading settings anywhere in theirs."""
+    import importlib
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
     rna = bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type.properties
+    view = draw(st.sampled_from(reg.view_keys()))
+    formula, _v = reg.view(view)
     out = {}
-    for ident in ("mandelbulb_power", "mandelbulb_escape_radius", "pillars_fold", "mandelbrot_start",
-                  "hit_epsilon", "epsilon_pixels", "step_scale", "view_distance", "ao_strength", "fog_density",
+    for param in formula.params:
+        ident = formula.prop(param)
+        p = rna[ident]
+        if param.type == 'ENUM':
+            out[ident] = draw(st.sampled_from([i.identifier for i in p.enum_items]))
+        elif param.type == 'INT':
+            out[ident] = draw(st.integers(p.hard_min, min(p.hard_max, 2000)))
+        elif param.type == 'VECTOR':
+            out[ident] = draw(st.tuples(*[st.floats(p.hard_min, p.hard_max, allow_nan=False)] * p.array_length))
+        else:
+            out[ident] = draw(st.floats(p.hard_min, p.hard_max, allow_nan=False))
+    for ident in ("hit_epsilon", "epsilon_pixels", "step_scale", "view_distance", "ao_strength", "fog_density",
                   "ambient", "heatmap_scale"):
         p = rna[ident]
         if ident in ("hit_epsilon", "view_distance"):
             out[ident] = 10 ** draw(st.floats(math.log10(p.hard_min), math.log10(p.hard_max)))
         else:
             out[ident] = draw(st.floats(p.hard_min, p.hard_max, allow_nan=False))
-    out["mandelbulb_iterations"] = draw(st.integers(1, 64))
-    out["pillars_iterations"] = draw(st.integers(1, 64))
-    out["mandelbrot_iterations"] = draw(st.integers(1, 2000))
     out["max_steps"] = draw(st.integers(1, 2000))
     out["epsilon_mode"] = draw(st.sampled_from(["ABSOLUTE", "PIXEL"]))
     out["shading"] = draw(st.sampled_from(["SEED", "LIT", "HEATMAP"]))
     out["float32_guard"] = draw(st.booleans())
     out["light_direction"] = draw(st.tuples(*[st.floats(-1, 1)] * 3))
-    view = draw(st.sampled_from(["mandelbulb/default", "mandelbulb/bottleneck", "hall_of_pillars/default",
-                                 "hall_of_pillars/simple_geometry", "mandelbrot_2d/default"]))
     return view, out
 
 
