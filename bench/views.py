@@ -22,29 +22,50 @@ def main(argv=None):
                     help="at least this long of unmeasured frames first (a GPU idle before runs slow at first)")
     ap.add_argument("--backend", nargs="+", default=["COMPUTE"], choices=("COMPUTE", "FRAGMENT"))
     ap.add_argument("--shading", default="SEED", choices=("SEED", "LIT", "HEATMAP"))
+    ap.add_argument("--resolutions", type=int, nargs="+", default=None, metavar="W H",
+                    help="several sizes, as pairs (640 360 1280 720 3840 2160); overrides --resolution")
+    ap.add_argument("--no-bare", action="store_true",
+                    help="skip the bare reference trace (bench/bare.py) and the ratio to it")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
+    sizes = [tuple(args.resolution)]
+    if args.resolutions:
+        if len(args.resolutions) % 2 or min(args.resolutions) <= 0:
+            ap.error("--resolutions takes positive pairs W H")
+        sizes = list(zip(args.resolutions[::2], args.resolutions[1::2]))
 
     bpy, ft, scene, user = measure.start("ft-bench-")
     views = measure.gallery_views(ft, args.views)
-    scene.render.resolution_x, scene.render.resolution_y = args.resolution
+    if not args.no_bare:
+        import bare
+        measure.init_gpu(bpy, scene)  # the bare trace dispatches outside render()
     scene.render.resolution_percentage = 100
     rows = []
-    for view in views:
-        bpy.ops.fractal_tracer.gallery_view(view=view)
-        scene.fractal_tracer.shading = args.shading
-        for backend in args.backend:
-            scene.fractal_tracer.backend = backend
-            warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
-            ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
-                                                                       args.batch)
-            row = dict(view=view, backend=backend, width=args.resolution[0], height=args.resolution[1],
-                       frames=args.frames, batch=args.batch, ms_min=round(ms_min, 4), ms_median=round(ms_med, 4),
-                       ms_max=round(ms_max, 4), de_per_pixel=round(stats.mean_evaluations, 3),
-                       renderer=measure.renderer())
-            rows.append(row)
-            print("%-40s %-8s  ms min %9.2f  median %9.2f  max %9.2f   DE/px %7.1f" % (
-                view, backend, row["ms_min"], row["ms_median"], row["ms_max"], row["de_per_pixel"]), flush=True)
+    for (width, height) in sizes:
+        scene.render.resolution_x, scene.render.resolution_y = width, height
+        for view in views:
+            bpy.ops.fractal_tracer.gallery_view(view=view)
+            scene.fractal_tracer.shading = args.shading
+            for backend in args.backend:
+                scene.fractal_tracer.backend = backend
+                warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
+                ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
+                                                                           args.batch)
+                row = dict(view=view, backend=backend, width=width, height=height,
+                           frames=args.frames, batch=args.batch, ms_min=round(ms_min, 4),
+                           ms_median=round(ms_med, 4), ms_max=round(ms_max, 4),
+                           de_per_pixel=round(stats.mean_evaluations, 3), renderer=measure.renderer())
+                text = ""
+                if not args.no_bare:
+                    b_min, b_med, _b_max, b_de = bare.time_view(bpy, ft, scene, width, height, args.frames,
+                                                                args.batch)
+                    row.update(bare_ms_min=round(b_min, 4), bare_ms_median=round(b_med, 4),
+                               bare_de_per_pixel=round(b_de, 3), ratio_to_bare=round(ms_med / b_med, 3))
+                    text = "  bare %9.3f ms (%6.1f DE/px)  ours/bare x%.2f" % (b_med, b_de, row["ratio_to_bare"])
+                rows.append(row)
+                print("%-36s %4dx%-4d %-8s  ms min %9.3f  median %9.3f  max %9.3f   DE/px %7.1f%s" % (
+                    view, width, height, backend, row["ms_min"], row["ms_median"], row["ms_max"],
+                    row["de_per_pixel"], text), flush=True)
     measure.write_csv(args.csv, rows)
     print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 

@@ -17,6 +17,8 @@ class ShaderKey:
     cache: str = None        # None, 'SEED', 'REPROJECT', 'REPROJECT_COLD'
     sdf: bool = False        # march the baked grid first
     rounds: str = None       # None (one pass), 'FIRST', 'LIST'
+    secant: bool = False     # Secant Finish compiled into the inner loop
+    eps_pixel: bool = False  # the pixel-footprint epsilon (else absolute)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,12 +63,14 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
     budgets = tuple(options.round_budgets) if (
         settings.compact_rays and backend == 'COMPUTE' and mode is None and formula.is_3d and rounds_fit) else ()
     scatter = mode == 'REPROJECT' and cache_frame is not None and cache_frame.warm and not cache_frame.static
+    # The inner loop's switches are compiled variants, not per-step tests.
+    loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL')
     fid = settings.fractal
     if budgets:
-        keys = (ShaderKey(fid, backend, None, sdf, 'FIRST'), ShaderKey(fid, backend, None, sdf, 'LIST'))
+        keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))
     else:
-        keys = (ShaderKey(fid, backend, mode, sdf),)
+        keys = (ShaderKey(fid, backend, mode, sdf, **loop),)
         if scatter:
-            keys += (ShaderKey(fid, backend, 'REPROJECT_COLD', sdf),)
+            keys += (ShaderKey(fid, backend, 'REPROJECT_COLD', sdf, **loop),)
     return FramePlan(backend=backend, cache_mode=mode, batch=max(int(batch), 1), scatter=scatter,
                      budgets=budgets, shaders=keys)

@@ -75,13 +75,15 @@ CACHE_DEFINES = {'SEED': ("ACCEL_CACHE_SEED",), 'REPROJECT': ("ACCEL_CACHE_REPRO
 ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")}
 
 
-def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
+def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
     'REPROJECT_COLD' (compute only); sdf False or True (march the baked grid,
     then the DE); rounds None (one pass), 'FIRST' or 'LIST' (compute, no
-    cache, a 3D fractal). engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
+    cache, a 3D fractal); secant (FT_SECANT: the secant finish) and
+    eps_pixel (FT_EPS_PIXEL: the pixel-footprint epsilon) compile the inner
+    loop's switches in. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
     (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -104,6 +106,10 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None):
         a.defines.extend(CACHE_DEFINES[cache])
     if rounds is not None:
         a.defines.extend(ROUND_DEFINES[rounds])
+    if secant:
+        a.defines.append("FT_SECANT")
+    if eps_pixel:
+        a.defines.append("FT_EPS_PIXEL")
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

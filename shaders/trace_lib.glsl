@@ -17,7 +17,13 @@
 
 float ft_hit_epsilon(vec3 p, float t)
 {
-  float eps = (P.iparams.z == 1) ? P.trace.y * ft_footprint(t) : P.trace.x;
+  /* The epsilon mode is compiled in (FT_EPS_PIXEL): a runtime switch in the
+   * inner loop costs every step. */
+#ifdef FT_EPS_PIXEL
+  float eps = P.trace.y * ft_footprint(t);
+#else
+  float eps = P.trace.x;
+#endif
   /* A float32 position cannot resolve less than its own rounding: far out
    * (|p| ~ 7000 in the seed's flythrough) an absolute 1e-4 is below one ulp
    * and the ray would stall; never ask for less than a few ulps. */
@@ -168,10 +174,12 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
    * below the threshold or the ray has gone past the view distance. */
   int max_steps = P.iparams.x;
   float step_scale = P.trace.z;
+  /* A start at or past the view distance (the baked grid's miss); after
+   * each step the test at the loop's end keeps it so. */
+  if (m.t >= ray.t_max && m.i <= max_steps && m.i < i_stop) {
+    return true;
+  }
   for (; m.i <= max_steps && m.i < i_stop; m.i++) {
-    if (m.t >= ray.t_max) {
-      return true; /* a start at or past the view distance (the baked grid's miss) */
-    }
     vec3 p = ray.origin + ray.dir * m.t;
     m.t_last = m.t;
     float d = fractal_de(p);
@@ -182,7 +190,9 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
       m.status = 1.0;
       return true;
     }
-    if (P.imode.z == 1 && d < m.d_prev && m.i < max_steps) {
+#ifdef FT_SECANT
+    /* Compiled in only with Secant Finish on: the plain loop stays lean. */
+    if (d < m.d_prev && m.i < max_steps) {
       /* Secant finish. The estimate falls along the ray about linearly
        * near a surface, so where the last two extrapolate to zero is close
        * to the hit, which plain steps reach only geometrically. Aim a little
@@ -216,6 +226,7 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
     }
     m.t_prev = t_here;
     m.d_prev = d;
+#endif /* FT_SECANT */
     if (m.t >= ray.t_max) {
       return true;
     }

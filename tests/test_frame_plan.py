@@ -8,7 +8,7 @@ import pytest
 
 def _settings(**kw):
     base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
-                compact_rays=False)
+                compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE')
     base.update(kw)
     return SimpleNamespace(**base)
 
@@ -64,3 +64,14 @@ def test_options_are_frozen_and_checked(ft):
     with opts.using(bound_ball=False) as inner:
         assert inner.bound_ball is False and opts.current is inner
     assert opts.current.bound_ball is True
+
+
+def test_inner_loop_switches_are_compiled_variants(ft):
+    p = _plan(ft, _settings(secant_finish=True, epsilon_mode='PIXEL', acceleration='TEMPORAL_CACHE'),
+              ft.engine.temporal_cache.CacheFrame('REPROJECT', True, None, 0.0, static=False))
+    assert all(k.secant and k.eps_pixel for k in p.shaders) and len(p.shaders) == 2
+    plain = _plan(ft, _settings())
+    assert not plain.shaders[0].secant and not plain.shaders[0].eps_pixel
+    src = ft.shaders.trace_source('MANDELBULB', 'COMPUTE', secant=True, eps_pixel=True)
+    assert {"FT_SECANT", "FT_EPS_PIXEL"} <= set(src.defines)
+    assert not {"FT_SECANT", "FT_EPS_PIXEL"} & set(ft.shaders.trace_source('MANDELBULB', 'COMPUTE').defines)
