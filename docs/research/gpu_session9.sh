@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Session 9's GPU run (one device command): the views benchmark with the bare
+# reference at three sizes, and the code before the formula registry
+# (commit 200594b, carried as .c6/old.tar) at 1280x720, same machine, same run.
+#   run: bash docs/research/gpu_session9.sh   (on the lent machine, after the bundle)
+set -uo pipefail
+if [ ! -x /root/py/py311/bin/python3.11 ]; then
+  for f in /root/debs/*.deb; do dpkg -x "$f" /; done; ldconfig
+  mkdir -p /root/py && cat /root/bundle/part* | zstd -d -q | tar xf - -C /root/py
+fi
+export LD_LIBRARY_PATH=/root/py/py311/lib PYTHONHOME=/root/py/py311 \
+  __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+PY=/root/py/py311/bin/python3.11
+nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$OUT/gpu.txt" 2>&1
+quiet() { grep -v -E "EGL|leaked|nanobind|Fra:|Saved|Info: |STATUS"; }
+REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb/bottleneck hall_of_pillars/default
+ hall_of_pillars/large_hall hall_of_pillars/bottleneck_corridor hall_of_pillars/intricate_geometry
+ hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
+NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
+ pseudo_kleinian/gallery hybrid/bulb_box"
+mkdir -p /tmp/old && tar xf .c6/old.tar -C /tmp/old
+echo "== old (200594b) 1280x720" | tee -a "$OUT/bench.log"
+(cd /tmp/old && $PY bench/bench.py --resolution 1280 720 --batch 16 --frames 10 --warm-seconds 0.5 \
+   --csv "$OUT/gpu_views_before_registry_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log")
+echo "== new, bare reference, 1280x720" | tee -a "$OUT/bench.log"
+$PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 --warm-seconds 0.5 \
+   --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
+echo "== new, bare reference, 640x360 and 3840x2160" | tee -a "$OUT/bench.log"
+$PY bench/views.py --views mandelbulb/default hall_of_pillars/default hall_of_pillars/simple_geometry \
+   --resolutions 640 360 3840 2160 --batch 16 --frames 8 --warm-seconds 0.5 \
+   --csv "$OUT/gpu_views_bare_sizes.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
