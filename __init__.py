@@ -5,6 +5,7 @@ Registration errors are not hidden: they reach Blender's add-on manager."""
 
 import bpy
 
+from . import compat  # noqa: F401  (the version shims, as ft.compat for tools and tests)
 from .engine import gpu_resources, handlers, properties, render_engine
 from .ui import operators, panels
 

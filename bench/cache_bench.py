@@ -15,6 +15,7 @@ import argparse
 import csv
 import glob
 import os
+import sys
 import statistics
 
 import measure
@@ -37,7 +38,7 @@ def run_job(bpy, scene, method, out_dir):
     for old in glob.glob(os.path.join(out_dir, "*")):
         os.remove(old)
     scene.render.filepath = os.path.join(out_dir, "f_####")
-    scene.render.image_settings.file_format = 'BMP'  # cheapest to write: the frames are not the point
+    sys.modules[measure.session.MODULE].compat.set_image_format(scene.render.image_settings, 'BMP')  # cheapest to write: the frames are not the point
     bpy.ops.render.render(animation=True, write_still=False)
     logs = glob.glob(os.path.join(out_dir, "fractal_tracer_perf_*.csv"))
     return list(csv.DictReader(open(logs[0])))

@@ -141,7 +141,7 @@ def still_cached(bpy, ft, scene, frames, folder, batch, mode='REPROJECT'):
     s.log_reference = False
     scene.frame_start, scene.frame_end = scene.frame_current, scene.frame_current + frames + 1
     scene.render.filepath = os.path.join(folder, "still_####")
-    scene.render.image_settings.file_format = 'BMP'  # cheapest to write: the frames are not the point
+    ft.compat.set_image_format(scene.render.image_settings, 'BMP')  # cheapest to write: the frames are not the point
     for old in glob.glob(os.path.join(folder, "fractal_tracer_perf_*.csv")):
         os.remove(old)
     try:

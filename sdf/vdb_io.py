@@ -38,18 +38,12 @@ class VDBError(ValueError):
 
 
 def openvdb_module():
-    import bpy
-    if hasattr(bpy.utils, "expose_bundled_modules"):
-        bpy.utils.expose_bundled_modules()
-    try:
-        import openvdb
-        return openvdb
-    except ImportError:
-        try:
-            import pyopenvdb
-            return pyopenvdb
-        except ImportError as ex:
-            raise VDBError("this Blender has no OpenVDB Python module") from ex
+    """Blender's OpenVDB module (engine/compat.py finds it by version)."""
+    from .. import compat
+    module = compat.openvdb()
+    if module is None:
+        raise VDBError(compat.openvdb_missing_reason())
+    return module
 
 
 def _transform(vdb, region):

@@ -24,6 +24,12 @@ def pytest_sessionfinish(session, exitstatus):
     shutil.rmtree(_USER_DIR, ignore_errors=True)
 
 
+# Tests of baked SDFs need Blender's OpenVDB module, which the bpy 4.2
+# wheel lacks (compat.py); there the panel and the operators say so instead
+# (tests/test_sdf.py test_sdf_unavailable_is_said_before_trying).
+needs_openvdb = pytest.mark.skipif(FT.compat.openvdb() is None, reason=str(FT.compat.openvdb_missing_reason()))
+
+
 @pytest.fixture
 def ft():
     """The installed extension's package (bl_ext.user_default.fractal_tracer)."""

@@ -1,16 +1,46 @@
 """Rendering through Blender and reading the result back from a real
 multilayer EXR (OpenImageIO, bundled with Blender)."""
 
+import importlib
 import os
 
 import bpy
 import numpy as np
 
+from tools import session
+
+# The installed extension's version shims (compat.py): one place for what
+# differs between Blender 4.2, 4.5 and 5.0.
+compat = importlib.import_module(session.MODULE + ".compat")
+
+
+_CHANNEL_ORDER = "RGBAXYZW"
+
+
+def _read_with_openexr(path):
+    """The same through the OpenEXR package (PyPI): Blender builds without
+    OpenImageIO (the bpy 4.2 wheel). Channels come sorted by name; put each
+    pass's back in R, G, B, A / X, Y, Z order, as OpenImageIO gives them."""
+    import OpenEXR
+    passes = {}
+    with OpenEXR.File(path, separate_channels=True) as f:
+        for part in f.parts:
+            for name, channel in part.channels.items():
+                parts = name.split(".")
+                pass_name = parts[-2] if len(parts) >= 2 else name
+                passes.setdefault(pass_name, []).append((parts[-1], np.asarray(channel.pixels, dtype=np.float32)))
+    out = {}
+    for pass_name, channels in passes.items():
+        channels.sort(key=lambda c: _CHANNEL_ORDER.index(c[0]) if c[0] in _CHANNEL_ORDER else 99)
+        out[pass_name] = np.stack([px for _n, px in channels], axis=-1)
+    return out
+
 
 def read_exr_passes(path):
     """{pass name: (H, W, C) float32}, top row first, from a multilayer EXR."""
-    bpy.utils.expose_bundled_modules()
-    import OpenImageIO as oiio
+    oiio = compat.openimageio()
+    if oiio is None:
+        return _read_with_openexr(path)
     inp = oiio.ImageInput.open(path)
     if inp is None:
         raise IOError("cannot open %s: %s" % (path, oiio.geterror()))
@@ -34,8 +64,7 @@ def render_passes(scene, name="frame"):
     """Render the scene (F12 path, write_still) to a 32-bit multilayer EXR
     and read every pass back."""
     s = scene.render.image_settings
-    s.media_type = 'MULTI_LAYER_IMAGE'
-    s.file_format = 'OPEN_EXR_MULTILAYER'
+    compat.set_image_format(s, 'OPEN_EXR_MULTILAYER')
     s.color_depth = '32'
     s.exr_codec = 'ZIP'
     base = os.path.dirname(bpy.path.abspath(scene.render.filepath)) or "."
@@ -62,9 +91,7 @@ def render_animation_frames(scene, ft):
 
     bpy.app.handlers.render_post.append(grab)
     try:
-        if hasattr(scene.render.image_settings, "media_type"):  # Blender 5.0: after a multilayer EXR
-            scene.render.image_settings.media_type = 'IMAGE'
-        scene.render.image_settings.file_format = 'PNG'
+        compat.set_image_format(scene.render.image_settings, 'PNG')
         bpy.ops.render.render(animation=True, scene=scene.name)
     finally:
         bpy.app.handlers.render_post.remove(grab)

@@ -15,7 +15,7 @@ import pytest
 
 import cpu_reference as ref
 from conftest import ROOT
-from helpers import read_exr_passes, render_passes
+from helpers import compat, read_exr_passes, render_passes
 
 with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
     SEED = json.load(f)
@@ -80,7 +80,7 @@ def test_animation_render_writes_frames_and_performance_log(scene, tmp_path):
     s.log_performance = True
     s.log_warmup = 1
     s.log_repeats = 3
-    scene.render.image_settings.file_format = 'PNG'
+    compat.set_image_format(scene.render.image_settings, 'PNG')
     scene.render.filepath = str(tmp_path / "anim_####")
     bpy.ops.render.render(animation=True)
     assert sorted(os.path.basename(p) for p in glob.glob(str(tmp_path / "anim_*.png"))) == [
@@ -121,7 +121,7 @@ def test_frames_per_fence_trace_the_same_frame_and_are_logged(scene, ft, tmp_pat
     # A temporal cache (compute only) sees each frame once: batched only
     # where the batch is the same trace, a warm frame of a still camera.
     s.acceleration = 'TEMPORAL_CACHE'
-    scene.render.image_settings.file_format = 'BMP'
+    compat.set_image_format(scene.render.image_settings, 'BMP')
     scene.frame_start, scene.frame_end = 1, 3
 
     def job():

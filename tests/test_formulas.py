@@ -16,6 +16,7 @@ import pytest
 import cpu_reference as ref
 import formula_reference as fref
 from helpers import hit_mask, pixel_footprint, render_animation_frames, render_passes
+from conftest import needs_openvdb
 
 W, H = 48, 27
 
@@ -128,6 +129,7 @@ def test_finite_at_parameter_extremes(scene, fid, name, value):
     assert (p["Depth"][..., 0] >= 0).all()
 
 
+@needs_openvdb
 @pytest.mark.parametrize("fid", NEW)
 def test_bake_records_every_parameter_and_goes_stale(scene, fid, tmp_path):
     formula = _registry()[fid]

@@ -4,6 +4,8 @@ import os
 import zipfile
 
 import bpy
+import numpy as np
+import pytest
 
 from conftest import ZIP_PATH
 
@@ -52,3 +54,19 @@ def test_only_applicable_builtin_panels_show(ft):
     assert not odd, odd
     # Sampling, light paths, world and material panels of other engines are not ours.
     assert not any("sampling" in n.lower() or "light" in n.lower() for n in names)
+
+
+def test_openexr_reader_matches_blenders_openimageio(scene, tmp_path):
+    """The EXR reader the tests fall back to where Blender has no
+    OpenImageIO (the bpy 4.2 wheel) reads a render as OpenImageIO does."""
+    import helpers
+    if helpers.compat.openimageio() is None:
+        pytest.skip("this Blender has no OpenImageIO to compare with")
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.view_layers[0].use_pass_z = scene.view_layers[0].use_pass_normal = True
+    helpers.render_passes(scene, "both")
+    path = str(tmp_path / "both.exr")
+    a, b = helpers.read_exr_passes(path), helpers._read_with_openexr(path)
+    assert set(a) == set(b) and {"Combined", "Depth", "Normal", "Steps"} <= set(a)
+    for name in a:
+        assert a[name].shape == b[name].shape and np.array_equal(a[name], b[name]), name

@@ -113,23 +113,28 @@ def test_a_formula_from_a_folder_is_a_whole_formula(extra_formula, tmp_path, ft)
     frames = render_animation_frames(scene, ft)
     assert [f[1].cache.split()[-1] for f in frames] == ["cold", "warm", "cold"]
 
-    # A bake records it and goes stale when it changes.
+    # Its own panel: the Fractal panel draws its properties and no other formula's.
+    drawn = _panel_props(scene)
+    assert {"fractal", "test_ball_radius", "test_ball_centre"} <= drawn
+    assert not any(name.startswith(("mandelbulb_", "pillars_")) for name in drawn)
+
+    # A bake records it and goes stale when it changes (where this Blender
+    # has OpenVDB; elsewhere the bake says why it cannot).
     scene.animation_data_clear()
     s.acceleration = 'NONE'
     s.test_ball_radius = 1.0
     s.sdf_filepath = str(tmp_path / "ball.vdb")
     s.sdf_levels = 5
+    if ft.compat.openvdb() is None:
+        with pytest.raises(RuntimeError, match="no OpenVDB Python module"):
+            bpy.ops.fractal_tracer.bake_sdf(backend='CPU')
+        return
     assert bpy.ops.fractal_tracer.bake_sdf(backend='CPU') == {'FINISHED'}
     meta = ft.sdf.grid.file_meta(s.sdf_filepath)
     assert meta["ft_fractal"] == "TEST_BALL" and meta["ft_test_ball_radius"] == pytest.approx(1.0)
     assert ft.sdf.grid.stale_reason(meta, s) is None
     s.test_ball_centre = (0.4, 0.0, 0.0)
     assert "test_ball_centre" in ft.sdf.grid.stale_reason(meta, s)
-
-    # Its own panel: the Fractal panel draws its properties and no other formula's.
-    drawn = _panel_props(scene)
-    assert {"fractal", "test_ball_radius", "test_ball_centre"} <= drawn
-    assert not any(name.startswith(("mandelbulb_", "pillars_")) for name in drawn)
 
 
 def _panel_props(scene):

@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, needs_openvdb
 
 
 @pytest.fixture
@@ -32,7 +32,7 @@ def _preset(name):
 @pytest.mark.parametrize("view, preset, acceleration", [
     ("mandelbulb/default", "MSc Report", 'NONE'),
     ("hall_of_pillars/default", "MSc Report", 'SECANT_LIT'),  # secant finish, normals
-    ("mandelbulb/default", "Final", 'SDF'),  # pixel epsilon
+    pytest.param("mandelbulb/default", "Final", 'SDF', marks=needs_openvdb),  # pixel epsilon
 ])
 def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
     bpy.ops.fractal_tracer.gallery_view(view=view)

@@ -9,6 +9,9 @@ import pytest
 
 import cpu_reference as ref
 from helpers import render_passes
+from conftest import FT, needs_openvdb
+
+FT_HAS_OPENVDB = FT.compat.openvdb() is not None
 
 W, H = 64, 36
 PIXEL_ANGLE = 1.0 / H
@@ -32,6 +35,7 @@ def _bake(scene, tmp_path, levels=6, **kw):
     return s.sdf_filepath
 
 
+@needs_openvdb
 def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     path = _bake(scene, tmp_path)
     vdb = _openvdb()
@@ -56,6 +60,7 @@ def test_bake_writes_level_set_with_transform_and_metadata(scene, tmp_path):
     assert 0 < m.activeVoxelCount() < g.activeVoxelCount()
 
 
+@needs_openvdb
 def test_stored_distances_are_what_a_load_would_compute(scene, tmp_path, ft):
     """The bake stores the distance grid (the load then runs no transform):
     read back, it equals the transform of the stored "may hold" voxels, and
@@ -81,6 +86,7 @@ def test_stored_distances_are_what_a_load_would_compute(scene, tmp_path, ft):
     assert any((codes[k] < stored[k]).any() for k in codes)
 
 
+@needs_openvdb
 def test_sub_voxel_test_keeps_every_voxel_near_a_hit(scene, tmp_path, ft):
     """The bake's finer test drops voxels the centre values left open, but
     never one that holds a point with a DE under a fifth of a voxel: random
@@ -157,6 +163,7 @@ def _nearest(p, points):
     return np.array([tree.find(q)[2] for q in p])
 
 
+@needs_openvdb
 def test_sampled_distance_never_reaches_the_surface(scene, tmp_path, ft):
     """A step by the grid's sample never reaches the surface: the sample
     never exceeds the distance to the nearest point whose DE is under a
@@ -178,6 +185,7 @@ def test_sampled_distance_never_reaches_the_surface(scene, tmp_path, ft):
     assert (s > 0).mean() > 0.3 and (s > d).mean() > 0.2, ((s > 0).mean(), (s > d).mean())
 
 
+@needs_openvdb
 def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
     """Outside the stored bricks the tracer steps by the brick's bound, which
     may exceed the DE (it is the gap to the nearest stored brick): no point
@@ -205,6 +213,7 @@ def test_empty_brick_step_never_reaches_a_hit(scene, tmp_path, ft):
         raised > nearest).sum()
 
 
+@needs_openvdb
 def test_volume_object_loads_its_grid(scene, tmp_path):
     _bake(scene, tmp_path, iso_mesh=True)
     ob = bpy.data.objects["Fractal SDF"]
@@ -217,6 +226,7 @@ def test_volume_object_loads_its_grid(scene, tmp_path):
     assert len(ev.data.vertices) > 100  # the zero iso-surface as a mesh
 
 
+@needs_openvdb
 @pytest.mark.parametrize("iterations", [4, 12])
 def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
     scene.view_layers[0].use_pass_z = True
@@ -236,6 +246,7 @@ def test_sdf_render_equals_de_render(scene, tmp_path, iterations):
 
 
 
+@needs_openvdb
 @pytest.mark.parametrize("view", ["mandelbulb/default", "hall_of_pillars/intricate_geometry"])
 def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
     """At 256x144 a pixel is a quarter of the small renders' above, and the
@@ -265,6 +276,7 @@ def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
     assert b["Steps"].mean() < 0.95 * a["Steps"].mean()
 
 
+@needs_openvdb
 def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
     """A band under lipschitz x half a voxel diagonal leaves the tracer no
     bricks it may cross: the bake says so, and by how much to widen it."""
@@ -285,6 +297,7 @@ def _bake_current(scene, tmp_path):
     assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
 
 
+@needs_openvdb
 def test_stale_bake_is_not_used(scene, tmp_path, ft):
     _bake(scene, tmp_path)
     s = scene.fractal_tracer
@@ -308,6 +321,7 @@ def test_existing_file_is_not_overwritten_without_asking(scene, tmp_path):
     assert path.read_bytes() == b"precious"
 
 
+@needs_openvdb
 def test_unwritable_folder_is_a_clear_error(scene, tmp_path):
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.sdf_levels = 5
@@ -323,6 +337,7 @@ def test_hall_of_pillars_bounds_region_is_refused(scene, tmp_path):
         bpy.ops.fractal_tracer.bake_sdf()
 
 
+@needs_openvdb
 def test_corrupt_missing_and_foreign_vdb_are_clear_errors(scene, tmp_path, ft):
     bad = tmp_path / "corrupt.vdb"
     bad.write_bytes(os.urandom(2048))
@@ -346,6 +361,7 @@ def test_corrupt_missing_and_foreign_vdb_are_clear_errors(scene, tmp_path, ft):
     assert "unavailable" in ft.engine.final.last_frame[1].sdf
 
 
+@needs_openvdb
 def test_load_without_rebaking(scene, tmp_path, ft):
     path = _bake(scene, tmp_path)
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -385,6 +401,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     assert (sa == sb).mean() > 0.995 and sa.sum() < 0.9 * np.prod(sa.shape)
 
 
+@needs_openvdb
 def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
     """The GPU atlas holds exactly the 8-bit codes the sampler's margin was
     computed for: read the real texture back."""
@@ -443,6 +460,7 @@ def test_atlas_shape_fits_and_wastes_little(ft, n):
     assert ax * ay * az - n <= max(2, 0.02 * n)
 
 
+@needs_openvdb
 def test_camera_region_bakes_only_what_the_camera_sees(scene, tmp_path, ft):
     """The Camera View region is the box around the frusta; inside it only
     the bricks a frustum meets are baked, and the render is still the DE's."""
@@ -531,6 +549,7 @@ def test_brick_lipschitz_is_the_steepest_change_near_each_brick(ft):
     assert bake.local_lipschitz(bricks, slopes, h, band)[(5, 0, 0)] == pytest.approx(2.5 * safety)
 
 
+@needs_openvdb
 def test_bake_is_read_when_the_setting_changes_never_while_drawing(scene, tmp_path, ft):
     """The bake is in memory from the bake (or a setting change) on: frames
     trace it with the file gone; switching the acceleration off evicts it,
@@ -547,5 +566,58 @@ def test_bake_is_read_when_the_setting_changes_never_while_drawing(scene, tmp_pa
     assert ft.sdf.grid.stored(path) is None
     s.acceleration = 'SDF'  # the file is gone now: read at the change, and the frame says so
     assert "does not exist" in ft.sdf.grid.stored(path).error
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].sdf.startswith("unavailable")
+
+
+class _Recorder:
+    """A stand-in for UILayout that records what a panel's draw() lays out
+    (the panel's own code runs)."""
+
+    def __init__(self):
+        self.props, self.labels, self.operators, self.enabled = [], [], [], []
+        self.use_property_split = False
+
+    def prop(self, _data, name, **_kw):
+        self.props.append(name)
+
+    def row(self, **_kw):
+        return self
+
+    def column(self, **_kw):
+        return self
+
+    def operator(self, idname, **_kw):
+        self.operators.append(idname)
+        return type("Props", (), {})()
+
+    def label(self, text="", **_kw):
+        self.labels.append(text)
+
+    def __setattr__(self, name, value):
+        if name == "enabled":
+            self.__dict__.setdefault("enabled_values", []).append(value)
+        object.__setattr__(self, name, value)
+
+
+@pytest.mark.skipif(FT_HAS_OPENVDB, reason="needs a Blender without OpenVDB (the bpy 4.2 wheel): the 4.2 leg of "
+                    "the CI matrix runs it")
+def test_sdf_unavailable_is_said_before_trying(scene, ft, tmp_path):
+    """Where Blender has no OpenVDB module the Baked SDF panel says so and
+    greys out Bake and Load; the operators, called anyway, fail with that
+    message, and a render traces with the DE, saying why."""
+    from bl_ext.user_default.fractal_tracer.ui import panels
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    layout = _Recorder()
+    ctx = type("Ctx", (), {"scene": scene})()
+    panels.RENDER_PT_fractal_tracer_sdf.draw(type("P", (), {"layout": layout})(), ctx)
+    assert any("no OpenVDB Python module" in t for t in layout.labels), layout.labels
+    assert False in layout.__dict__.get("enabled_values", [])
+    s = scene.fractal_tracer
+    s.sdf_filepath = str(tmp_path / "bulb.vdb")
+    with pytest.raises(RuntimeError, match="no OpenVDB Python module"):
+        bpy.ops.fractal_tracer.bake_sdf(backend='CPU')
+    assert not os.path.exists(s.sdf_filepath)
+    s.acceleration = 'SDF'
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].sdf.startswith("unavailable")

@@ -33,7 +33,7 @@ def main(argv=None):
     scene.render.engine = 'FRACTAL_TRACER'
     scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = 'PNG'
+    ft.compat.set_image_format(scene.render.image_settings, 'PNG')
     for key in keys:
         bpy.ops.fractal_tracer.gallery_view(view=key)
         bpy.ops.script.execute_preset(filepath=os.path.join(session.ROOT, "presets", "quality", args.preset + ".py"),

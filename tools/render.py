@@ -48,9 +48,7 @@ def main(argv=None):
     fmt = {".png": 'PNG', ".jpg": 'JPEG', ".jpeg": 'JPEG', ".exr": 'OPEN_EXR_MULTILAYER'}.get(ext)
     if fmt is None:
         ap.error("unsupported image type %r (use .png, .jpg or .exr)" % ext)
-    if fmt == 'OPEN_EXR_MULTILAYER':
-        scene.render.image_settings.media_type = 'MULTI_LAYER_IMAGE'
-    scene.render.image_settings.file_format = fmt
+    _module.compat.set_image_format(scene.render.image_settings, fmt)
     scene.render.filepath = out
     t0 = time.perf_counter()
     if args.frames:

@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Set up a fresh Debian machine with Python 3.11: Mesa EGL (the GPU context
-# bpy gets headless), a venv in .venv with bpy 5.0.1 and the test tools.
+# bpy gets headless), a venv with bpy and the test tools.
+#   bash tools/setup.sh                    # .venv with bpy 5.0.1 (requirements.txt)
+#   bash tools/setup.sh 4.5.17 .venv-4.5   # another Blender as a module, in its own venv
 set -euo pipefail
 cd "$(dirname "$0")/.."
+BPY=${1:-}
+VENV=${2:-.venv}
 
 need=()
 for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri; do
@@ -18,9 +22,16 @@ fi
 
 PY=${PYTHON:-python3.11}
 if ! command -v "$PY" >/dev/null; then
-  echo "setup: $PY not found: Fractal Tracer's tests need Python 3.11 (bpy 5.0.1 is built for it)" >&2
+  echo "setup: $PY not found: Fractal Tracer's tests need Python 3.11 (bpy is built for it)" >&2
   exit 1
 fi
-[ -x .venv/bin/python ] || "$PY" -m venv .venv
-.venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
-echo "setup: ready (.venv, $(.venv/bin/python -c 'import sys; print(sys.version.split()[0])'))"
+[ -x "$VENV/bin/python" ] || "$PY" -m venv "$VENV"
+if [ -n "$BPY" ]; then
+  # The same tools, another bpy.
+  grep -v '^bpy==' requirements.txt > "$VENV/requirements.txt"
+  echo "bpy==$BPY" >> "$VENV/requirements.txt"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$VENV/requirements.txt"
+else
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r requirements.txt
+fi
+echo "setup: ready ($VENV, Python $("$VENV/bin/python" -c 'import sys; print(sys.version.split()[0])'), bpy $("$VENV/bin/python" -c 'import importlib.metadata as m; print(m.version("bpy"))'))"

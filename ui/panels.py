@@ -5,7 +5,7 @@ import os
 import bpy
 from bl_operators.presets import AddPresetBase
 
-from .. import fractals
+from .. import compat, fractals
 
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
@@ -173,9 +173,14 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
             layout.prop(s, "sdf_distance_limit")
         layout.prop(s, "sdf_levels")
         layout.prop(s, "sdf_band")
+        missing = compat.openvdb_missing_reason()
         row = layout.row()
+        row.enabled = missing is None
         row.operator("fractal_tracer.bake_sdf", icon='VOLUME_DATA')
         row.operator("fractal_tracer.load_sdf", icon='FILE_FOLDER')
+        if missing:
+            # Said before the user tries, not as a traceback after.
+            layout.label(text="Unavailable: " + missing, icon='ERROR')
         if s.acceleration == 'SDF':
             from ..sdf import grid
             # What was read when the setting changed: no file I/O in draw().

@@ -1,0 +1,56 @@
+"""Everything that differs between the Blender versions we support (4.2 LTS,
+4.5 LTS, 5.0), in one place: image format settings, the bundled Python
+modules and their names. Callers ask here instead of testing versions."""
+
+import bpy
+
+VERSION = bpy.app.version
+
+
+def set_image_format(image_settings, file_format):
+    """Set a render output format. Blender 5.0 groups formats by media type
+    (an image, a multilayer EXR, a video) and refuses a format of another
+    media type; earlier versions have no media type."""
+    if hasattr(image_settings, "media_type"):
+        image_settings.media_type = 'MULTI_LAYER_IMAGE' if file_format == 'OPEN_EXR_MULTILAYER' else 'IMAGE'
+    image_settings.file_format = file_format
+
+
+def _expose():
+    if hasattr(bpy.utils, "expose_bundled_modules"):
+        bpy.utils.expose_bundled_modules()
+
+
+def openvdb():
+    """Blender's OpenVDB Python module: `openvdb` (4.4 and later), `pyopenvdb`
+    (4.1-4.3), or None where this Blender has none (the 4.2 Python-module
+    build)."""
+    _expose()
+    try:
+        import openvdb as module
+        return module
+    except ImportError:
+        pass
+    try:
+        import pyopenvdb as module
+        return module
+    except ImportError:
+        return None
+
+
+def openvdb_missing_reason():
+    """Why baked SDFs are unavailable here, for the panel; None if they work."""
+    if openvdb() is not None:
+        return None
+    return ("this Blender %d.%d has no OpenVDB Python module (the bpy 4.2 wheel lacks it): "
+            "SDF bake and load need Blender 4.3+ or the full Blender 4.2" % VERSION[:2])
+
+
+def openimageio():
+    """Blender's bundled OpenImageIO Python module, or None."""
+    _expose()
+    try:
+        import OpenImageIO as module
+        return module
+    except ImportError:
+        return None
