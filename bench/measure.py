@@ -52,6 +52,8 @@ def start(prefix):
     """(bpy, extension package, scene, scratch folder), engine selected."""
     user = tempfile.mkdtemp(prefix=prefix)
     bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
+    # The benchmarks read each final frame's stats and passes (engine/final.py last_frame).
+    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=True)
     import gpu_info  # noqa: F401  (records the renderer's name at the first render)
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'

@@ -4,14 +4,16 @@ with the drawing core and write the passes into the render result."""
 import numpy as np
 
 from . import camera, metrics, perf_log
-from . import frame_plan
+from .. import fractals
+from . import frame_plan, options
 from .core import DrawCore
 
 STEPS_PASS = "Steps"
 
-# (frame, FrameStats, passes) of the most recent final-render frame, for
-# scripts such as the benchmark: fenced trace time, DE evaluations per pixel
-# and the pass arrays ({'colour', 'geom', 'info'}: (H, W, 4), bottom row first).
+# (frame, FrameStats, passes) of the most recent final-render frame, kept
+# only when asked (options.keep_last_frame: the benchmarks and tests): fenced
+# trace time, DE evaluations per pixel and the pass arrays ({'colour',
+# 'geom', 'info'}: (H, W, 4), bottom row first).
 last_frame = None
 
 
@@ -92,14 +94,26 @@ class FinalRender:
         finally:
             engine.end_result(result)
         global last_frame
-        last_frame = (scene.frame_current, stats, passes)
+        last_frame = (scene.frame_current, stats, passes) if options.current.keep_last_frame else None
         if self.log is not None:
             self.log.write(scene.frame_current, settings, repeats, reference, artefacts)
         if stats.sdf and stats.sdf != "on":
             engine.report({'WARNING'}, "Fractal Tracer: baked SDF %s" % stats.sdf)
+        for warning in self.warnings(settings, view, passes['info']):
+            engine.report({'WARNING'}, "Fractal Tracer: " + warning)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
+
+    @staticmethod
+    def warnings(settings, view, info):
+        formula = fractals.registry().of(settings)
+        inside = False
+        if formula.is_3d:
+            de = fractals.cpu_de_inside(settings)
+            d, mask = de(np.asarray(view.eye)[None])
+            inside = bool(mask[0]) or float(d[0]) <= 0.0
+        return metrics.frame_warnings(settings, info, inside, formula.label)
 
     def free(self):
         self.core.free()

@@ -29,6 +29,26 @@ def artefact_rate(reference_info, info, footprint, ortho=False):
     return float(((ref_hit != hit) | off).mean())
 
 
+def frame_warnings(settings, info, eye_inside, label):
+    """What a user must hear about a frame that looks fine but is not, or
+    looks wrong for a reason of the settings (a render report's warnings).
+
+    info: the frame's (H, W, 4) info pass (z: status 0 miss, 1 hit, 2 out of
+    steps); eye_inside: the float64 DE says the camera is inside the set;
+    label: the formula's name."""
+    out = []
+    if eye_inside:
+        out.append("the camera is inside the %s: every ray hits at once (move the camera out)" % label)
+    status = info[..., 2]
+    if status.size and (status == 2).mean() > 0.5:
+        out.append("%d%% of rays ran out of Max Steps (%d) before a hit or the View Distance: raise Max Steps "
+                   "or the Epsilon" % (round(100 * (status == 2).mean()), settings.max_steps))
+    if status.size and not (status > 0).any() and not eye_inside:
+        out.append("no ray hit the %s within View Distance %g: the frame shows only the background"
+                   % (label, settings.view_distance))
+    return out
+
+
 class WithoutAcceleration:
     """Settings as given, but traced plainly (the reference): acceleration
     'NONE' and no secant finish, so every shortcut is measured against the

@@ -23,6 +23,9 @@ class TraceOptions:
     # DE steps per ray in each round but the last when Compact Rays is on
     # (engine/rounds.py says why these).
     round_budgets: tuple = (16, 16, 32, 64)
+    # Keep the last final-render frame's passes in engine/final.py last_frame
+    # (the benchmarks and tests read them); off, no frame outlives its render.
+    keep_last_frame: bool = False
 
     def __post_init__(self):
         if any(int(b) < 1 for b in self.round_budgets):

@@ -20,6 +20,19 @@ _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*(?:\[(\d+)\])?\s*;', re.M)
 FLOAT32_FLOOR = 2.0 * 1.1920929e-07
 SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 
+# The settings packed into the block, by the name the user sees: a value
+# that is not finite is refused naming it (the formula's own parameters are
+# named by fractals.pack).
+USER_FLOATS = (("hit_epsilon", "Hit Epsilon"), ("epsilon_pixels", "Pixel Fraction"), ("step_scale", "Step Scale"),
+               ("view_distance", "View Distance"), ("ao_strength", "Ambient Occlusion"),
+               ("heatmap_scale", "Heat Map Scale"), ("ambient", "Ambient"), ("secant_reach", "Secant Reach"),
+               ("fog_density", "Fog Density"), ("light_direction", "Key Light"),
+               ("cache_threshold", "Invalidation Threshold"), ("cache_underestimate", "Underestimate"),
+               ("reproject_margin", "Margin"))
+# Block fields that come from the camera, for the message when one is not finite.
+CAMERA_FIELDS = {'eye': "position", 'cam_right': "orientation", 'cam_up': "orientation",
+                 'cam_fwd': "orientation", 'frustum': "lens (focal length, shift)", 'clip': "clip range"}
+
 
 def layout():
     """[(type, name, count)] of the FractalParams struct, in order (count:
@@ -105,6 +118,11 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
     settings: anything with the attributes of scene.fractal_tracer.
     cache: a temporal_cache.CacheFrame, or None when the cache is off.
     sdf: an sdf.grid.GPUGrid in use, or None."""
+    for name, label in USER_FLOATS:
+        value = getattr(settings, name)
+        if not all(math.isfinite(float(x)) for x in (value if hasattr(value, "__len__") else (value,))):
+            raise ValueError("%s (%s) is not finite: %r" % (label, name, tuple(value) if hasattr(value, "__len__")
+                                                             else value))
     light = np.asarray(tuple(settings.light_direction), dtype=np.float64)
     ln = np.linalg.norm(light)
     light = light / ln if ln > 0 else np.array([0.0, 1.0, 0.0])
@@ -159,7 +177,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             raise ValueError("field %s needs %d values, got %d" % (name, 4 * count, len(v)))
         for x in v:
             if kind == 'vec4' and not math.isfinite(float(x)):
-                raise ValueError("parameter %s is not finite: %r" % (name, v))
+                what = ("the camera's %s" % CAMERA_FIELDS[name]) if name in CAMERA_FIELDS else "parameter %s" % name
+                raise ValueError("%s is not finite: %r" % (what, v))
         out += struct.pack('<%d%s' % (4 * count, 'f' if kind == 'vec4' else 'i'), *v)
     if values:
         raise ValueError("parameters not in shaders/params.glsl: %s" % sorted(values))

@@ -268,6 +268,9 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
   }
   evaluations = steps;
   if (status > 0.0) {
+    /* A DE that is negative inside (the camera in a solid) steps backwards:
+     * the hit is at the start, never behind the camera. */
+    t = max(t, ray.t_min);
     vec3 p = ray.origin + ray.dir * t;
     /* Normals cost 4 DE evaluations: only when lit or the Normal pass is on. */
     if (P.imode.y == 1) {

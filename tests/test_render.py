@@ -174,3 +174,14 @@ def test_viewport_stats_from_gpu_tile_sums_match_full_readback(scene, ft):
     full, tiles = in_gpu_context(scene, run)
     assert full > 10.0
     assert tiles == pytest.approx(full, rel=1e-5)
+
+
+def test_no_frame_outlives_its_render_by_default(scene, ft):
+    """The product keeps no frame data in a module after a render; the
+    tests and benchmarks ask for the last frame explicitly."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    with ft.engine.options.using(keep_last_frame=False):
+        bpy.ops.render.render()
+        assert ft.engine.final.last_frame is None
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame is not None

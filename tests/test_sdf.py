@@ -621,3 +621,14 @@ def test_sdf_unavailable_is_said_before_trying(scene, ft, tmp_path):
     s.acceleration = 'SDF'
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].sdf.startswith("unavailable")
+
+
+@needs_openvdb
+def test_relative_path_with_an_unsaved_blend_is_refused(scene, tmp_path, monkeypatch):
+    """The default //fractal_sdf.vdb with no saved .blend would land in the
+    process's working folder: refused with a message, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    assert not bpy.data.filepath and scene.fractal_tracer.sdf_filepath.startswith("//")
+    with pytest.raises(RuntimeError, match="relative to the .blend file, which is not saved yet"):
+        bpy.ops.fractal_tracer.bake_sdf(backend='CPU')
+    assert os.listdir(tmp_path) == []

@@ -42,14 +42,33 @@ def test_extreme_parameters(scene, name, value, view):
     _finite(p)
 
 
-def test_camera_inside_the_fractal_hits_at_once(scene):
+def test_camera_inside_the_fractal_hits_at_once(scene, capfd):
     _setup(scene, "mandelbulb/default")
     scene.camera.location = (0.0, 0.0, 0.1)  # deep inside the bulb
     p = render_passes(scene)
     _finite(p)
     depth = p["Depth"][..., 0]
-    assert (depth < 1e-3).all()
+    assert (depth < 1e-3).all() and (depth >= 0).all(), "no hit behind the camera"
     assert (p["Steps"][..., 0] <= 5).all()
+    assert "the camera is inside the Mandelbulb" in capfd.readouterr().out
+
+
+@pytest.mark.parametrize("change,needle", [
+    (dict(view_distance=0.5), "no ray hit the Mandelbulb within View Distance 0.5"),
+    (dict(max_steps=1), "ran out of Max Steps (1)"),
+])
+def test_a_frame_wrong_because_of_the_settings_says_why(scene, capfd, change, needle):
+    _setup(scene, "mandelbulb/default")
+    for k, v in change.items():
+        setattr(scene.fractal_tracer, k, v)
+    _finite(render_passes(scene))
+    assert needle in capfd.readouterr().out
+
+
+def test_a_good_frame_has_no_warning(scene, capfd):
+    _setup(scene, "mandelbulb/default")
+    render_passes(scene)
+    assert "Fractal Tracer:" not in capfd.readouterr().out
 
 
 def _surface_point(direction, start=2.0):
@@ -195,3 +214,12 @@ def test_deep_zoom_matches_float64(scene):
     assert cpu_hit.mean() > 0.5
     bad = (gpu_hit != cpu_hit) | (gpu_hit & cpu_hit & (np.abs(gpu_depth - cpu_depth) > cpu_depth * pixel))
     assert bad.mean() <= 0.01, "%.2f%% of pixels differ from float64" % (100 * bad.mean())
+
+
+def test_a_non_finite_setting_is_named_as_the_user_sees_it(scene):
+    """Blender lets a script store NaN in a float property: the render fails
+    cleanly, naming the setting's label and property, not a block field."""
+    _setup(scene, "mandelbulb/default")
+    scene.fractal_tracer.fog_density = float("nan")
+    with pytest.raises(RuntimeError, match=r"Fog Density \(fog_density\) is not finite"):
+        render_passes(scene)

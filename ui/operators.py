@@ -214,6 +214,11 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         de = fractals.cpu_de_inside(s)
         if de is None:
             raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+        if s.sdf_filepath.startswith("//") and not bpy.data.filepath:
+            # Relative to a .blend that has no folder yet: Blender would
+            # resolve it against the process's working folder.
+            raise ValueError("SDF File %s is relative to the .blend file, which is not saved yet: save the .blend "
+                             "first or choose an absolute SDF File" % s.sdf_filepath)
         region = scene_region.region_for_scene(scene)
         path = bpy.path.abspath(s.sdf_filepath)
         if not path:
