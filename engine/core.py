@@ -123,6 +123,11 @@ class DrawCore:
     # -- GPU objects owned by this consumer ------------------------------------
     def _ensure(self, width, height):
         import gpu
+        limit = gpu.capabilities.max_texture_size_get()
+        if max(width, height) > limit:
+            # Refused before allocating: the driver would fail, or worse.
+            raise ValueError("Resolution %dx%d is larger than this GPU's largest image (%d pixels a side): lower "
+                             "the resolution or its %% scale" % (width, height, limit))
         if self._size != (width, height):
             self._textures = tuple(gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in PASS_SLOTS)
             self._size = (width, height)

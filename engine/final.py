@@ -71,7 +71,11 @@ class FinalRender:
         stats = repeats[-1]
         if engine.test_break():
             return
-        passes = self.core.read_passes()
+        # The info pass was read by the trace (its stats); the image passes are
+        # read one at a time into the render result and let go, so a frame
+        # holds about one pass beside Blender's own result (8192^2: 1 GB a pass).
+        keep = options.current.keep_last_frame
+        passes = {'info': self.core.info}
         reference = artefacts = None
         if self.log is not None and settings.log_reference:
             if self.reference is None:
@@ -85,11 +89,20 @@ class FinalRender:
         result = engine.begin_result(0, 0, width, height)
         try:
             layer = result.layers[0]
-            layer.passes["Combined"].rect.foreach_set(passes['colour'].reshape(-1))
-            if view_layer.use_pass_z:
-                layer.passes["Depth"].rect.foreach_set(np.ascontiguousarray(passes['geom'][..., 3]).reshape(-1))
-            if view_layer.use_pass_normal:
-                layer.passes["Normal"].rect.foreach_set(np.ascontiguousarray(passes['geom'][..., :3]).reshape(-1))
+            colour = self.core.read_pass('colour')
+            layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
+            if keep:
+                passes['colour'] = colour
+            del colour
+            if view_layer.use_pass_z or view_layer.use_pass_normal or keep:
+                geom = self.core.read_pass('geom')
+                if view_layer.use_pass_z:
+                    layer.passes["Depth"].rect.foreach_set(np.ascontiguousarray(geom[..., 3]).reshape(-1))
+                if view_layer.use_pass_normal:
+                    layer.passes["Normal"].rect.foreach_set(np.ascontiguousarray(geom[..., :3]).reshape(-1))
+                if keep:
+                    passes['geom'] = geom
+                del geom
             layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(passes['info'][..., 0]).reshape(-1))
         finally:
             engine.end_result(result)

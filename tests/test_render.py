@@ -185,3 +185,14 @@ def test_no_frame_outlives_its_render_by_default(scene, ft):
         assert ft.engine.final.last_frame is None
     bpy.ops.render.render()
     assert ft.engine.final.last_frame is not None
+
+
+def test_a_resolution_the_gpu_cannot_hold_is_refused_with_a_message(scene, ft):
+    """Wider than the GPU's largest texture: refused before allocating, with
+    the size and the limit (a thin strip keeps the test's memory small)."""
+    from helpers import in_gpu_context
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    limit = in_gpu_context(scene, lambda _dg: __import__("gpu").capabilities.max_texture_size_get())
+    scene.render.resolution_x, scene.render.resolution_y = limit + 8, 4
+    with pytest.raises(RuntimeError, match=r"larger than this GPU's largest image \(%d pixels a side\)" % limit):
+        bpy.ops.render.render()
