@@ -94,6 +94,16 @@ def sync_bakes(scenes, reload=()):
     grid.evict(keep)
 
 
+def eye_inside(settings, view):
+    """Whether the camera sits inside the formula's set (float64 DE at the
+    eye at or below 0, or an orbit that never escapes): every ray hits at once."""
+    de = fractals.cpu_de_inside(settings)
+    if de is None:
+        return False
+    d, mask = de(np.asarray(view.eye)[None])
+    return bool(mask[0]) or float(d[0]) <= 0.0
+
+
 def eye_clearance(settings, view):
     """Float64 DE at the camera: nothing is nearer to it than this. Far out
     the Mandelbulb's estimate outgrows the distance (tests/test_bound.py),

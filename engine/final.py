@@ -120,13 +120,9 @@ class FinalRender:
 
     @staticmethod
     def warnings(settings, view, info):
-        formula = fractals.registry().of(settings)
-        inside = False
-        if formula.is_3d:
-            de = fractals.cpu_de_inside(settings)
-            d, mask = de(np.asarray(view.eye)[None])
-            inside = bool(mask[0]) or float(d[0]) <= 0.0
-        return metrics.frame_warnings(settings, info, inside, formula.label)
+        from .core import eye_inside
+        return metrics.frame_warnings(settings, info, eye_inside(settings, view),
+                                      fractals.registry().of(settings).label)
 
     def free(self):
         self.core.free()

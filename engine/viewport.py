@@ -1,9 +1,10 @@
 """The 3D viewport in Rendered shading: trace the region's view with the
 drawing core and show the Combined image through the display shader."""
 
+from .. import fractals
 from . import camera
 from . import gpu_resources
-from .core import DrawCore
+from .core import DrawCore, eye_inside
 
 # Draws so far and the last one's FrameStats, for tests and tools that
 # watch the viewport from outside (a real Blender UI).
@@ -35,7 +36,10 @@ class ViewportRender:
         gpu_resources.fullscreen_batch(shader).draw(shader)
         engine.unbind_display_space_shader()
         gpu.state.blend_set('NONE')
-        engine.update_stats("", "Fractal Tracer | " + stats.summary())
+        text = "Fractal Tracer | " + stats.summary()
+        if eye_inside(scene.fractal_tracer, view):
+            text += " | the camera is inside the %s: move it out" % fractals.registry().of(scene.fractal_tracer).label
+        engine.update_stats("", text)
         global draw_count, last_stats
         draw_count += 1
         last_stats = stats

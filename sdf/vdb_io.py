@@ -71,17 +71,26 @@ def _blocks(grid, region, fill, dtype):
     return dense.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
 
 
-def write(path, result, fractal_meta, overwrite=False):
-    """Write `result` to `path`; returns the file size in bytes."""
-    vdb = openvdb_module()
+def check_target(path, overwrite=False):
+    """The absolute path a bake may be written to, or VDBError saying why
+    not (checked before a bake starts, and again at the write)."""
     path = os.path.abspath(path)
     if os.path.exists(path) and not overwrite:
         raise VDBError("%s exists: choose another path or allow overwriting" % path)
     folder = os.path.dirname(path)
+    if os.path.isfile(folder):
+        raise VDBError("%s is a file, not a folder: choose an SDF File in a folder" % folder)
     if not os.path.isdir(folder):
         raise VDBError("folder %s does not exist" % folder)
     if not os.access(folder, os.W_OK):
         raise VDBError("folder %s is not writable" % folder)
+    return path
+
+
+def write(path, result, fractal_meta, overwrite=False):
+    """Write `result` to `path`; returns the file size in bytes."""
+    vdb = openvdb_module()
+    path = check_target(path, overwrite)
     region = result.region
     g = vdb.FloatGrid(background=float(result.background))
     _copy_bricks(g, result.bricks, tolerance=0.0)

@@ -223,3 +223,71 @@ def test_a_non_finite_setting_is_named_as_the_user_sees_it(scene):
     scene.fractal_tracer.fog_density = float("nan")
     with pytest.raises(RuntimeError, match=r"Fog Density \(fog_density\) is not finite"):
         render_passes(scene)
+
+
+def _independent_de(formula, values, reg):
+    """The tests' own float64 DE of a formula (cpu_reference for the MSc
+    report's, formula_reference for the library's), the step factor applied."""
+    import formula_reference as fref
+    k = formula.step_factor
+    if formula.id == 'MANDELBULB':
+        return lambda p: ref.mandelbulb_de(p, values["power"], values["iterations"], values["escape_radius"])
+    if formula.id == 'HALL_OF_PILLARS':
+        return lambda p: ref.pillars_de(p, values["fold"], values["iterations"])
+    v = dict(values)
+    if formula.members:
+        v["members"] = {m.id: {p.name: getattr(bpy.context.scene.fractal_tracer, m.prop(p)) for p in m.params}
+                        for m in reg.members()}
+    return lambda p: k * fref.DE[formula.id](p, v)
+
+
+@st.composite
+def formula_parameters(draw):
+    import importlib
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    rna = bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type.properties
+    view = draw(st.sampled_from([k for k in reg.view_keys() if reg.view(k)[0].is_3d]))
+    formula, _v = reg.view(view)
+    out = {}
+    for param in formula.params:
+        p = rna[formula.prop(param)]
+        if param.type == 'ENUM':
+            out[param.name] = draw(st.sampled_from([i.identifier for i in p.enum_items]))
+        elif param.type == 'INT':
+            out[param.name] = draw(st.integers(p.hard_min, min(p.hard_max, 64)))
+        elif param.type == 'VECTOR':
+            out[param.name] = draw(st.tuples(*[st.floats(p.hard_min, p.hard_max, allow_nan=False)] * p.array_length))
+        else:
+            out[param.name] = draw(st.floats(p.hard_min, p.hard_max, allow_nan=False))
+    return view, out
+
+
+@hsettings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=formula_parameters())
+def test_fuzz_no_empty_frame_where_float64_sees_a_surface(scene, case):
+    """Any formula at any legal parameters, the reference rules: where the
+    float64 trace of the tests' own DE hits on a fifth of the rays, the GPU
+    frame is not empty and not all out of steps."""
+    import importlib
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    view, values = case
+    w, h = 12, 8
+    scene.render.resolution_x, scene.render.resolution_y = w, h
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    formula, v = reg.view(view)
+    s = scene.fractal_tracer
+    for name, value in values.items():
+        setattr(s, formula.prop(next(p for p in formula.params if p.name == name)), value)
+    s.float32_guard = True
+    p = render_passes(scene, "fuzz")
+    _finite(p)
+    o, d, _f = ref.seed_rays(v["eye"], v["front"], w, h)
+    _t, hit, steps = ref.sphere_trace(_independent_de(formula, formula.values(s), reg), o, d,
+                                      max_steps=s.max_steps, epsilon=s.hit_epsilon, view_distance=s.view_distance)
+    real_hit = hit & (steps <= s.max_steps)  # hit, not out of steps
+    if real_hit.mean() >= 0.2:
+        gpu_hit = p["Depth"][..., 0] < 1e9
+        assert gpu_hit.any(), "%s %s: float64 hits %.0f%% of rays, the GPU frame is empty" % (
+            view, values, 100 * real_hit.mean())
+        assert (p["Steps"][..., 0] < s.max_steps).any(), "%s %s: every ray ran out of steps" % (view, values)

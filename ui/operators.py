@@ -225,6 +225,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
             raise ValueError("set an SDF file path")
         if os.path.exists(path) and not self.overwrite:
             raise ValueError("%s exists: enable Overwrite to replace it" % path)
+        from ..sdf import vdb_io
+        vdb_io.check_target(path, self.overwrite)  # before the bake's seconds, not after
         use_gpu = self.backend == 'GPU' or (self.backend == 'AUTO' and gpu_bake.gpu_available())
         if self.backend == 'GPU' and not gpu_bake.gpu_available():
             raise ValueError("no GPU context here (background mode): bake on the CPU")
