@@ -179,6 +179,11 @@ class DrawCore:
         """The last trace's info pass, already read for its stats."""
         return self._info
 
+    def take_info(self):
+        """The last trace's info pass, no longer held here."""
+        info, self._info = self._info, None
+        return info
+
     @property
     def colour_texture(self):
         return self._textures[0] if self._textures else None

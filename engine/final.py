@@ -71,24 +71,30 @@ class FinalRender:
         stats = repeats[-1]
         if engine.test_break():
             return
-        # The info pass was read by the trace (its stats); the image passes are
-        # read one at a time into the render result and let go, so a frame
-        # holds about one pass beside Blender's own result (8192^2: 1 GB a pass).
+        # The info pass was read by the trace (its stats): it goes into the
+        # Steps pass first and is let go; then the image passes are read one
+        # at a time into the render result, so a frame holds about one pass
+        # beside Blender's own result (8192^2: 1 GB a pass).
         keep = options.current.keep_last_frame
-        passes = {'info': self.core.info}
+        info = self.core.take_info()
+        passes = {}
         reference = artefacts = None
         if self.log is not None and settings.log_reference:
             if self.reference is None:
                 self.reference = DrawCore()
             reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals,
                                              batch=stats.batch)
-            artefacts = metrics.artefact_rate(self.reference.info, passes['info'],
-                                              view.footprint(), view.ortho)
+            artefacts = metrics.artefact_rate(self.reference.info, info, view.footprint(), view.ortho)
+        warnings = self.warnings(settings, view, info)
 
         engine.add_pass(STEPS_PASS, 1, "X")
         result = engine.begin_result(0, 0, width, height)
         try:
             layer = result.layers[0]
+            layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(info[..., 0]).reshape(-1))
+            if keep:
+                passes['info'] = info
+            del info
             colour = self.core.read_pass('colour')
             layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
             if keep:
@@ -103,7 +109,6 @@ class FinalRender:
                 if keep:
                     passes['geom'] = geom
                 del geom
-            layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(passes['info'][..., 0]).reshape(-1))
         finally:
             engine.end_result(result)
         global last_frame
@@ -112,7 +117,7 @@ class FinalRender:
             self.log.write(scene.frame_current, settings, repeats, reference, artefacts)
         if stats.sdf and stats.sdf != "on":
             engine.report({'WARNING'}, "Fractal Tracer: baked SDF %s" % stats.sdf)
-        for warning in self.warnings(settings, view, passes['info']):
+        for warning in warnings:
             engine.report({'WARNING'}, "Fractal Tracer: " + warning)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))

@@ -407,6 +407,17 @@ def surface_props(settings):
     return ["fractal"] + [f.prop(p) for f in reg.uses(reg.of(settings)) for p in f.params]
 
 
+def label_of(prop):
+    """'Power (mandelbulb_power)': a formula property as the user sees it."""
+    if prop == "fractal":
+        return "Fractal"
+    for f in registry():
+        for p in f.params:
+            if f.prop(p) == prop:
+                return "%s %s (%s)" % (f.label, p.label, prop)
+    return prop
+
+
 def bake_meta(settings):
     """The settings a bake depends on, as OpenVDB metadata (ft_<property>)."""
     meta = {"ft_fractal": settings.fractal}

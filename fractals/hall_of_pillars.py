@@ -33,15 +33,17 @@ def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_fl
     z = p[:, [0, 2, 1]].copy()
     scale = np.full(len(p), max(0.1, fold - 1.0))
     size = np.asarray(size_clamp)
-    for _ in range(iterations):
-        z = fold * np.clip(z, -size, size) - z
-        r2 = np.maximum(np.einsum("ij,ij->i", z, z), 1e-30)
-        k = np.maximum(fold / r2, k_floor)
-        z *= k[:, None]
-        scale *= k
-    l = np.hypot(z[:, 0], z[:, 1])
-    rxy = np.maximum(l - 4.0, -l * z[:, 2] / 4.0)
+    # Large folds overflow to inf on the way (as float32 does in the GLSL):
+    # the non-finite estimate becomes 0 below, a hit.
     with np.errstate(all="ignore"):
+        for _ in range(iterations):
+            z = fold * np.clip(z, -size, size) - z
+            r2 = np.maximum(np.einsum("ij,ij->i", z, z), 1e-30)
+            k = np.maximum(fold / r2, k_floor)
+            z *= k[:, None]
+            scale *= k
+        l = np.hypot(z[:, 0], z[:, 1])
+        rxy = np.maximum(l - 4.0, -l * z[:, 2] / 4.0)
         d = rxy / np.abs(scale)
     return np.where(np.isfinite(d), d, 0.0)
 

@@ -25,12 +25,12 @@ def stale_reason(meta, settings):
         if isinstance(value, list):
             if baked is None or len(baked) != len(value) or not all(
                     math.isclose(float(b), v, rel_tol=1e-6, abs_tol=1e-9) for b, v in zip(baked, value)):
-                return "%s baked %s, now %s" % (key[3:], baked, value)
+                return "%s baked %s, now %s" % (fractals.label_of(key[3:]), baked, value)
         elif isinstance(value, float):
             if baked is None or not math.isclose(float(baked), value, rel_tol=1e-6, abs_tol=1e-9):
-                return "%s baked %s, now %s" % (key[3:], baked, value)
+                return "%s baked %s, now %s" % (fractals.label_of(key[3:]), baked, value)
         elif baked != value:
-            return "%s baked %s, now %s" % (key[3:], baked, value)
+            return "%s baked %s, now %s" % (fractals.label_of(key[3:]), baked, value)
     return None
 
 
