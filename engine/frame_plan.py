@@ -19,6 +19,7 @@ class ShaderKey:
     rounds: str = None       # None (one pass), 'FIRST', 'LIST'
     secant: bool = False     # Secant Finish compiled into the inner loop
     eps_pixel: bool = False  # the pixel-footprint epsilon (else absolute)
+    refine: bool = False     # Refine Steps after the hit test
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,7 +65,8 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
         settings.compact_rays and backend == 'COMPUTE' and mode is None and formula.is_3d and rounds_fit) else ()
     scatter = mode == 'REPROJECT' and cache_frame is not None and cache_frame.warm and not cache_frame.static
     # The inner loop's switches are compiled variants, not per-step tests.
-    loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL')
+    loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL',
+                refine=settings.refine_steps > 0)
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

@@ -132,6 +132,15 @@ class FractalTracerSceneSettings:
                     "jump to where the last two estimates extrapolate to zero and take it as the hit only if the "
                     "estimate there is below the epsilon (a hit the plain trace would also find); otherwise step "
                     "on as usual. Same termination rule, fewer steps")
+    refine_steps: IntProperty(
+        name="Refine Steps", default=0, min=0, max=64,
+        description="After the hit test passes, keep stepping towards the surface (each step safe, as the trace's) "
+                    "until the estimate is below Refine Epsilon, at most this many steps: where the estimate "
+                    "underestimates the distance (folds, IFS) the hit then lies on the surface, not a few pixels "
+                    "in front of it. 0: off")
+    refine_pixels: FloatProperty(
+        name="Refine Epsilon", default=0.02, min=0.001, max=1.0, precision=3,
+        description="Refinement stops below this fraction of a pixel's width at that distance")
     secant_reach: FloatProperty(
         name="Secant Reach", default=1.0, min=0.01, max=4.0,
         description="Longest secant jump, in pixel footprints: bounds how far the hit can lie behind a surface "

@@ -164,6 +164,44 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
   return m;
 }
 
+#if !defined(FRACTAL_2D) && defined(FT_REFINE)
+/* Refine Steps: the hit test passed with estimate d at m.t_last; where the
+ * estimate underestimates the distance, the surface lies further on. Step on
+ * towards it until the estimate is below Refine Epsilon footprints or Refine
+ * Steps are spent, over-relaxed (Keinert et al. 2014): steps of omega x the
+ * estimate while the last two unbounding spheres overlap, so the segment
+ * between them holds no surface; where they do not, go back to the last
+ * safe point and plain steps (omega 1). Never past the surface. */
+#define FT_REFINE_OMEGA 1.6
+void ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
+{
+  float omega = FT_REFINE_OMEGA;
+  float t_prev = m.t_last;
+  float d_prev = max(d, 0.0) * step_scale;
+  float t = t_prev + omega * d_prev;
+  for (int j = 0; j < P.iparams.y; j++) {
+    if (d < P.resolution.w * ft_footprint(t_prev) || t >= ray.t_max) {
+      break;
+    }
+    vec3 p = ray.origin + ray.dir * t;
+    float dn = max(fractal_de(p), 0.0) * step_scale;
+    m.steps += 1.0;
+    if (omega > 1.0 && dn + d_prev < t - t_prev) {
+      /* The spheres do not overlap: the step may have passed the surface. */
+      omega = 1.0;
+      t = t_prev + d_prev;
+      continue;
+    }
+    d = dn;
+    t_prev = t;
+    d_prev = dn;
+    t += omega * dn;
+  }
+  m.t = t_prev;
+  m.t_last = t_prev;
+}
+#endif
+
 #ifndef FRACTAL_2D
 /* Step the ray until it hits, passes the view distance or runs out of Max
  * Steps (true: the march is over), or until its loop index reaches i_stop
@@ -188,6 +226,9 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
     m.t += d * step_scale;
     if (d < ft_hit_epsilon(p, m.t)) {
       m.status = 1.0;
+#ifdef FT_REFINE
+      ft_refine(ray, m, d, step_scale);
+#endif
       return true;
     }
 #ifdef FT_SECANT

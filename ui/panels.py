@@ -108,7 +108,8 @@ class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
     preset_subdir = PRESET_SUBDIR
     preset_defines = ["s = bpy.context.scene.fractal_tracer"]
     preset_values = ["s.epsilon_mode", "s.hit_epsilon", "s.epsilon_pixels", "s.max_steps", "s.step_scale",
-                     "s.view_distance", "s.float32_guard", "s.secant_finish", "s.secant_reach"]
+                     "s.view_distance", "s.float32_guard", "s.secant_finish", "s.secant_reach",
+                     "s.refine_steps", "s.refine_pixels"]
 
 
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
@@ -138,6 +139,11 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         sub = row.row()
         sub.active = s.secant_finish
         sub.prop(s, "secant_reach", text="Reach")
+        row = layout.row(heading="Refine Hits")
+        row.prop(s, "refine_steps", text="Steps")
+        sub = row.row()
+        sub.active = s.refine_steps > 0
+        sub.prop(s, "refine_pixels", text="Epsilon")
         layout.prop(s, "acceleration")
         if s.acceleration == 'TEMPORAL_CACHE':
             col = layout.column()

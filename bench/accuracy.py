@@ -1,0 +1,108 @@
+"""Accuracy against a converged float64 reference: what each quality preset
+(and Refine Steps) gets wrong, beside what it costs.
+
+    .venv/bin/python -m bench accuracy --resolution 96 54 --candidates Draft Preview Final "MSc Report" \\
+        --refine 0 8 16
+
+For each view the float64 numpy trace of the formula's spec DE (the MSc
+report's loop, absolute epsilon 1e-5, 5000 steps, no float32 anywhere) is
+the converged surface; each candidate renders through the engine and is
+measured against it: hit/miss flips, the share of pixels both hit whose ray
+distance lies within one pixel footprint of the converged one, and the 99th
+percentile of that error in footprints. DE evaluations per pixel are
+hardware independent; times only mean something from a GPU (views bench)."""
+
+import argparse
+import os
+
+import numpy as np
+
+import measure
+
+
+def float64_trace(formula, values, view, width, height, view_distance, epsilon=1e-5, max_steps=5000):
+    """(t, hit) per pixel, top row first: the converged reference."""
+    de = formula.cpu_de(values)
+    f = np.asarray(view["front"], float)
+    f /= np.linalg.norm(f)
+    up = np.asarray(view.get("up", (0.0, 1.0, 0.0)), float)
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    x = ((np.arange(width) + 0.5) / width * 2 - 1) * (width / height) * 0.5
+    y = -((np.arange(height) + 0.5) / height * 2 - 1) * 0.5
+    X, Y = np.meshgrid(x, y)
+    d = f + X[..., None] * r + Y[..., None] * u
+    d = (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
+    o = np.asarray(view["eye"], float)
+    t = np.zeros(len(d))
+    hit = np.zeros(len(d), bool)
+    active = np.ones(len(d), bool)
+    for _ in range(max_steps):
+        idx = np.nonzero(active)[0]
+        if not len(idx):
+            break
+        dist = de(o + d[idx] * t[idx, None])
+        t[idx] += dist
+        h = dist < epsilon
+        hit[idx[h]] = True
+        active[idx[h | (t[idx] >= view_distance)]] = False
+    return t.reshape(height, width), hit.reshape(height, width)
+
+
+def measures(t_ref, hit_ref, info, footprint):
+    """Flips, share within one footprint, p99 error in footprints (info: the
+    engine's pass, bottom row first)."""
+    info = info[::-1]
+    hit = info[..., 2] > 0
+    t = info[..., 1]
+    both = hit & hit_ref
+    err = np.abs(t - t_ref)[both] / np.maximum(t_ref[both] * footprint, 1e-9)
+    return dict(flips=float((hit != hit_ref).mean()),
+                within_footprint=float((err <= 1.0).mean()) if both.any() else 1.0,
+                p99_footprints=float(np.percentile(err, 99)) if both.any() else 0.0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    measure.add_common(ap, "accuracy.csv")
+    ap.set_defaults(resolution=(96, 54))
+    ap.add_argument("--candidates", nargs="+", default=["Draft", "Preview", "Final", "Reference", "MSc Report"],
+                    help="quality presets (presets/quality/NAME.py)")
+    ap.add_argument("--refine", type=int, nargs="+", default=[0], help="Refine Steps to try with each preset")
+    args = ap.parse_args(argv)
+    measure.check_common(ap, args)
+    bpy, ft, scene, user = measure.start("ft-accuracy-")
+    views = measure.gallery_views(ft, args.views)
+    w, h = args.resolution
+    scene.render.resolution_x, scene.render.resolution_y = w, h
+    scene.render.resolution_percentage = 100
+    rows = []
+    for key in views:
+        formula, v = ft.fractals.registry().view(key)
+        bpy.ops.fractal_tracer.gallery_view(view=key)
+        s = scene.fractal_tracer
+        t_ref, hit_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
+        footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
+        for name in args.candidates:
+            for refine in args.refine:
+                bpy.ops.fractal_tracer.gallery_view(view=key)
+                bpy.ops.script.execute_preset(
+                    filepath=os.path.join(measure.session.ROOT, "presets", "quality", name + ".py"),
+                    menu_idname="FRACTAL_TRACER_MT_quality_presets")
+                s.shading, s.refine_steps = 'SEED', refine
+                _lo, ms, _hi, stats, passes = measure.fenced(bpy, ft, scene, 0, 1, user)
+                row = dict(view=key, preset=name, refine_steps=refine, de_per_px=round(stats.mean_evaluations, 3),
+                           width=w, height=h, renderer=measure.renderer(),
+                           reference_hit_share=round(float(hit_ref.mean()), 4))
+                row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, passes["info"], footprint).items()})
+                rows.append(row)
+                print("%-36s %-11s refine %2d  DE/px %7.2f  flips %6.2f%%  within a footprint %6.2f%%  p99 %7.2f fp"
+                      % (key, name, refine, row["de_per_px"], 100 * row["flips"], 100 * row["within_footprint"],
+                         row["p99_footprints"]), flush=True)
+    measure.write_csv(args.csv, rows)
+    print("wrote", args.csv)
+
+
+if __name__ == "__main__":
+    main()
