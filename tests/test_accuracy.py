@@ -1,0 +1,56 @@
+"""Depth accuracy against the tests' own float64 trace (a converged
+surface: absolute epsilon 1e-5, 5000 steps): Refine Steps bring pixel-
+footprint hits onto the surface where the DE underestimates the distance,
+and never past it."""
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+from conftest import ROOT
+from helpers import pixel_footprint, render_passes
+
+W, H = 48, 27
+
+
+def _preset(name):
+    import os
+    bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", name + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+
+
+def _converged(view, de, view_distance):
+    import json
+    import os
+    with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
+        group, name = view.split("/")
+        v = next(x for x in json.load(f)["views"][group] if x["name"] == name)
+    o, d, front = ref.seed_rays(v["eye"], v["front"], W, H)
+    t, hit, steps = ref.sphere_trace(de, o, d, max_steps=5000, epsilon=1e-5, view_distance=view_distance)
+    return (t * (d @ front)).reshape(H, W), (hit & (steps <= 5000)).reshape(H, W)
+
+
+@pytest.mark.parametrize("view,de,vd", [
+    ("hall_of_pillars/intricate_geometry", ref.pillars_de, 24000.0),
+    ("mandelbulb/default", ref.mandelbulb_de, 256.0),
+])
+def test_refine_steps_bring_hits_onto_the_surface(scene, view, de, vd):
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    _preset("Final")
+    depth_ref, hit_ref = _converged(view, de, vd)
+    fp = pixel_footprint(scene)
+    within = {}
+    for steps in (0, 32):
+        scene.fractal_tracer.refine_steps = steps
+        p = render_passes(scene, "refine%d" % steps)
+        depth = p["Depth"][..., 0]
+        both = (depth < 1e9) & hit_ref
+        err = (depth - depth_ref)[both] / (depth_ref[both] * fp)
+        within[steps] = float((np.abs(err) <= 1.0).mean())
+        # A lower-bound DE never steps past the surface: no hit lies more
+        # than a footprint behind the converged one.
+        assert (err <= 1.0).mean() >= 0.99, "%s refine %d: hits behind the surface" % (view, steps)
+    assert within[32] >= within[0] + 0.05 or within[32] >= 0.97, within
