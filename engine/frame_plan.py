@@ -20,6 +20,7 @@ class ShaderKey:
     secant: bool = False     # Secant Finish compiled into the inner loop
     eps_pixel: bool = False  # the pixel-footprint epsilon (else absolute)
     refine: bool = False     # Refine Steps after the hit test
+    relax: bool = False      # over-relaxed steps (not with the secant, one pass)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,12 +62,21 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
         batch = 1
     backend = settings.backend
     formula = fractals.registry().of(settings)
+    # Over-relaxation keeps state (its factor) the rounds' lists do not carry:
+    # a relaxed frame is traced in one pass; with the secant finish it is off.
+    # Only where the estimate is signed (fractals SIGNED_DE): an over-relaxed
+    # step that lands inside an unsigned estimate's solid reads a positive
+    # "distance" there and goes on (measured: the Mandelbulb's bottleneck view,
+    # 8 % of hits up to 17 footprints behind the surface).
+    relax = (settings.relaxation > 1.0 and not settings.secant_finish
+             and fractals.registry().of(settings).signed_de)
     budgets = tuple(options.round_budgets) if (
-        settings.compact_rays and backend == 'COMPUTE' and mode is None and formula.is_3d and rounds_fit) else ()
+        settings.compact_rays and backend == 'COMPUTE' and mode is None and formula.is_3d and rounds_fit
+        and not relax) else ()
     scatter = mode == 'REPROJECT' and cache_frame is not None and cache_frame.warm and not cache_frame.static
     # The inner loop's switches are compiled variants, not per-step tests.
     loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL',
-                refine=settings.refine_steps > 0)
+                refine=settings.refine_steps > 0, relax=relax)
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

@@ -49,9 +49,9 @@ def _params_info():
 
 
 @_compiled_once
-def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine):
+def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax):
     import gpu
-    assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine)
+    assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
@@ -102,7 +102,7 @@ def trace_shader(key):
     """The compiled trace shader of a frame_plan.ShaderKey (fractal, stage,
     temporal-cache mode, baked SDF, compute round): shaders.trace_source;
     each variant is compiled once."""
-    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds, key.secant, key.eps_pixel, key.refine)
+    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds, key.secant, key.eps_pixel, key.refine, key.relax)
 
 
 @_compiled_once

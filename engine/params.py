@@ -25,7 +25,7 @@ SHADING_CODES = {'SEED': 0, 'LIT': 1, 'HEATMAP': 2}
 # named by fractals.pack).
 USER_FLOATS = (("hit_epsilon", "Hit Epsilon"), ("epsilon_pixels", "Pixel Fraction"), ("step_scale", "Step Scale"),
                ("view_distance", "View Distance"), ("ao_strength", "Ambient Occlusion"),
-               ("heatmap_scale", "Heat Map Scale"), ("ambient", "Ambient"), ("secant_reach", "Secant Reach"), ("refine_pixels", "Refine Epsilon"),
+               ("heatmap_scale", "Heat Map Scale"), ("ambient", "Ambient"), ("secant_reach", "Secant Reach"), ("refine_pixels", "Refine Epsilon"), ("relaxation", "Over-Relaxation"),
                ("fog_density", "Fog Density"), ("light_direction", "Key Light"),
                ("cache_threshold", "Invalidation Threshold"), ("cache_underestimate", "Underestimate"),
                ("reproject_margin", "Margin"))
@@ -140,7 +140,7 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         'shade': (settings.ao_strength, settings.heatmap_scale, settings.ambient, settings.secant_reach),
         'resolution': (view.width, view.height, bake_voxel, settings.refine_pixels),
         'bound': (bounding_radius(settings, view) if options.current.bound_ball and not bake_voxel else 0.0,
-                  0.0, 0.0, 0.0),
+                  settings.relaxation, 0.0, 0.0),
         'iparams': (settings.max_steps, settings.refine_steps,
                     1 if settings.epsilon_mode == 'PIXEL' else 0, 1 if view.ortho else 0),
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,

@@ -132,6 +132,12 @@ class FractalTracerSceneSettings:
                     "jump to where the last two estimates extrapolate to zero and take it as the hit only if the "
                     "estimate there is below the epsilon (a hit the plain trace would also find); otherwise step "
                     "on as usual. Same termination rule, fewer steps")
+    relaxation: FloatProperty(
+        name="Over-Relaxation", default=1.0, min=1.0, max=1.95,
+        description="Step this many times the estimate while the last two unbounding spheres overlap, back to "
+                    "plain steps where they part (Keinert et al. 2014): fewer steps on the way to a surface, "
+                    "never past it. 1: off. Used only for formulas whose estimate is negative inside (Hall of "
+                    "Pillars, Menger, Sierpinski); not with Secant Finish or Compact Rays")
     refine_steps: IntProperty(
         name="Refine Steps", default=0, min=0, max=64,
         description="After the hit test passes, keep stepping towards the surface (each step safe, as the trace's) "

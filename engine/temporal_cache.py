@@ -16,7 +16,7 @@ from .. import fractals
 # (fractals.surface_props: the fractal and its spec's parameters).
 TRACE_SETTINGS = (
     "max_steps", "hit_epsilon", "epsilon_mode", "epsilon_pixels", "step_scale", "view_distance", "float32_guard",
-    "secant_finish", "secant_reach", "refine_steps", "refine_pixels", "cache_mode", "cache_history",
+    "secant_finish", "secant_reach", "refine_steps", "refine_pixels", "relaxation", "cache_mode", "cache_history",
 )
 
 

@@ -25,6 +25,9 @@ Spec names (a module):
   VIEW_GROUP    prefix of its gallery keys (default PREFIX)
   VIEWS         (dict(name, eye, front[, up][, label][, parameters]), ...)
   HYBRID_DE     'LOG' or 'LINEAR' when it offers <prefix>_iterate() to hybrids
+  SIGNED_DE     True where the estimate is negative inside the solid, so an
+                over-relaxed step that lands inside is caught (Over-Relaxation
+                is used only then)
   MEMBERS       True for a formula that calls the hybrid members (hybrid.py)
   bound(v)      radius of a ball about the origin holding the whole surface,
                 or None (v: {parameter name: value})
@@ -133,6 +136,7 @@ class Formula:
         if self.hybrid_de and get("step") is None:
             raise SpecError("%s: a hybrid member (HYBRID_DE) needs its numpy step(z, dr, c, v)" % name)
         self.members = bool(get("MEMBERS", False))
+        self.signed_de = bool(get("SIGNED_DE", False))
         self._bound = get("bound")
         self._de = get("de")
         self._inside = get("inside")

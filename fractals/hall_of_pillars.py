@@ -18,6 +18,8 @@ PARAMETERS = (
     dict(name="iterations", type='INT', label="DE Iterations", default=12, min=1, max=64, group="Detail",
          description="Fold iterations per distance estimate"),
 )
+# Over-relaxation may be used: max(rxy - 4, -l z / 4) is negative inside the pillars.
+SIGNED_DE = True
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0)
 VIEW_GROUP = "hall_of_pillars"
 

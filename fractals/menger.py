@@ -17,6 +17,8 @@ PARAMETERS = (
          description="Levels of the sponge resolved"),
 )
 HYBRID_DE = 'LINEAR'
+# Over-relaxation may be used: the unit box's distance is negative inside.
+SIGNED_DE = True
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=32.0)
 VIEWS = (
     dict(name="overview", eye=(2.2, 1.9, 2.6), front=(-0.58, -0.5, -0.64), label="Menger Sponge: overview"),

@@ -22,6 +22,8 @@ PARAMETERS = (
          description="Levels of the IFS resolved"),
 )
 HYBRID_DE = 'LINEAR'
+# Over-relaxation may be used: |z| - |offset| is negative inside the offset's ball.
+SIGNED_DE = True
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=32.0)
 VIEWS = (
     dict(name="overview", eye=(2.1, 1.0, 3.2), front=(-0.55, -0.25, -0.8), label="Sierpinski: overview"),

@@ -75,7 +75,7 @@ CACHE_DEFINES = {'SEED': ("ACCEL_CACHE_SEED",), 'REPROJECT': ("ACCEL_CACHE_REPRO
 ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")}
 
 
-def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False):
+def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False, relax=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
@@ -112,6 +112,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
         a.defines.append("FT_EPS_PIXEL")
     if refine:
         a.defines.append("FT_REFINE")
+    if relax:
+        a.defines.append("FT_RELAX")
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

@@ -12,7 +12,7 @@ struct FractalParams {
   vec4 light;      /* xyz: unit direction towards the key light, w: fog density */
   vec4 shade;      /* x: AO strength, y: heat-map steps for full scale, z: ambient, w: secant reach in pixel footprints */
   vec4 resolution; /* xy: image size in pixels (bake: 512 x bricks), z: bake voxel size, w: refine epsilon in pixel footprints */
-  vec4 bound;      /* x: radius of a ball about the origin outside which no ray hits (0: none), yzw: unused */
+  vec4 bound;      /* x: radius of a ball about the origin outside which no ray hits (0: none), y: over-relaxation, zw: unused */
   ivec4 iparams;   /* x: max steps, y: refine steps (0: off), z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
   ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, z: 1 for the secant finish, w: unused */
   /* Temporal cache: the previous frame's camera and the rule's constants. */

@@ -217,15 +217,38 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
   if (m.t >= ray.t_max && m.i <= max_steps && m.i < i_stop) {
     return true;
   }
+#ifdef FT_RELAX
+  /* Over-relaxation (Keinert et al. 2014): step omega x the estimate while
+   * the spheres of the last two points overlap (nothing between them); where
+   * they part, go back to the last point's own sphere and plain steps. */
+  float omega = P.bound.y;
+#endif
   for (; m.i <= max_steps && m.i < i_stop; m.i++) {
     vec3 p = ray.origin + ray.dir * m.t;
     m.t_last = m.t;
     float d = fractal_de(p);
     m.steps += 1.0;
     float t_here = m.t;
+#ifdef FT_RELAX
+    if (omega > 1.0 && m.d_prev < 1e30 && d * step_scale + m.d_prev < m.t - m.t_prev) {
+      omega = 1.0;
+      m.t = m.t_prev + m.d_prev;
+      if (m.t >= ray.t_max) {
+        return true;
+      }
+      continue;
+    }
+    m.t_prev = m.t;
+    m.d_prev = d * step_scale;
+    m.t += omega * d * step_scale;
+#else
     m.t += d * step_scale;
+#endif
     if (d < ft_hit_epsilon(p, m.t)) {
       m.status = 1.0;
+#ifdef FT_RELAX
+      m.t = t_here + d * step_scale; /* the hit as a plain step reports it */
+#endif
 #ifdef FT_REFINE
       ft_refine(ray, m, d, step_scale);
 #endif

@@ -54,3 +54,40 @@ def test_refine_steps_bring_hits_onto_the_surface(scene, view, de, vd):
         # than a footprint behind the converged one.
         assert (err <= 1.0).mean() >= 0.99, "%s refine %d: hits behind the surface" % (view, steps)
     assert within[32] >= within[0] + 0.05 or within[32] >= 0.97, within
+
+
+@pytest.mark.parametrize("view,de,vd", [
+    ("hall_of_pillars/default", ref.pillars_de, 24000.0),
+    ("hall_of_pillars/intricate_geometry", ref.pillars_de, 24000.0),
+])
+def test_over_relaxation_saves_steps_and_never_steps_past_the_surface(scene, view, de, vd):
+    """Keinert's over-relaxation with its fallback: fewer DE evaluations on
+    the MSc rules, no hit/miss changes, and no hit behind the converged
+    surface (a fallback for every step whose spheres part)."""
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    depth_ref, hit_ref = _converged(view, de, vd)
+    fp = pixel_footprint(scene)
+    plain = render_passes(scene, "plain")
+    scene.fractal_tracer.relaxation = 1.5
+    relaxed = render_passes(scene, "relaxed")
+    assert relaxed["Steps"][..., 0].mean() < 0.95 * plain["Steps"][..., 0].mean()
+    hit = relaxed["Depth"][..., 0] < 1e9
+    assert ((plain["Depth"][..., 0] < 1e9) != hit).mean() <= 0.005
+    both = hit & hit_ref
+    err = (relaxed["Depth"][..., 0] - depth_ref)[both] / (depth_ref[both] * fp)
+    assert (err <= 1.0).mean() >= 0.99, "hits behind the surface"
+
+
+def test_over_relaxation_is_not_used_where_the_estimate_is_unsigned(scene, ft):
+    """The Mandelbulb's estimate is positive inside much of its solid: a
+    relaxed step landing there would go on (8 % of the bottleneck view's hits
+    up to 17 footprints behind the surface when it was allowed). The frame
+    is traced exactly as without it."""
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/bottleneck")
+    plain = render_passes(scene, "plain")
+    scene.fractal_tracer.relaxation = 1.5
+    relaxed = render_passes(scene, "relaxed")
+    assert np.array_equal(plain["Steps"], relaxed["Steps"])

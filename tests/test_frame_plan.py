@@ -8,7 +8,8 @@ import pytest
 
 def _settings(**kw):
     base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
-                compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE', refine_steps=0)
+                compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE', refine_steps=0,
+                relaxation=1.0)
     base.update(kw)
     return SimpleNamespace(**base)
 

@@ -109,7 +109,7 @@ class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
     preset_defines = ["s = bpy.context.scene.fractal_tracer"]
     preset_values = ["s.epsilon_mode", "s.hit_epsilon", "s.epsilon_pixels", "s.max_steps", "s.step_scale",
                      "s.view_distance", "s.float32_guard", "s.secant_finish", "s.secant_reach",
-                     "s.refine_steps", "s.refine_pixels"]
+                     "s.refine_steps", "s.refine_pixels", "s.relaxation"]
 
 
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
@@ -139,6 +139,9 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         sub = row.row()
         sub.active = s.secant_finish
         sub.prop(s, "secant_reach", text="Reach")
+        row = layout.row()
+        row.active = not s.secant_finish and not s.compact_rays and fractals.registry().of(s).signed_de
+        row.prop(s, "relaxation")
         row = layout.row(heading="Refine Hits")
         row.prop(s, "refine_steps", text="Steps")
         sub = row.row()
