@@ -24,8 +24,9 @@ class FrameStats:
     """What one traced frame cost."""
 
     def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None,
-                 grid_bytes=0, rounds=1, batch=1):
+                 grid_bytes=0, rounds=1, batch=1, tiles=1):
         self.ms = ms
+        self.tiles = tiles  # final frames past options.tile_size are traced in tiles
         self.batch = batch  # traces per fence: ms is one trace's share of them
         self.rounds = rounds  # dispatches of the trace (engine/rounds.py)
         # None (SDF off), 'on', or why the bake was not used this frame.
@@ -48,6 +49,8 @@ class FrameStats:
             text += " | sdf %s" % self.sdf
         if self.rounds > 1:
             text += " | %d rounds" % self.rounds
+        if self.tiles > 1:
+            text += " | %d tiles" % self.tiles
         return text
 
 
@@ -131,13 +134,18 @@ class DrawCore:
         self.last_stats = None
 
     # -- GPU objects owned by this consumer ------------------------------------
-    def _ensure(self, width, height):
+    @staticmethod
+    def check_size(width, height):
+        """Refuse, before anything is allocated, a frame the GPU cannot hold
+        as one image (the driver would fail, or worse)."""
         import gpu
         limit = gpu.capabilities.max_texture_size_get()
         if max(width, height) > limit:
-            # Refused before allocating: the driver would fail, or worse.
             raise ValueError("Resolution %dx%d is larger than this GPU's largest image (%d pixels a side): lower "
                              "the resolution or its %% scale" % (width, height, limit))
+
+    def _ensure(self, width, height):
+        import gpu
         if self._size != (width, height):
             self._textures = tuple(gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in PASS_SLOTS)
             self._size = (width, height)
@@ -199,6 +207,7 @@ class DrawCore:
         identical traces before the fence and times one of them: the GPU's
         work alone (engine/frame_plan.py says when a temporal cache may)."""
         import gpu
+        self.check_size(view.width, view.height)
         mode = frame_plan.cache_mode(settings)
         frame = None
         if mode is None:

@@ -6,7 +6,7 @@ import numpy as np
 from . import camera, metrics, perf_log
 from .. import fractals
 from . import frame_plan, options
-from .core import DrawCore
+from .core import DrawCore, FrameStats
 
 STEPS_PASS = "Steps"
 
@@ -62,71 +62,86 @@ class FinalRender:
             self.log = perf_log.PerfLog.for_scene(scene)
             for _ in range(0 if cached else settings.log_warmup):
                 self.core.trace(settings, view, need_normals=need_normals)
+        side = options.current.tile_size
+        if not cached and self.log is None and max(width, height) > side:
+            tiles = [(x, y, min(side, width - x), min(side, height - y))
+                     for y in range(0, height, side) for x in range(0, width, side)]
+        else:
+            tiles = [(0, 0, width, height)]
         count = settings.log_repeats if (self.log and not cached) else 1
         # With a cache each frame is traced once, and so is its reference;
         # the core batches a cached frame only where that is the same trace
         # (a still camera, warm): the log records what it did.
         batch = settings.log_batch if self.log else 1
-        repeats = [self.core.trace(settings, view, need_normals=need_normals, batch=batch) for _ in range(count)]
-        stats = repeats[-1]
-        if engine.test_break():
-            return
-        # The info pass was read by the trace (its stats): it goes into the
-        # Steps pass first and is let go; then the image passes are read one
-        # at a time into the render result, so a frame holds about one pass
-        # beside Blender's own result (8192^2: 1 GB a pass).
-        keep = options.current.keep_last_frame
-        info = self.core.take_info()
-        passes = {}
-        reference = artefacts = None
-        if self.log is not None and settings.log_reference:
-            if self.reference is None:
-                self.reference = DrawCore()
-            reference = self.reference.trace(metrics.WithoutAcceleration(settings), view, need_normals=need_normals,
-                                             batch=stats.batch)
-            artefacts = metrics.artefact_rate(self.reference.info, info, view.footprint(), view.ortho)
-        warnings = self.warnings(settings, view, info)
-
+        keep = options.current.keep_last_frame and len(tiles) == 1
         engine.add_pass(STEPS_PASS, 1, "X")
-        result = engine.begin_result(0, 0, width, height)
-        try:
-            layer = result.layers[0]
-            layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(info[..., 0]).reshape(-1))
-            if keep:
-                passes['info'] = info
+        counts, evaluations, ms, passes = [0, 0, 0], 0.0, 0.0, {}
+        repeats = reference = artefacts = stats = None
+        for n, (x0, y0, w, h) in enumerate(tiles):
+            tile = view if len(tiles) == 1 else view.tile(x0, y0, w, h)
+            repeats = [self.core.trace(settings, tile, need_normals=need_normals, batch=batch) for _ in range(count)]
+            stats = repeats[-1]
+            if engine.test_break():
+                return None
+            info = self.core.take_info()
+            if self.log is not None and settings.log_reference:
+                if self.reference is None:
+                    self.reference = DrawCore()
+                reference = self.reference.trace(metrics.WithoutAcceleration(settings), tile,
+                                                 need_normals=need_normals, batch=stats.batch)
+                artefacts = metrics.artefact_rate(self.reference.info, info, view.footprint(), view.ortho)
+            counts = [a + b for a, b in zip(counts, metrics.status_counts(info))]
+            evaluations += stats.mean_evaluations * w * h
+            ms += stats.ms
+            result = engine.begin_result(x0, y0, w, h)
+            try:
+                self._write(result.layers[0], view_layer, info, passes if keep else None)
+            finally:
+                engine.end_result(result)
             del info
-            colour = self.core.read_pass('colour')
-            layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
-            if keep:
-                passes['colour'] = colour
-            del colour
-            if view_layer.use_pass_z or view_layer.use_pass_normal or keep:
-                geom = self.core.read_pass('geom')
-                if view_layer.use_pass_z:
-                    layer.passes["Depth"].rect.foreach_set(np.ascontiguousarray(geom[..., 3]).reshape(-1))
-                if view_layer.use_pass_normal:
-                    layer.passes["Normal"].rect.foreach_set(np.ascontiguousarray(geom[..., :3]).reshape(-1))
-                if keep:
-                    passes['geom'] = geom
-                del geom
-        finally:
-            engine.end_result(result)
+            engine.update_progress((n + 1) / len(tiles))
+        if len(tiles) > 1:
+            stats = FrameStats(ms, evaluations / (width * height), width, height, stats.backend, stats.cache,
+                               stats.gpu_bytes, stats.sdf, stats.grid_bytes, stats.rounds, 1, tiles=len(tiles))
         global last_frame
+        # A tiled frame keeps its stats, not its passes (the point of tiles).
         last_frame = (scene.frame_current, stats, passes) if options.current.keep_last_frame else None
         if self.log is not None:
             self.log.write(scene.frame_current, settings, repeats, reference, artefacts)
         if stats.sdf and stats.sdf != "on":
             engine.report({'WARNING'}, "Fractal Tracer: baked SDF %s" % stats.sdf)
-        for warning in warnings:
+        for warning in self.warnings(settings, view, counts):
             engine.report({'WARNING'}, "Fractal Tracer: " + warning)
         engine.update_progress(1.0)
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
 
+    def _write(self, layer, view_layer, info, keep):
+        """The passes of the last trace into a render result's layer. The
+        info pass goes into Steps first and is let go; then the image passes
+        are read one at a time, so a frame (or tile) holds about one pass
+        beside Blender's own result. keep: a dict to keep them in (tests)."""
+        layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(info[..., 0]).reshape(-1))
+        if keep is not None:
+            keep['info'] = info
+        colour = self.core.read_pass('colour')
+        layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
+        if keep is not None:
+            keep['colour'] = colour
+        del colour
+        if view_layer.use_pass_z or view_layer.use_pass_normal or keep is not None:
+            geom = self.core.read_pass('geom')
+            if view_layer.use_pass_z:
+                layer.passes["Depth"].rect.foreach_set(np.ascontiguousarray(geom[..., 3]).reshape(-1))
+            if view_layer.use_pass_normal:
+                layer.passes["Normal"].rect.foreach_set(np.ascontiguousarray(geom[..., :3]).reshape(-1))
+            if keep is not None:
+                keep['geom'] = geom
+
     @staticmethod
-    def warnings(settings, view, info):
+    def warnings(settings, view, counts):
         from .core import eye_inside
-        return metrics.frame_warnings(settings, info, eye_inside(settings, view),
+        return metrics.frame_warnings(settings, counts, eye_inside(settings, view),
                                       fractals.registry().of(settings).label)
 
     def free(self):

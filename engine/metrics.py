@@ -29,21 +29,27 @@ def artefact_rate(reference_info, info, footprint, ortho=False):
     return float(((ref_hit != hit) | off).mean())
 
 
-def frame_warnings(settings, info, eye_inside, label):
+def status_counts(info):
+    """(pixels, hits, out of steps) of an info pass (z: status 0 miss, 1 hit,
+    2 out of steps): what frame_warnings needs, summed over tiles."""
+    status = info[..., 2]
+    return int(status.size), int((status > 0).sum()), int((status == 2).sum())
+
+
+def frame_warnings(settings, counts, eye_inside, label):
     """What a user must hear about a frame that looks fine but is not, or
     looks wrong for a reason of the settings (a render report's warnings).
 
-    info: the frame's (H, W, 4) info pass (z: status 0 miss, 1 hit, 2 out of
-    steps); eye_inside: the float64 DE says the camera is inside the set;
-    label: the formula's name."""
+    counts: status_counts of the frame; eye_inside: the float64 DE says the
+    camera is inside the set; label: the formula's name."""
     out = []
+    pixels, hits, out_of_steps = counts
     if eye_inside:
         out.append("the camera is inside the %s: every ray hits at once (move the camera out)" % label)
-    status = info[..., 2]
-    if status.size and (status == 2).mean() > 0.5:
+    if pixels and out_of_steps > 0.5 * pixels:
         out.append("%d%% of rays ran out of Max Steps (%d) before a hit or the View Distance: raise Max Steps "
-                   "or the Epsilon" % (round(100 * (status == 2).mean()), settings.max_steps))
-    if status.size and not (status > 0).any() and not eye_inside:
+                   "or the Epsilon" % (round(100.0 * out_of_steps / pixels), settings.max_steps))
+    if pixels and not hits and not eye_inside:
         out.append("no ray hit the %s within View Distance %g: the frame shows only the background"
                    % (label, settings.view_distance))
     return out

@@ -26,6 +26,10 @@ class TraceOptions:
     # Keep the last final-render frame's passes in engine/final.py last_frame
     # (the benchmarks and tests read them); off, no frame outlives its render.
     keep_last_frame: bool = False
+    # A final frame wider or taller than this is traced and written in tiles
+    # of this side (no temporal cache, no performance log): the GPU images and
+    # each pass read back are a tile's, not the frame's (8192^2: 1 GB a pass).
+    tile_size: int = 2048
 
     def __post_init__(self):
         if any(int(b) < 1 for b in self.round_budgets):

@@ -79,6 +79,16 @@ class View:
             frustum = (1.0 / p[0][0], 1.0 / p[1][1], p[0][2] / p[0][0], p[1][2] / p[1][1])
         return cls(w[:3, 3], w[:3, 0], w[:3, 1], -w[:3, 2], frustum, clip_start, clip_end, ortho, width, height)
 
+    def tile(self, x0, y0, width, height):
+        """The same camera over the pixels [x0, x0 + width) x [y0, y0 + height)
+        of this view (y0 from the bottom row, as the render result's tiles):
+        its frustum narrowed to the tile, the rays exactly the full frame's."""
+        sx, sy, ox, oy = self.frustum
+        tx = (sx * width / self.width, sy * height / self.height,
+              ox + sx * ((2.0 * x0 + width) / self.width - 1.0), oy + sy * ((2.0 * y0 + height) / self.height - 1.0))
+        return View(self.eye, self.right, self.up, self.forward, tx, self.clip_start, self.clip_end, self.ortho,
+                    width, height)
+
     def footprint(self):
         """Size of one pixel: radians (perspective) or world units (orthographic)."""
         return 2.0 * self.frustum[1] / self.height

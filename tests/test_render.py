@@ -187,12 +187,37 @@ def test_no_frame_outlives_its_render_by_default(scene, ft):
     assert ft.engine.final.last_frame is not None
 
 
-def test_a_resolution_the_gpu_cannot_hold_is_refused_with_a_message(scene, ft):
-    """Wider than the GPU's largest texture: refused before allocating, with
-    the size and the limit (a thin strip keeps the test's memory small)."""
+def test_a_resolution_the_gpu_cannot_hold_is_tiled_or_refused(scene, ft):
+    """Wider than the GPU's largest texture: a final frame is traced in tiles
+    (a thin strip keeps the test's memory small); where it cannot be tiled
+    (the temporal cache needs the whole frame) it is refused before
+    allocating, with the size and the limit."""
     from helpers import in_gpu_context
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     limit = in_gpu_context(scene, lambda _dg: __import__("gpu").capabilities.max_texture_size_get())
     scene.render.resolution_x, scene.render.resolution_y = limit + 8, 4
+    bpy.ops.render.render()
+    assert ft.engine.final.last_frame[1].tiles > 1
+    scene.fractal_tracer.acceleration = 'TEMPORAL_CACHE'
     with pytest.raises(RuntimeError, match=r"larger than this GPU's largest image \(%d pixels a side\)" % limit):
         bpy.ops.render.render()
+
+
+def test_tiled_frame_equals_the_whole_frame(scene, ft):
+    """Past options.tile_size a final frame is traced and written tile by
+    tile (memory): the same rays, the same image."""
+    vl = scene.view_layers[0]
+    vl.use_pass_z = vl.use_pass_normal = True
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.fractal_tracer.shading = 'LIT'
+    whole = render_passes(scene, "whole")
+    with ft.engine.options.using(tile_size=24):  # 64x36: 3 x 2 tiles, uneven at the edges
+        tiled = render_passes(scene, "tiled")
+    assert np.array_equal(hit_mask(whole), hit_mask(tiled))
+    assert (whole["Steps"] == tiled["Steps"]).mean() > 0.995
+    both = hit_mask(whole)
+    assert np.allclose(whole["Depth"][..., 0][both], tiled["Depth"][..., 0][both], rtol=1e-4)
+    # A ray's direction may differ in its last bit (the tile's frustum), and
+    # a step more or less shifts the step occlusion by 1/Max Steps.
+    diff = np.abs(whole["Combined"] - tiled["Combined"])
+    assert diff.mean() < 1e-4 and diff.max() < 0.01

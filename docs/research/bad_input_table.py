@@ -68,7 +68,9 @@ def render_case(scene):
         return str(ex).strip(), "none (refused)"
     msg = "; ".join(line.strip() for line in out["text"].splitlines() if "Fractal Tracer:" in line) or "(none)"
     _f, stats, passes = FT.engine.final.last_frame
-    info = passes["info"]
+    info = passes.get("info")
+    if info is None:  # a tiled frame keeps its stats only
+        return msg, "tiled: %.1f DE/px" % stats.mean_evaluations
     hits = float((info[..., 2] > 0).mean())
     depth = passes.get("geom")
     neg = "" if depth is None else ", no negative depth" if (depth[..., 3] >= 0).all() else ", NEGATIVE depths"
@@ -194,10 +196,19 @@ def _():
     return render_case(scene)
 
 
-@case("resolution wider than the GPU's largest image")
+@case("resolution wider than the GPU's largest image (traced in tiles)")
 def _():
     scene, s = fresh()
     scene.render.resolution_x, scene.render.resolution_y = 16392, 4
+    msg, image = render_case(scene)
+    return msg, image + " (%d tiles)" % FT.engine.final.last_frame[1].tiles if FT.engine.final.last_frame else image
+
+
+@case("the same with the temporal cache (needs the whole frame)")
+def _():
+    scene, s = fresh()
+    scene.render.resolution_x, scene.render.resolution_y = 16392, 4
+    s.acceleration = 'TEMPORAL_CACHE'
     return render_case(scene)
 
 
