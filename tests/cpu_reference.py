@@ -34,15 +34,16 @@ def pillars_de(p, fold=2.0, iterations=12):
     z = p[:, [0, 2, 1]].copy()
     scale = np.full(len(p), max(0.1, fold - 1.0))
     size = np.array([1.0, 1.0, 1.3])
-    for _ in range(iterations):
-        z = fold * np.clip(z, -size, size) - z
-        r2 = np.maximum(np.einsum("ij,ij->i", z, z), 1e-300)
-        k = np.maximum(fold / r2, 0.027)
-        z *= k[:, None]
-        scale *= k
-    l = np.hypot(z[:, 0], z[:, 1])
-    rxy = np.maximum(l - 4.0, -(l * z[:, 2]) / 4.0)
-    return rxy / np.abs(scale)
+    with np.errstate(over="ignore", invalid="ignore"):  # extreme folds overflow: inf/nan, as float32 does
+        for _ in range(iterations):
+            z = fold * np.clip(z, -size, size) - z
+            r2 = np.maximum(np.einsum("ij,ij->i", z, z), 1e-300)
+            k = np.maximum(fold / r2, 0.027)
+            z *= k[:, None]
+            scale *= k
+        l = np.hypot(z[:, 0], z[:, 1])
+        rxy = np.maximum(l - 4.0, -(l * z[:, 2]) / 4.0)
+        return rxy / np.abs(scale)
 
 
 def seed_rays(eye, front, width, height, up=(0.0, 1.0, 0.0)):

@@ -57,19 +57,8 @@ def extra_formula(tmp_path, monkeypatch):
     addon_utils.enable(MODULE)
 
 
-def _fresh_scene(tmp_path):
-    bpy.ops.wm.read_homefile(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = 'FRACTAL_TRACER'
-    sc.render.resolution_x, sc.render.resolution_y = 48, 27
-    sc.render.resolution_percentage = 100
-    sc.view_settings.view_transform = 'Standard'
-    sc.render.filepath = str(tmp_path / "render")
-    return sc
-
-
-def test_a_formula_from_a_folder_is_a_whole_formula(extra_formula, tmp_path, ft):
-    scene = _fresh_scene(tmp_path)
+def test_a_formula_from_a_folder_is_a_whole_formula(extra_formula, scene, tmp_path, ft):
+    # `scene` comes after the extension was enabled again with the folder.
     s = scene.fractal_tracer
     # Its enum item, properties with the spec's names and ranges.
     items = {i.identifier: i.name for i in s.bl_rna.properties["fractal"].enum_items}

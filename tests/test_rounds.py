@@ -97,7 +97,8 @@ def test_rounds_fall_back_to_one_pass_where_the_lists_do_not_fit(scene, ft, roun
     assert ft.engine.final.last_frame[1].rounds > 1
     limit = ft.engine.rounds.max_texture_size
     scene.render.resolution_y = limit // 2 + 8
-    bpy.ops.render.render()
+    with ft.engine.options.using(tile_size=limit):  # one whole frame, not tiles
+        bpy.ops.render.render()
     _frame, stats, passes = ft.engine.final.last_frame
     assert stats.rounds == 1 and stats.height == limit // 2 + 8
     assert (passes["info"][..., 2] == 1).mean() > 0.05
