@@ -69,8 +69,10 @@ def main(argv=None):
     ap.set_defaults(resolution=(96, 54))
     ap.add_argument("--candidates", nargs="+", default=["Draft", "Preview", "Final", "Reference", "MSc Report"],
                     help="quality presets (presets/quality/NAME.py)")
-    ap.add_argument("--refine", type=int, nargs="+", default=[0], help="Refine Steps to try with each preset")
-    ap.add_argument("--relax", type=float, nargs="+", default=[1.0], help="Over-Relaxation factors to try")
+    ap.add_argument("--refine", type=int, nargs="+", default=[None],
+                    help="Refine Steps to try with each preset (default: the preset's)")
+    ap.add_argument("--relax", type=float, nargs="+", default=[None],
+                    help="Over-Relaxation factors to try (default: the preset's)")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
     bpy, ft, scene, user = measure.start("ft-accuracy-")
@@ -90,17 +92,20 @@ def main(argv=None):
             bpy.ops.script.execute_preset(
                 filepath=os.path.join(measure.session.ROOT, "presets", "quality", name + ".py"),
                 menu_idname="FRACTAL_TRACER_MT_quality_presets")
-            s.shading, s.refine_steps, s.relaxation = 'SEED', refine, relax
+            s.shading = 'SEED'
+            if refine is not None:
+                s.refine_steps = refine
+            if relax is not None:
+                s.relaxation = relax
             _lo, ms, _hi, stats, passes = measure.fenced(bpy, ft, scene, 0, 1, user)
-            row = dict(view=key, preset=name, refine_steps=refine, relaxation=relax,
-                   de_per_px=round(stats.mean_evaluations, 3),
-                       width=w, height=h, renderer=measure.renderer(),
+            row = dict(view=key, preset=name, refine_steps=s.refine_steps, relaxation=s.relaxation,
+                       de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
                        reference_hit_share=round(float(hit_ref.mean()), 4))
             row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, passes["info"], footprint).items()})
             rows.append(row)
             print("%-36s %-11s refine %2d relax %.2f  DE/px %7.2f  flips %6.2f%%  within a footprint %6.2f%%  "
-                  "p99 %7.2f fp" % (key, name, refine, relax, row["de_per_px"], 100 * row["flips"], 100 * row["within_footprint"],
-                     row["p99_footprints"]), flush=True)
+                  "p99 %7.2f fp" % (key, name, s.refine_steps, s.relaxation, row["de_per_px"], 100 * row["flips"],
+                                    100 * row["within_footprint"], row["p99_footprints"]), flush=True)
     measure.write_csv(args.csv, rows)
     print("wrote", args.csv)
 

@@ -4,7 +4,7 @@ measured against a Reference render of the same view.
     .venv/bin/python bench/quality_bench.py --resolution 320 180
     .venv/bin/python bench/quality_bench.py --candidates Seed Preview Final   # the shipped presets
 
-For each view: the Reference (pixel-footprint epsilon 0.05, 5000 steps) and
+For each view: the Reference preset (converged: absolute 1e-5, 5000 steps) and
 each candidate are rendered through the engine; a row holds fenced ms, DE
 evaluations per pixel, the artefact rate (hit/miss flips plus distances off
 by more than one pixel footprint), PSNR of Combined, and the candidate's
@@ -19,7 +19,9 @@ import numpy as np
 
 import measure
 
-REFERENCE = dict(epsilon_mode='PIXEL', epsilon_pixels=0.05, max_steps=5000, float32_guard=True, step_scale=1.0)
+# Every candidate is measured against the converged Reference preset
+# (presets/quality/Reference.py: absolute 1e-5, 5000 steps, the float32
+# guard), which `python -m bench accuracy` validates against float64.
 SWEEP = {
     "seed": None,  # the seed's rules, set by the seed view operator
     "abs1e-4_guard": dict(epsilon_mode='ABSOLUTE', hit_epsilon=1e-4, float32_guard=True),
@@ -73,7 +75,7 @@ def main(argv=None):
         return med, st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
 
     for view in views:
-        ref_ms, ref_de, ref, v = render(REFERENCE)
+        ref_ms, ref_de, ref, v = render(preset_path("Reference"))
         seed_de = None
         for name, values in candidates.items():
             ms, de, p, _v = render(values)

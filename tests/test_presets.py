@@ -11,7 +11,7 @@ def _preset(ft, name):
 
 
 @pytest.mark.parametrize("name,mode,steps", [("Draft", 'PIXEL', 150), ("Preview", 'PIXEL', 400),
-                                             ("Final", 'PIXEL', 999), ("Reference", 'PIXEL', 5000),
+                                             ("Final", 'PIXEL', 999), ("Reference", 'ABSOLUTE', 5000),
                                              ("MSc Report", 'ABSOLUTE', 999)])
 def test_shipped_preset_applies(scene, ft, name, mode, steps):
     bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
