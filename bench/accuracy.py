@@ -9,7 +9,9 @@ report's loop, absolute epsilon 1e-5, 5000 steps, no float32 anywhere) is
 the converged surface; each candidate renders through the engine and is
 measured against it: hit/miss flips, the share of pixels both hit whose ray
 distance lies within one pixel footprint of the converged one, and the 99th
-percentile of that error in footprints. DE evaluations per pixel are
+percentile of that error in footprints; and against the converged GPU
+render (the Reference preset, Lit shading): PSNR of Combined and the angle
+between normals. DE evaluations per pixel are
 hardware independent; times only mean something from a GPU (views bench)."""
 
 import argparse
@@ -50,6 +52,19 @@ def float64_trace(formula, values, view, width, height, view_distance, epsilon=1
     return t.reshape(height, width), hit.reshape(height, width)
 
 
+def image_measures(ref, passes):
+    """Against the converged Reference render with the same (Lit) shading:
+    PSNR of Combined, and the angle between normals where both hit
+    (degrees, mean and 99th percentile)."""
+    a, b = np.clip(ref["colour"][..., :3], 0, 1), np.clip(passes["colour"][..., :3], 0, 1)
+    mse = float(np.mean((a - b) ** 2))
+    both = (ref["info"][..., 2] > 0) & (passes["info"][..., 2] > 0)
+    cos = np.clip(np.sum(ref["geom"][..., :3] * passes["geom"][..., :3], axis=-1), -1.0, 1.0)[both]
+    angle = np.degrees(np.arccos(cos)) if cos.size else np.zeros(1)
+    return dict(psnr=float("inf") if mse == 0 else 10.0 * np.log10(1.0 / mse),
+                normal_mean_deg=float(angle.mean()), normal_p99_deg=float(np.percentile(angle, 99)))
+
+
 def measures(t_ref, hit_ref, info, footprint):
     """Flips, share within one footprint, p99 error in footprints (info: the
     engine's pass, bottom row first)."""
@@ -87,12 +102,19 @@ def main(argv=None):
         s = scene.fractal_tracer
         t_ref, hit_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
         footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
+        # The converged GPU image, Lit (normals on), for the image measures.
+        bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality",
+                                                            "Reference.py"),
+                                      menu_idname="FRACTAL_TRACER_MT_quality_presets")
+        s.shading = 'LIT'
+        _lo, _ms, _hi, _st, ref_passes = measure.fenced(bpy, ft, scene, 0, 1, user)
+        ref_passes = {k: v_.copy() for k, v_ in ref_passes.items()}
         for name, refine, relax in [(n, r, x) for n in args.candidates for r in args.refine for x in args.relax]:
             bpy.ops.fractal_tracer.gallery_view(view=key)
             bpy.ops.script.execute_preset(
                 filepath=os.path.join(measure.session.ROOT, "presets", "quality", name + ".py"),
                 menu_idname="FRACTAL_TRACER_MT_quality_presets")
-            s.shading = 'SEED'
+            s.shading = 'LIT'
             if refine is not None:
                 s.refine_steps = refine
             if relax is not None:
@@ -102,10 +124,13 @@ def main(argv=None):
                        de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
                        reference_hit_share=round(float(hit_ref.mean()), 4))
             row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, passes["info"], footprint).items()})
+            row.update({k: round(val, 3) for k, val in image_measures(ref_passes, passes).items()})
             rows.append(row)
-            print("%-36s %-11s refine %2d relax %.2f  DE/px %7.2f  flips %6.2f%%  within a footprint %6.2f%%  "
-                  "p99 %7.2f fp" % (key, name, s.refine_steps, s.relaxation, row["de_per_px"], 100 * row["flips"],
-                                    100 * row["within_footprint"], row["p99_footprints"]), flush=True)
+            print("%-34s %-10s refine %2d relax %.2f  DE/px %7.2f  flips %5.2f%%  within a footprint %6.2f%%  "
+                  "p99 %6.2f fp  PSNR %5.1f  normals %5.2f/%5.1f deg" % (
+                      key, name, s.refine_steps, s.relaxation, row["de_per_px"], 100 * row["flips"],
+                      100 * row["within_footprint"], row["p99_footprints"], row["psnr"], row["normal_mean_deg"],
+                      row["normal_p99_deg"]), flush=True)
     measure.write_csv(args.csv, rows)
     print("wrote", args.csv)
 
