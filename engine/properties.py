@@ -193,6 +193,13 @@ class FractalTracerSceneSettings:
                     "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
                     "cache is batched only on a warm frame of a still camera")
 
+    viewport_pixel_size: EnumProperty(
+        name="Pixel Size", default='AUTO', options=set(),
+        items=(('AUTO', "Automatic", "While the view moves, the largest pixels that keep the last full frame's "
+                "time under a 60th of a second; full resolution once still"),
+               ('1', "1x", "Always full resolution"), ('2', "2x", "Pixels of 2x2 while the view moves"),
+               ('4', "4x", "Pixels of 4x4 while the view moves"), ('8', "8x", "Pixels of 8x8 while the view moves")),
+        description="Viewport resolution while the view moves (as BlendLuxCore's); full resolution once it stops")
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE',
                                update=lambda self, context: _bake_setting_changed())
     backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')

@@ -76,3 +76,16 @@ def test_inner_loop_switches_are_compiled_variants(ft):
     src = ft.shaders.trace_source('MANDELBULB', 'COMPUTE', secant=True, eps_pixel=True)
     assert {"FT_SECANT", "FT_EPS_PIXEL"} <= set(src.defines)
     assert not {"FT_SECANT", "FT_EPS_PIXEL"} & set(ft.shaders.trace_source('MANDELBULB', 'COMPUTE').defines)
+
+
+def test_viewport_pixel_size(ft):
+    """Full resolution when still; while moving the setting's size, or the
+    smallest that brings the last full frame's time under a 60th of a second."""
+    size = ft.engine.viewport.pixel_size
+    assert size('AUTO', False, 500.0) == 1 and size('4', False, 500.0) == 1
+    assert size('4', True, 1.0) == 4 and size('1', True, 500.0) == 1
+    assert size('AUTO', True, 10.0) == 1          # fast enough at full resolution
+    assert size('AUTO', True, 40.0) == 2          # 40 / 4 = 10 ms
+    assert size('AUTO', True, 200.0) == 4         # 200 / 16 = 12.5 ms
+    assert size('AUTO', True, 5000.0) == 8        # as coarse as it goes
+    assert size('AUTO', True, None) == 1          # no full frame yet

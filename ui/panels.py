@@ -158,6 +158,7 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
             else:
                 col.prop(s, "reproject_margin")
                 col.prop(s, "reproject_dilation")
+        layout.prop(s, "viewport_pixel_size")
         layout.prop(s, "backend")
         row = layout.row()
         row.active = s.backend == 'COMPUTE' and s.acceleration != 'TEMPORAL_CACHE'

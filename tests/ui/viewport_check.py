@@ -250,6 +250,7 @@ def walk():
     r3d = area.spaces.active.region_3d
     STATE["walk_from"] = r3d.view_matrix.inverted().translation.copy()
     STATE["walk_draws"] = ft().engine.viewport.draw_count
+    STATE["walk_sizes"] = dict(ft().engine.viewport.pixel_sizes_drawn)
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.view3d.walk('INVOKE_DEFAULT')
     x, y = region.x + region.width // 2, region.y + region.height // 2
@@ -278,6 +279,26 @@ def after_walk():
     draws = ft().engine.viewport.draw_count - STATE["walk_draws"]
     capture("viewport_walked")
     check("walk_navigation_draws", moved > 1e-3 and draws >= 3, "moved %.4f, %d draws while walking" % (moved, draws))
+    # Pixel Size (Automatic): llvmpipe's full frames are slow, so while
+    # walking it draws coarser pixels, and full resolution once still.
+    sizes = ft().engine.viewport.pixel_sizes_drawn
+    coarse = sum(n for s, n in sizes.items() if s > 1) - sum(n for s, n in STATE["walk_sizes"].items() if s > 1)
+    STATE["after_walk_draws"] = ft().engine.viewport.draw_count
+    wait_draws(2, lambda: step(check_still_full)())
+    STATE["walk_coarse"] = coarse
+
+
+def check_still_full():
+    stats = ft().engine.viewport.last_stats
+    window, area, region = view3d()
+    full = stats is not None and (stats.width, stats.height) == (region.width, region.height)
+    check("pixel_size_while_moving", STATE["walk_coarse"] > 0 and full,
+          "%d coarse draws while walking; still: %dx%d" % (STATE["walk_coarse"], stats.width, stats.height))
+    key_view()
+
+
+def key_view():
+    window, area, region = view3d()
     # Key Current View: the scene camera keyed where the viewport is.
     scene = bpy.context.scene
     scene.frame_set(7)
