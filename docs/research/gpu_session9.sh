@@ -18,6 +18,8 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
+# QUICK=1: the ten MSc views only and two views at the other sizes (a short lease).
+if [ "${QUICK:-}" = 1 ]; then NEW=""; fi
 mkdir -p /tmp/old && tar xf .c6/old.tar -C /tmp/old
 echo "== old (200594b) 1280x720" | tee -a "$OUT/bench.log"
 (cd /tmp/old && $PY bench/bench.py --resolution 1280 720 --batch 16 --frames 10 --warm-seconds 0.5 \
@@ -26,6 +28,8 @@ echo "== new, bare reference, 1280x720" | tee -a "$OUT/bench.log"
 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 --warm-seconds 0.5 \
    --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
 echo "== new, bare reference, 640x360 and 3840x2160" | tee -a "$OUT/bench.log"
-$PY bench/views.py --views mandelbulb/default hall_of_pillars/default hall_of_pillars/simple_geometry \
+SIZES_VIEWS="mandelbulb/default hall_of_pillars/default hall_of_pillars/simple_geometry"
+[ "${QUICK:-}" = 1 ] && SIZES_VIEWS="mandelbulb/default hall_of_pillars/default"
+$PY bench/views.py --views $SIZES_VIEWS \
    --resolutions 640 360 3840 2160 --batch 16 --frames 8 --warm-seconds 0.5 \
    --csv "$OUT/gpu_views_bare_sizes.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
