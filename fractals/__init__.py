@@ -24,6 +24,8 @@ Spec names (a module):
                 view_distance)
   VIEW_GROUP    prefix of its gallery keys (default PREFIX)
   VIEWS         (dict(name, eye, front[, up][, label][, parameters]), ...)
+  REPORT_VIEWS  instead of VIEWS: a group of the MSc report's views in
+                data/seed-scenes.json ('mandelbulb', 'hall_of_pillars')
   HYBRID_DE     'LOG' or 'LINEAR' when it offers <prefix>_iterate() to hybrids
   SIGNED_DE     True where the estimate is negative inside the solid, so an
                 over-relaxed step that lands inside is caught (Over-Relaxation
@@ -132,6 +134,8 @@ class Formula:
         self.termination = dict(get("TERMINATION", {}))
         self.view_group = get("VIEW_GROUP", self.prefix)
         self.views = tuple(dict(v) for v in get("VIEWS", ()))
+        if get("REPORT_VIEWS"):
+            self.views += report_views(get("REPORT_VIEWS"), self.label)
         self.hybrid_de = get("HYBRID_DE")
         if self.hybrid_de and get("step") is None:
             raise SpecError("%s: a hybrid member (HYBRID_DE) needs its numpy step(z, dr, c, v)" % name)
@@ -200,6 +204,18 @@ class Formula:
 
     def view_keys(self):
         return ["%s/%s" % (self.view_group, v["name"]) for v in self.views]
+
+
+REPORT_DATA = os.path.join(os.path.dirname(BUILTIN_DIR), "data", "seed-scenes.json")
+
+
+def report_views(group, label):
+    """The MSc report's views of one group, as gallery views."""
+    import json
+    with open(REPORT_DATA, encoding="utf-8") as f:
+        views = json.load(f)["views"][group]
+    return tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]),
+                      label="MSc Report: %s %s" % (label, v["name"].replace("_", " "))) for v in views)
 
 
 class Registry:

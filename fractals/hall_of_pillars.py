@@ -2,9 +2,6 @@
 Dave Hoskins), with its size clamp (1, 1, 1.3) and k floor 0.027 fixed; the
 Pseudo-Kleinian formula opens those up."""
 
-import json
-import os
-
 import numpy as np
 
 ID = 'HALL_OF_PILLARS'
@@ -22,12 +19,8 @@ PARAMETERS = (
 SIGNED_DE = True
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0)
 VIEW_GROUP = "hall_of_pillars"
-
-_DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "seed-scenes.json")
-with open(_DATA, encoding="utf-8") as _f:
-    VIEWS = tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]),
-                       label="MSc Report: Hall of Pillars " + v["name"].replace("_", " "))
-                  for v in json.load(_f)["views"]["hall_of_pillars"])
+# Its views are the MSc report's (data/seed-scenes.json), read by the registry.
+REPORT_VIEWS = "hall_of_pillars"
 
 
 def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_floor=0.027):

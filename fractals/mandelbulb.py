@@ -1,9 +1,6 @@
 """Mandelbulb: White and Nylander's power-n bulb, the MSc report's formula
 (its figure 4.2) and distance estimator 0.5 log(r) r / dr."""
 
-import json
-import os
-
 import numpy as np
 
 ID = 'MANDELBULB'
@@ -22,12 +19,8 @@ PARAMETERS = (
 HYBRID_DE = 'LOG'
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=256.0)
 VIEW_GROUP = "mandelbulb"
-
-_DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "seed-scenes.json")
-with open(_DATA, encoding="utf-8") as _f:
-    VIEWS = tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]),
-                       label="MSc Report: Mandelbulb " + v["name"].replace("_", " "))
-                  for v in json.load(_f)["views"]["mandelbulb"])
+# Its views are the MSc report's (data/seed-scenes.json), read by the registry.
+REPORT_VIEWS = "mandelbulb"
 
 
 def radius(power, escape):

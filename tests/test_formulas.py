@@ -181,5 +181,13 @@ def test_still_camera_cache_is_exact(scene, ft, fid):
     for _f, _stats, passes in frames:
         assert np.array_equal(passes["info"][..., 2] > 0, plain["info"][..., 2] > 0)
         assert np.allclose(passes["info"][..., 1], plain["info"][..., 1], rtol=1e-5, atol=1e-6)
-    # A parameter change invalidates the cache: the next frame is cold.
-    assert formula.prop(formula.params[0]) in ft.fractals.surface_props(s)
+    # A change of the formula's first shape parameter invalidates the cache:
+    # the frame it is keyed to starts cold again.
+    param = next(p for p in formula.params if p.type in ('FLOAT', 'VECTOR'))
+    prop = formula.prop(param)
+    old = getattr(s, prop)
+    s.keyframe_insert(prop, frame=2)
+    setattr(s, prop, tuple(x * 0.99 for x in old) if param.type == 'VECTOR' else old * 0.99 + 0.001)
+    s.keyframe_insert(prop, frame=3)
+    states = [f[1].cache.split()[-1] for f in render_animation_frames(scene, ft)]
+    assert states == ["cold", "warm", "cold"], states
