@@ -4,14 +4,7 @@
 # the benchmarks given as arguments (each a bench/*.py command line), writing
 # CSVs and logs to $OUT.
 set -uo pipefail
-if [ ! -x /root/py/py311/bin/python3.11 ]; then
-  for f in /root/debs/*.deb; do dpkg -x "$f" /; done; ldconfig
-  mkdir -p /root/py && cat /root/bundle/part* | zstd -d -q | tar xf - -C /root/py
-fi
-export LD_LIBRARY_PATH=/root/py/py311/lib PYTHONHOME=/root/py/py311 \
-  __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-PY=/root/py/py311/bin/python3.11
-nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$OUT/gpu.txt" 2>&1
+source "$(dirname "$0")/./gpu_env.sh"
 for cmd in "$@"; do
   name=$(echo "$cmd" | awk '{print $1}' | xargs basename | sed 's/\.py$//')
   echo "== $cmd" | tee -a "$OUT/bench.log"

@@ -4,14 +4,7 @@
 # (commit 200594b, carried as .c6/old.tar) at 1280x720, same machine, same run.
 #   run: bash docs/research/gpu_session9.sh   (on the lent machine, after the bundle)
 set -uo pipefail
-if [ ! -x /root/py/py311/bin/python3.11 ]; then
-  for f in /root/debs/*.deb; do dpkg -x "$f" /; done; ldconfig
-  mkdir -p /root/py && cat /root/bundle/part* | zstd -d -q | tar xf - -C /root/py
-fi
-export LD_LIBRARY_PATH=/root/py/py311/lib PYTHONHOME=/root/py/py311 \
-  __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-PY=/root/py/py311/bin/python3.11
-nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$OUT/gpu.txt" 2>&1
+source "$(dirname "$0")/../../tools/gpu_env.sh"
 quiet() { grep -v -E "EGL|leaked|nanobind|Fra:|Saved|Info: |STATUS"; }
 REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb/bottleneck hall_of_pillars/default
  hall_of_pillars/large_hall hall_of_pillars/bottleneck_corridor hall_of_pillars/intricate_geometry
