@@ -17,11 +17,6 @@ W, H = 96, 54
 PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
 
 
-@pytest.fixture
-def ball(ft):
-    yield ft.engine.params
-
-
 def _frame(ft, scene, on):
     with ft.engine.options.using(bound_ball=on):
         bpy.ops.render.render()
@@ -72,13 +67,13 @@ def _setup(scene, power, escape, iterations, preset, far):
 
 
 @pytest.mark.parametrize("power, escape, iterations, preset, far", CASES)
-def test_no_hit_outside_the_ball(scene, ft, ball, power, escape, iterations, preset, far):
+def test_no_hit_outside_the_ball(scene, ft, power, escape, iterations, preset, far):
     s = _setup(scene, power, escape, iterations, preset, far)
     cut_stats, cut = _frame(ft, scene, True)
     full_stats, full = _frame(ft, scene, False)
     points, view = _hit_points(ft, scene, full["info"])
     assert len(points) > 0.05 * W * H, "nothing to compare: the fractal is not in view"
-    radius = ball.bounding_radius(s, view)
+    radius = ft.engine.params.bounding_radius(s, view)
     assert np.linalg.norm(points, axis=1).max() < radius
     # A march that starts at the ball samples other points along the ray:
     # where the estimate is poor (few iterations, power 2, the escape radius
@@ -91,7 +86,7 @@ def test_no_hit_outside_the_ball(scene, ft, ball, power, escape, iterations, pre
     assert cut_stats.mean_evaluations < 0.9 * full_stats.mean_evaluations
 
 
-def test_far_camera_sees_the_mandelbulb(scene, ft, ball):
+def test_far_camera_sees_the_mandelbulb(scene, ft):
     """Escaped at once, the Mandelbulb's estimate 0.5 r log r / dr outgrows
     the distance past r ~ 5: from 26 units away the uncut first step leapt
     past the whole fractal and the frame came out empty. Cut to the ball,
