@@ -22,15 +22,17 @@ import measure
 # Every candidate is measured against the converged Reference preset
 # (presets/quality/Reference.py: absolute 1e-5, 5000 steps, the float32
 # guard), which `python -m bench accuracy` validates against float64.
+# The sweep the presets are chosen from: the pixel-footprint epsilon against
+# Refine Steps (the finish that keeps depth close where the DE underestimates).
 SWEEP = {
     "seed": None,  # the seed's rules, set by the seed view operator
     "abs1e-4_guard": dict(epsilon_mode='ABSOLUTE', hit_epsilon=1e-4, float32_guard=True),
-    "abs1e-3_guard": dict(epsilon_mode='ABSOLUTE', hit_epsilon=1e-3, float32_guard=True),
 }
-for px in (0.25, 0.5, 1.0, 2.0):
-    for steps in (100, 250, 999):
-        SWEEP["pixel%g_steps%d" % (px, steps)] = dict(epsilon_mode='PIXEL', epsilon_pixels=px, max_steps=steps,
-                                                       float32_guard=True)
+for px in (0.5, 1.0, 2.0):
+    for refine in (0, 8, 32):
+        SWEEP["pixel%g_refine%d" % (px, refine)] = dict(
+            epsilon_mode='PIXEL', epsilon_pixels=px, max_steps=400, float32_guard=True, secant_finish=False,
+            refine_steps=refine)
 
 
 def preset_path(name):
@@ -44,9 +46,10 @@ def psnr(a, b):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    measure.add_common(ap, "quality.csv", frames=3)
+    measure.add_common(ap, "quality.csv", frames=3, batch=1)
     ap.add_argument("--candidates", nargs="*", default=None,
-                    help="preset names (presets/quality/*.py); default: the built-in sweep")
+                    help="sweep points or preset names (presets/quality/*.py); default: the sweep and the "
+                         "shipped presets")
     ap.add_argument("--plot", default=os.path.join("bench", "results", "pareto.png"))
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
@@ -54,7 +57,12 @@ def main(argv=None):
     bpy, ft, scene, user = measure.start("ft-quality-")
     views = measure.gallery_views(ft, args.views)
     # A shipped preset runs through Blender's preset operator, as in the menu.
-    candidates = ({n: preset_path(n) for n in args.candidates} if args.candidates else SWEEP)
+    names = args.candidates or list(SWEEP) + ["Draft", "Preview", "Final", "MSc Report"]
+    candidates = {n: SWEEP[n] if n in SWEEP else preset_path(n) for n in names}
+    for n, path in candidates.items():
+        if isinstance(path, str) and not os.path.exists(path):
+            ap.error("--candidates: %r is neither a sweep point (%s) nor a preset in presets/quality"
+                     % (n, ", ".join(SWEEP)))
     metrics = ft.engine.metrics
     rows = []
 
@@ -69,7 +77,7 @@ def main(argv=None):
         else:
             for k, v in (values or {}).items():
                 setattr(s, k, v)
-        _lo, med, _hi, st, passes = measure.fenced(bpy, ft, scene, 1, args.frames, user)
+        _lo, med, _hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user, batch=args.batch)
         view_obj = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                            *args.resolution)
         return med, st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
@@ -82,18 +90,22 @@ def main(argv=None):
             if name.lower() in ("seed", "msc report"):
                 seed_de = de
             flips, off = metrics.error_rates(ref["info"], p["info"], v.footprint(), v.ortho)
+            within, p99 = metrics.depth_agreement(ref["info"], p["info"], v.footprint(), v.ortho)
             row = dict(view=view, candidate=name, ms=round(ms, 3), de_per_px=round(de, 3),
                        artefact_rate=round(flips + off, 6), hit_flip_rate=round(flips, 6),
-                       depth_off_rate=round(off, 6),
+                       depth_off_rate=round(off, 6), within_footprint=round(within, 5),
+                       p99_footprints=round(p99, 3),
                        psnr=round(psnr(ref["colour"][..., :3], p["colour"][..., :3]), 2),
                        reference_de_per_px=round(ref_de, 3), renderer=measure.renderer())
             rows.append(row)
         for r in rows:
             if r["view"] == view:
                 r["cost_vs_seed"] = round(r["de_per_px"] / seed_de, 4) if seed_de else ""
-                print("%-36s %-20s DE/px %7.2f  (x%.2f of seed)  ms %8.2f  flips %.3f%%  depth off %.3f%%  "
-                      "PSNR %6.2f" % (view, r["candidate"], r["de_per_px"], r["cost_vs_seed"] or 0, r["ms"],
-                                      100 * r["hit_flip_rate"], 100 * r["depth_off_rate"], r["psnr"]), flush=True)
+                print("%-36s %-20s DE/px %7.2f  (x%.2f of seed)  ms %8.3f  flips %.3f%%  within a footprint "
+                      "%6.2f%%  p99 %6.2f fp  PSNR %6.2f" % (
+                          view, r["candidate"], r["de_per_px"], r["cost_vs_seed"] or 0, r["ms"],
+                          100 * r["hit_flip_rate"], 100 * r["within_footprint"], r["p99_footprints"], r["psnr"]),
+                      flush=True)
 
     measure.write_csv(args.csv, rows)
     try:

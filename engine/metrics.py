@@ -15,6 +15,19 @@ def error_rates(reference_info, info, footprint, ortho=False):
     return float((ref_hit != hit).mean()), float(off.mean())
 
 
+def depth_agreement(reference_info, info, footprint, ortho=False):
+    """(share of both-hit pixels whose ray distance lies within one pixel
+    footprint of the reference's, 99th percentile of that error in
+    footprints): the accuracy issue's depth measure."""
+    both = (reference_info[..., 2] > 0) & (info[..., 2] > 0)
+    if not both.any():
+        return 1.0, 0.0
+    t_ref, t = reference_info[..., 1][both], info[..., 1][both]
+    tol = np.full(t_ref.shape, footprint) if ortho else np.maximum(t_ref * footprint, 1e-7)
+    err = np.abs(t - t_ref) / tol
+    return float((err <= 1.0).mean()), float(np.percentile(err, 99))
+
+
 def artefact_rate(reference_info, info, footprint, ortho=False):
     """Share of pixels whose hit/miss differs from the reference or whose ray
     distance is off by more than one pixel footprint.
