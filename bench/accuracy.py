@@ -15,7 +15,6 @@ between normals. DE evaluations per pixel are
 hardware independent; times only mean something from a GPU (views bench)."""
 
 import argparse
-import os
 
 import numpy as np
 
@@ -83,13 +82,14 @@ def main(argv=None):
     measure.add_common(ap, "accuracy.csv")
     ap.set_defaults(resolution=(96, 54))
     ap.add_argument("--candidates", nargs="+", default=["Draft", "Preview", "Final", "Reference", "MSc Report"],
-                    help="quality presets (presets/quality/NAME.py)")
+                    help="quality presets (presets/quality/NAME.py) or sweep points (%s)" % ", ".join(measure.SWEEP))
     ap.add_argument("--refine", type=int, nargs="+", default=[None],
                     help="Refine Steps to try with each preset (default: the preset's)")
     ap.add_argument("--relax", type=float, nargs="+", default=[None],
                     help="Over-Relaxation factors to try (default: the preset's)")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
+    measure.check_candidates(ap, args.candidates)
     bpy, ft, scene, user = measure.start("ft-accuracy-")
     views = measure.gallery_views(ft, args.views)
     w, h = args.resolution
@@ -103,17 +103,13 @@ def main(argv=None):
         t_ref, hit_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
         footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
         # The converged GPU image, Lit (normals on), for the image measures.
-        bpy.ops.script.execute_preset(filepath=os.path.join(measure.session.ROOT, "presets", "quality",
-                                                            "Reference.py"),
-                                      menu_idname="FRACTAL_TRACER_MT_quality_presets")
+        measure.apply_candidate(bpy, scene, "Reference")
         s.shading = 'LIT'
         _lo, _ms, _hi, _st, ref_passes = measure.fenced(bpy, ft, scene, 0, 1, user)
         ref_passes = {k: v_.copy() for k, v_ in ref_passes.items()}
         for name, refine, relax in [(n, r, x) for n in args.candidates for r in args.refine for x in args.relax]:
             bpy.ops.fractal_tracer.gallery_view(view=key)
-            bpy.ops.script.execute_preset(
-                filepath=os.path.join(measure.session.ROOT, "presets", "quality", name + ".py"),
-                menu_idname="FRACTAL_TRACER_MT_quality_presets")
+            measure.apply_candidate(bpy, scene, name)
             s.shading = 'LIT'
             if refine is not None:
                 s.refine_steps = refine

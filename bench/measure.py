@@ -48,6 +48,40 @@ def gallery_views(ft, keys=None):
     return [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
 
 
+# Quality candidates the speed-accuracy benches share: the shipped presets
+# (presets/quality/NAME.py, applied through Blender's preset operator, as in
+# the menu) and the sweep the presets are chosen from: the pixel-footprint
+# epsilon against Refine Steps, the finish that keeps depth close where the
+# DE underestimates ("seed": the gallery view's own MSc rules).
+SWEEP = {"seed": {}, "abs1e-4_guard": dict(epsilon_mode='ABSOLUTE', hit_epsilon=1e-4, float32_guard=True)}
+for _px in (0.25, 0.5, 1.0, 2.0):
+    for _refine in (0, 8, 32, 64):
+        SWEEP["pixel%g_refine%d" % (_px, _refine)] = dict(
+            epsilon_mode='PIXEL', epsilon_pixels=_px, max_steps=400, float32_guard=True, secant_finish=False,
+            refine_steps=_refine, refine_pixels=0.02, relaxation=1.0)
+PRESETS = ("Draft", "Preview", "Final", "MSc Report")
+
+
+def preset_path(name):
+    return os.path.join(session.ROOT, "presets", "quality", name + ".py")
+
+
+def check_candidates(ap, names):
+    for n in names:
+        if n not in SWEEP and not os.path.exists(preset_path(n)):
+            ap.error("--candidates: %r is neither a sweep point (%s) nor a preset in presets/quality"
+                     % (n, ", ".join(SWEEP)))
+
+
+def apply_candidate(bpy, scene, name):
+    """Set the scene's quality settings to a sweep point or a shipped preset."""
+    if name in SWEEP:
+        for k, v in SWEEP[name].items():
+            setattr(scene.fractal_tracer, k, v)
+    else:
+        bpy.ops.script.execute_preset(filepath=preset_path(name), menu_idname="FRACTAL_TRACER_MT_quality_presets")
+
+
 def start(prefix):
     """(bpy, extension package, scene, scratch folder), engine selected."""
     user = tempfile.mkdtemp(prefix=prefix)

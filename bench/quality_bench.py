@@ -19,26 +19,6 @@ import numpy as np
 
 import measure
 
-# Every candidate is measured against the converged Reference preset
-# (presets/quality/Reference.py: absolute 1e-5, 5000 steps, the float32
-# guard), which `python -m bench accuracy` validates against float64.
-# The sweep the presets are chosen from: the pixel-footprint epsilon against
-# Refine Steps (the finish that keeps depth close where the DE underestimates).
-SWEEP = {
-    "seed": None,  # the seed's rules, set by the seed view operator
-    "abs1e-4_guard": dict(epsilon_mode='ABSOLUTE', hit_epsilon=1e-4, float32_guard=True),
-}
-for px in (0.5, 1.0, 2.0):
-    for refine in (0, 8, 32):
-        SWEEP["pixel%g_refine%d" % (px, refine)] = dict(
-            epsilon_mode='PIXEL', epsilon_pixels=px, max_steps=400, float32_guard=True, secant_finish=False,
-            refine_steps=refine)
-
-
-def preset_path(name):
-    return os.path.join(measure.session.ROOT, "presets", "quality", name + ".py")
-
-
 def psnr(a, b):
     mse = float(np.mean((np.clip(a, 0, 1) - np.clip(b, 0, 1)) ** 2))
     return float("inf") if mse == 0 else 10 * math.log10(1.0 / mse)
@@ -57,36 +37,28 @@ def main(argv=None):
     bpy, ft, scene, user = measure.start("ft-quality-")
     views = measure.gallery_views(ft, args.views)
     # A shipped preset runs through Blender's preset operator, as in the menu.
-    names = args.candidates or list(SWEEP) + ["Draft", "Preview", "Final", "MSc Report"]
-    candidates = {n: SWEEP[n] if n in SWEEP else preset_path(n) for n in names}
-    for n, path in candidates.items():
-        if isinstance(path, str) and not os.path.exists(path):
-            ap.error("--candidates: %r is neither a sweep point (%s) nor a preset in presets/quality"
-                     % (n, ", ".join(SWEEP)))
+    names = args.candidates or list(measure.SWEEP) + list(measure.PRESETS)
+    measure.check_candidates(ap, names)
     metrics = ft.engine.metrics
     rows = []
 
-    def render(values):
+    def render(name):
         bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer
         s.shading = 'SEED'
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
-        if isinstance(values, str):
-            bpy.ops.script.execute_preset(filepath=values, menu_idname="FRACTAL_TRACER_MT_quality_presets")
-        else:
-            for k, v in (values or {}).items():
-                setattr(s, k, v)
+        measure.apply_candidate(bpy, scene, name)
         _lo, med, _hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user, batch=args.batch)
         view_obj = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                            *args.resolution)
         return med, st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
 
     for view in views:
-        ref_ms, ref_de, ref, v = render(preset_path("Reference"))
+        ref_ms, ref_de, ref, v = render("Reference")
         seed_de = None
-        for name, values in candidates.items():
-            ms, de, p, _v = render(values)
+        for name in names:
+            ms, de, p, _v = render(name)
             if name.lower() in ("seed", "msc report"):
                 seed_de = de
             flips, off = metrics.error_rates(ref["info"], p["info"], v.footprint(), v.ortho)

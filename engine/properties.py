@@ -71,6 +71,8 @@ def apply_reference_rules(settings, fractal=None):
     settings.step_scale = 1.0
     settings.float32_guard = False
     settings.secant_finish = False
+    settings.refine_steps = 0
+    settings.relaxation = 1.0
     for name, value in formula.termination.items():
         setattr(settings, name, value)
 

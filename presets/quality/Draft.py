@@ -7,3 +7,6 @@ s.step_scale = 1.0
 s.float32_guard = True
 s.secant_finish = True
 s.secant_reach = 1.0
+s.refine_steps = 0
+s.refine_pixels = 0.02
+s.relaxation = 1.0

@@ -12,4 +12,5 @@ s.float32_guard = True
 s.secant_finish = False
 s.secant_reach = 1.0
 s.refine_steps = 0
+s.refine_pixels = 0.02
 s.relaxation = 1.0
