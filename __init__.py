@@ -7,9 +7,9 @@ import bpy
 
 from . import compat  # noqa: F401  (the version shims, as ft.compat for tools and tests)
 from .engine import gpu_resources, handlers, properties, render_engine
-from .ui import operators, panels
+from .ui import fly, operators, panels
 
-_MODULES = (properties, handlers, render_engine, operators, panels)
+_MODULES = (properties, handlers, render_engine, operators, fly, panels)
 
 
 def register():

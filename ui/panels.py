@@ -280,6 +280,7 @@ classes = (
 def draw_view_menu(self, context):
     if context.engine == ENGINE:
         self.layout.separator()
+        self.layout.operator("fractal_tracer.fly", icon='VIEW_CAMERA')
         self.layout.operator("fractal_tracer.key_current_view", icon='KEY_HLT')
 
 

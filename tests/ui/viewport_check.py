@@ -11,6 +11,7 @@ import sys
 import traceback
 
 import bpy
+from mathutils import Vector
 
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "out")
 os.makedirs(OUT, exist_ok=True)
@@ -294,6 +295,68 @@ def check_still_full():
     full = stats is not None and (stats.width, stats.height) == (region.width, region.height)
     check("pixel_size_while_moving", STATE["walk_coarse"] > 0 and full,
           "%d coarse draws while walking; still: %dx%d" % (STATE["walk_coarse"], stats.width, stats.height))
+    fractal_fly()
+
+
+def fractal_fly():
+    """Fractal Fly from the Mandelbulb's default view: W held for a second,
+    K keys the camera, Enter keeps the pose. It must move, slower than the
+    distance to the surface per second, and stay outside."""
+    window, area, region = view3d()
+    scene = bpy.context.scene
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.camera.animation_data_clear()
+    r3d = area.spaces.active.region_3d
+    r3d.view_perspective = 'PERSP'
+    cam = scene.camera.matrix_world
+    r3d.view_rotation = cam.to_quaternion()
+    r3d.view_location = cam.translation - cam.to_quaternion() @ Vector((0.0, 0.0, r3d.view_distance))
+    de = ft().fractals.cpu_de(scene.fractal_tracer)
+    STATE["fly_from"] = cam.translation.copy()
+    STATE["fly_d0"] = float(de([tuple(cam.translation)])[0])
+    x, y = region.x + region.width // 2, region.y + region.height // 2
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.fractal_tracer.fly('INVOKE_DEFAULT')
+    state = {"n": 0, "t0": None}
+
+    def press():
+        import time
+        state["n"] += 1
+        if state["n"] == 1:
+            state["t0"] = time.perf_counter()
+            window.event_simulate(type='W', value='PRESS', x=x, y=y)
+        elif state["n"] < 10:
+            pass  # W held: the operator's timer moves the view
+        elif state["n"] == 10:
+            window.event_simulate(type='K', value='PRESS', x=x, y=y)
+            window.event_simulate(type='K', value='RELEASE', x=x, y=y)
+        elif state["n"] == 11:
+            window.event_simulate(type='W', value='RELEASE', x=x, y=y)
+            window.event_simulate(type='RET', value='PRESS', x=x, y=y)
+            STATE["fly_seconds"] = time.perf_counter() - state["t0"]
+        else:
+            step(after_fly)()
+            return None
+        return 0.1
+    bpy.app.timers.register(press, first_interval=0.3)
+
+
+def after_fly():
+    window, area, region = view3d()
+    scene = bpy.context.scene
+    r3d = area.spaces.active.region_3d
+    eye = r3d.view_location + r3d.view_rotation @ Vector((0.0, 0.0, r3d.view_distance))
+    moved = (eye - STATE["fly_from"]).length
+    d_end = float(ft().fractals.cpu_de(scene.fractal_tracer)([tuple(eye)])[0])
+    cam = scene.camera
+    keyed = cam.animation_data is not None and cam.animation_data.action is not None
+    capture("viewport_fractal_fly")
+    check("fractal_fly_speed_follows_de",
+          0.0 < moved <= STATE["fly_d0"] * STATE["fly_seconds"] * 1.05 and d_end > 0.0 and keyed,
+          "moved %.4f in %.2f s from %.4f off the surface (now %.4f), camera keyed: %s"
+          % (moved, STATE["fly_seconds"], STATE["fly_d0"], d_end, keyed))
+    cam.animation_data_clear()
     key_view()
 
 
