@@ -48,7 +48,17 @@ def float64_trace(formula, values, view, width, height, view_distance, epsilon=1
         h = dist < epsilon
         hit[idx[h]] = True
         active[idx[h | (t[idx] >= view_distance)]] = False
-    return t.reshape(height, width), hit.reshape(height, width)
+    # The converged surface's normal at each hit, by central differences at
+    # half a footprint (the scale a pixel sees), for the grazing measure.
+    cos = np.ones(len(d))
+    idx = np.nonzero(hit)[0]
+    if len(idx):
+        p = o + d[idx] * t[idx, None]
+        h = np.maximum(0.5 * t[idx] / height, 1e-7)[:, None]
+        g = np.stack([de(p + h * e) - de(p - h * e) for e in np.eye(3)], axis=1)
+        n = g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-300)
+        cos[idx] = np.abs(np.sum(n * d[idx], axis=1))
+    return t.reshape(height, width), hit.reshape(height, width), cos.reshape(height, width)
 
 
 def image_measures(ref, passes):
@@ -64,17 +74,23 @@ def image_measures(ref, passes):
                 normal_mean_deg=float(angle.mean()), normal_p99_deg=float(np.percentile(angle, 99)))
 
 
-def measures(t_ref, hit_ref, info, footprint):
-    """Flips, share within one footprint, p99 error in footprints (info: the
-    engine's pass, bottom row first)."""
+def measures(t_ref, hit_ref, cos_ref, info, footprint):
+    """Flips, share within one footprint in depth along the ray, p99 of that
+    error in footprints, and the share whose hit point lies within one
+    footprint of the converged surface (the depth error times the cosine
+    between ray and normal): a grazing pixel sees the surface over a depth
+    range of a footprint / cosine, so its depth can be off by more than a
+    footprint along the ray while the point is on the surface it shows
+    (info: the engine's pass, bottom row first)."""
     info = info[::-1]
     hit = info[..., 2] > 0
     t = info[..., 1]
     both = hit & hit_ref
     err = np.abs(t - t_ref)[both] / np.maximum(t_ref[both] * footprint, 1e-9)
-    return dict(flips=float((hit != hit_ref).mean()),
+    return dict(flips=float((hit != hit_ref).mean()), out_of_steps=float((info[..., 2] == 2).mean()),
                 within_footprint=float((err <= 1.0).mean()) if both.any() else 1.0,
-                p99_footprints=float(np.percentile(err, 99)) if both.any() else 0.0)
+                p99_footprints=float(np.percentile(err, 99)) if both.any() else 0.0,
+                within_surface=float((err * cos_ref[both] <= 1.0).mean()) if both.any() else 1.0)
 
 
 def main(argv=None):
@@ -100,7 +116,7 @@ def main(argv=None):
         formula, v = ft.fractals.registry().view(key)
         bpy.ops.fractal_tracer.gallery_view(view=key)
         s = scene.fractal_tracer
-        t_ref, hit_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
+        t_ref, hit_ref, cos_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
         footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
         # The converged GPU image, Lit (normals on), for the image measures.
         measure.apply_candidate(bpy, scene, "Reference")
@@ -119,13 +135,14 @@ def main(argv=None):
             row = dict(view=key, preset=name, refine_steps=s.refine_steps, relaxation=s.relaxation,
                        de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
                        reference_hit_share=round(float(hit_ref.mean()), 4))
-            row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, passes["info"], footprint).items()})
+            row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, cos_ref, passes["info"], footprint).items()})
             row.update({k: round(val, 3) for k, val in image_measures(ref_passes, passes).items()})
             rows.append(row)
-            print("%-34s %-10s refine %2d relax %.2f  DE/px %7.2f  flips %5.2f%%  within a footprint %6.2f%%  "
-                  "p99 %6.2f fp  PSNR %5.1f  normals %5.2f/%5.1f deg" % (
+            print("%-34s %-10s refine %2d relax %.2f  DE/px %7.2f  flips %5.2f%%  within a footprint %6.2f%% "
+                  "(of the surface %6.2f%%)  p99 %6.2f fp  PSNR %5.1f  normals %5.2f/%5.1f deg" % (
                       key, name, s.refine_steps, s.relaxation, row["de_per_px"], 100 * row["flips"],
-                      100 * row["within_footprint"], row["p99_footprints"], row["psnr"], row["normal_mean_deg"],
+                      100 * row["within_footprint"], 100 * row["within_surface"], row["p99_footprints"], row["psnr"],
+                      row["normal_mean_deg"],
                       row["normal_p99_deg"]), flush=True)
     measure.write_csv(args.csv, rows)
     print("wrote", args.csv)

@@ -165,40 +165,65 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
 }
 
 #if !defined(FRACTAL_2D) && defined(FT_REFINE)
-/* Refine Steps: the hit test passed with estimate d at m.t_last; where the
- * estimate underestimates the distance, the surface lies further on. Step on
- * towards it until the estimate is below Refine Epsilon footprints or Refine
- * Steps are spent, over-relaxed (Keinert et al. 2014): steps of omega x the
- * estimate while the last two unbounding spheres overlap, so the segment
- * between them holds no surface; where they do not, go back to the last
- * safe point and plain steps (omega 1). Never past the surface. */
-#define FT_REFINE_OMEGA 1.6
-void ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
+/* Refine Steps: the hit test passed with estimate d at m.t_last. Two things
+ * can be going on, and safe steps on tell them apart:
+ * - the ray closes in on a surface the estimate underestimates (folds, IFS;
+ *   the Hall of Pillars' by 100x in places): the estimate keeps falling.
+ *   How far on the surface lies is not the estimate but where the last two
+ *   estimates extrapolate to zero (the DE-ratio test): step on until that
+ *   is below Refine Epsilon footprints, so the hit lies on the surface, not
+ *   several footprints in front of it.
+ * - the ray passes an edge within the hit test's reach (the footprint test
+ *   is a cone's, taken on a ray): the estimate rises past the hit epsilon
+ *   again, and the surface this pixel's centre ray meets lies behind. The
+ *   ray is no hit yet: return false, and the march goes on from there
+ *   (measured: the Mandelbulb's flips against a converged trace at 96x54
+ *   fall from 3.8 % to 0.4 %).
+ * Only safe steps (the estimate, a lower bound): jumps along the
+ * extrapolation passed through pillars thinner than a footprint (5 % of
+ * hits behind the surface at 48x27). Each step counts against Max Steps too.
+ * Out of Refine Steps, the hit stands. */
+bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
 {
-  float omega = FT_REFINE_OMEGA;
-  float t_prev = m.t_last;
-  float d_prev = max(d, 0.0) * step_scale;
-  float t = t_prev + omega * d_prev;
-  for (int j = 0; j < P.iparams.y; j++) {
-    if (d < P.resolution.w * ft_footprint(t_prev) || t >= ray.t_max) {
+  float t0 = m.t_last;
+  float d0 = max(d, 0.0) * step_scale;
+  float t_prev = -1.0;
+  float d_prev = 0.0;
+  for (int j = 0; j < P.iparams.y && m.i < P.iparams.x; j++) {
+    float ahead = d0;
+    if (t_prev >= 0.0 && d_prev > d0) {
+      ahead = max(d0, d0 * (t0 - t_prev) / (d_prev - d0));
+    }
+    if (ahead < P.resolution.w * ft_footprint(t0) || t0 >= ray.t_max) {
       break;
     }
-    vec3 p = ray.origin + ray.dir * t;
-    float dn = max(fractal_de(p), 0.0) * step_scale;
+    float t1 = t0 + d0;
+    vec3 p = ray.origin + ray.dir * t1;
+    float dn = fractal_de(p);
     m.steps += 1.0;
-    if (omega > 1.0 && dn + d_prev < t - t_prev) {
-      /* The spheres do not overlap: the step may have passed the surface. */
-      omega = 1.0;
-      t = t_prev + d_prev;
-      continue;
+    m.i++;
+    float dn_step = max(dn, 0.0) * step_scale;
+    if (dn >= ft_hit_epsilon(p, t1)) {
+      /* Passing by: go on marching from this (safe) point. */
+      m.status = 0.0;
+      m.t_last = t1;
+      m.t = t1 + dn_step;
+      m.t_prev = t1;
+#ifdef FT_RELAX
+      m.d_prev = dn_step;
+#else
+      m.d_prev = dn;
+#endif
+      return false;
     }
-    d = dn;
-    t_prev = t;
-    d_prev = dn;
-    t += omega * dn;
+    t_prev = t0;
+    d_prev = d0;
+    t0 = t1;
+    d0 = dn_step;
   }
-  m.t = t_prev;
-  m.t_last = t_prev;
+  m.t = t0;
+  m.t_last = t0;
+  return true;
 }
 #endif
 
@@ -250,7 +275,12 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
       m.t = t_here + d * step_scale; /* the hit as a plain step reports it */
 #endif
 #ifdef FT_REFINE
-      ft_refine(ray, m, d, step_scale);
+      if (!ft_refine(ray, m, d, step_scale)) {
+        if (m.t >= ray.t_max) {
+          return true;
+        }
+        continue;
+      }
 #endif
       return true;
     }
