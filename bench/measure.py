@@ -91,6 +91,9 @@ def start(prefix):
     import gpu_info  # noqa: F401  (records the renderer's name at the first render)
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'
+    # One sample a frame: the benches measure the trace (the samples bench
+    # sets its own counts).
+    scene.fractal_tracer.render_samples = 1
     return bpy, ft, scene, user
 
 

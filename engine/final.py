@@ -3,7 +3,7 @@ with the drawing core and write the passes into the render result."""
 
 import numpy as np
 
-from . import camera, metrics, perf_log
+from . import camera, metrics, perf_log, samples
 from .. import fractals
 from . import frame_plan, options
 from .core import DrawCore, FrameStats
@@ -34,6 +34,7 @@ class FinalRender:
     def __init__(self):
         self.core = DrawCore()
         self.reference = None  # a second core tracing without acceleration
+        self.sampler = None    # the samples after the first (no temporal cache: they are not the frame's rays)
         self.log = None
         self.bakes_read = False
 
@@ -75,6 +76,8 @@ class FinalRender:
         batch = settings.log_batch if self.log else 1
         keep = options.current.keep_last_frame and len(tiles) == 1
         engine.add_pass(STEPS_PASS, 1, "X")
+        n_samples = settings.render_samples
+        lens = samples.lens_from_camera(scene.camera) if scene.camera is not None else None
         counts, evaluations, ms, passes = [0, 0, 0], 0.0, 0.0, {}
         repeats = reference = artefacts = stats = None
         for n, (x0, y0, w, h) in enumerate(tiles):
@@ -93,12 +96,18 @@ class FinalRender:
             counts = [a + b for a, b in zip(counts, metrics.status_counts(info))]
             evaluations += stats.mean_evaluations * w * h
             ms += stats.ms
+            colour = None
+            if n_samples > 1:
+                colour = self._more_samples(engine, settings, tile, lens, n_samples, need_normals,
+                                            (n, len(tiles)))
+                if colour is None:
+                    return None
             result = engine.begin_result(x0, y0, w, h)
             try:
-                self._write(result.layers[0], view_layer, info, passes if keep else None)
+                self._write(result.layers[0], view_layer, info, colour, passes if keep else None)
             finally:
                 engine.end_result(result)
-            del info
+            del info, colour
             engine.update_progress((n + 1) / len(tiles))
         if len(tiles) > 1:
             stats = FrameStats(ms, evaluations / (width * height), width, height, stats.backend, stats.cache,
@@ -116,15 +125,38 @@ class FinalRender:
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
 
-    def _write(self, layer, view_layer, info, keep):
+    def _more_samples(self, engine, settings, view, lens, count, need_normals, tile):
+        """Combined as the mean of `count` samples (engine/samples.py): the
+        first is the core's last trace; the rest are traced by a second core
+        without the temporal cache (their rays are not the frame's, and the
+        cache must see each frame once). None if the user cancelled."""
+        mean = self.core.read_pass('colour').astype(np.float64)
+        if self.sampler is None:
+            self.sampler = DrawCore()
+        plain = samples.Uncached(settings)
+        n, tiles = tile
+        for k in range(1, count):
+            if engine.test_break():
+                return None
+            self.sampler.trace(plain, samples.sample_view(view, k, lens), need_normals=need_normals,
+                               read_info=False)
+            mean += (self.sampler.read_pass('colour') - mean) / (k + 1)
+            engine.update_progress((n + (k + 1) / count) / tiles)
+            engine.update_stats("", "Fractal Tracer | sample %d/%d" % (k + 1, count))
+        return mean.astype(np.float32)
+
+    def _write(self, layer, view_layer, info, colour, keep):
         """The passes of the last trace into a render result's layer. The
         info pass goes into Steps first and is let go; then the image passes
         are read one at a time, so a frame (or tile) holds about one pass
-        beside Blender's own result. keep: a dict to keep them in (tests)."""
+        beside Blender's own result. colour: Combined when the samples'
+        mean is it (else the trace's own); keep: a dict to keep them in
+        (tests)."""
         layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(info[..., 0]).reshape(-1))
         if keep is not None:
             keep['info'] = info
-        colour = self.core.read_pass('colour')
+        if colour is None:
+            colour = self.core.read_pass('colour')
         layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
         if keep is not None:
             keep['colour'] = colour
@@ -146,5 +178,6 @@ class FinalRender:
 
     def free(self):
         self.core.free()
-        if self.reference is not None:
-            self.reference.free()
+        for extra in (self.reference, self.sampler):
+            if extra is not None:
+                extra.free()

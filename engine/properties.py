@@ -195,6 +195,14 @@ class FractalTracerSceneSettings:
                     "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
                     "cache is batched only on a warm frame of a still camera")
 
+    render_samples: IntProperty(
+        name="Render Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
+        description="Samples per pixel of a final render: each jitters the ray within the pixel (and across the "
+                    "lens with the camera's Depth of Field) and Combined is their mean. Depth, Normal and Steps "
+                    "come from the first, centred sample, exact for compositing")
+    viewport_samples: IntProperty(
+        name="Viewport Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
+        description="Samples the viewport adds up while nothing changes, one a redraw")
     viewport_pixel_size: EnumProperty(
         name="Pixel Size", default='AUTO', options=set(),
         items=(('AUTO', "Automatic", "While the view moves, the largest pixels that keep the last full frame's "

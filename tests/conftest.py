@@ -40,7 +40,8 @@ def ft():
 
 @pytest.fixture
 def scene(tmp_path):
-    """A fresh scene, Fractal Tracer engine, small resolution, Seed shading."""
+    """A fresh scene, Fractal Tracer engine, small resolution, Seed shading,
+    one render sample."""
     bpy.ops.wm.read_homefile(use_empty=True)
     sc = bpy.context.scene
     sc.render.engine = 'FRACTAL_TRACER'
@@ -48,5 +49,8 @@ def scene(tmp_path):
     sc.render.resolution_percentage = 100
     sc.view_settings.view_transform = 'Standard'
     sc.fractal_tracer.shading = 'SEED'
+    # One sample: the tests compare the trace itself; tests/test_samples.py
+    # tests the samples' mean.
+    sc.fractal_tracer.render_samples = 1
     sc.render.filepath = str(tmp_path / "render")
     return sc

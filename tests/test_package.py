@@ -53,7 +53,8 @@ def test_only_applicable_builtin_panels_show(ft):
     odd = sorted(n for n in names if not n.startswith(prefixes) and n not in ft.ui.panels.BUILTIN_PANEL_NAMES)
     assert not odd, odd
     # Sampling, light paths, world and material panels of other engines are not ours.
-    assert not any("sampling" in n.lower() or "light" in n.lower() for n in names)
+    assert not any("sampling" in n.lower() or "light" in n.lower() for n in names
+                   if not n.startswith("RENDER_PT_fractal_tracer"))
 
 
 def test_openexr_reader_matches_blenders_openimageio(scene, tmp_path):

@@ -112,6 +112,18 @@ class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
                      "s.refine_steps", "s.refine_pixels", "s.relaxation"]
 
 
+class RENDER_PT_fractal_tracer_sampling(FractalTracerPanel, bpy.types.Panel):
+    bl_label = "Sampling"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        col = layout.column(align=True)
+        col.prop(s, "viewport_samples", text="Viewport")
+        col.prop(s, "render_samples", text="Render")
+
+
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Quality"
 
@@ -268,6 +280,7 @@ classes = (
     FRACTAL_TRACER_MT_quality_presets,
     FRACTAL_TRACER_OT_quality_preset_add,
     RENDER_PT_fractal_tracer_fractal,
+    RENDER_PT_fractal_tracer_sampling,
     RENDER_PT_fractal_tracer_quality,
     RENDER_PT_fractal_tracer_sdf,
     RENDER_PT_fractal_tracer_shading,
