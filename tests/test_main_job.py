@@ -37,12 +37,12 @@ def _render_py(*args, tmp_path):
 def test_bad_arguments_are_refused_before_blender_starts(tmp_path):
     (tmp_path / "afile").write_text("")
     proc = _render_py("--resolution", "0", "4", "--frames", "5", "1", "-o", str(tmp_path / "afile" / "x.png"),
-                      "--view", "no/such", tmp_path=tmp_path)
+                      "--view", "no/such", "--samples", "0", tmp_path=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 4 and "Traceback" not in proc.stderr, proc.stderr
+    assert len(lines) == 5 and "Traceback" not in proc.stderr, proc.stderr
     for needle in ("--resolution must be positive", "START <= END", "is a file, not a folder",
-                   "--view no/such: no such gallery view"):
+                   "--view no/such: no such gallery view", "--samples must be 1 to 4096"):
         assert any(needle in line for line in lines), (needle, lines)
     assert not (tmp_path / "user").exists(), "Blender was started for bad arguments"
     proc = _render_py("--blend", str(tmp_path / "missing.blend"), "-o", str(tmp_path / "x.tif"), tmp_path=tmp_path)

@@ -35,6 +35,8 @@ def check(args):
     w, h = args.resolution
     if w <= 0 or h <= 0:
         errors.append("--resolution must be positive, got %d %d" % (w, h))
+    if args.samples is not None and not 1 <= args.samples <= 4096:
+        errors.append("--samples must be 1 to 4096, got %d" % args.samples)
     if args.frames and args.frames[0] > args.frames[1]:
         errors.append("--frames START END needs START <= END, got %d %d" % tuple(args.frames))
     ext = os.path.splitext(args.output)[1].lower()
@@ -62,6 +64,8 @@ def main(argv=None):
     ap.add_argument("--view", default="mandelbulb/default", help="gallery view of the default scene")
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     ap.add_argument("--shading", choices=("SEED", "LIT", "HEATMAP"), default="LIT")
+    ap.add_argument("--samples", type=int, default=None,
+                    help="Render Samples (anti-aliasing, depth of field); default: the scene's (16 in a new one)")
     ap.add_argument("--frames", type=int, nargs=2, metavar=("START", "END"),
                     help="render this frame range as an animation (like blender -b -s START -e END -a); "
                          "the output path may hold #### for the frame number")
@@ -86,6 +90,9 @@ def main(argv=None):
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         scene.fractal_tracer.shading = args.shading
+
+    if args.samples is not None:
+        scene.fractal_tracer.render_samples = args.samples
 
     out = os.path.abspath(args.output)
     os.makedirs(os.path.dirname(out), exist_ok=True)
