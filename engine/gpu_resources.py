@@ -131,6 +131,20 @@ def reduce_shader():
 
 
 @_compiled_once
+def accumulate_shader():
+    """Progressive samples: one more sample into the running mean."""
+    import gpu
+    assembled = shaders.accumulate_source()
+    info = gpu.types.GPUShaderCreateInfo()
+    info.sampler(0, 'FLOAT_2D', 'sample_in')
+    info.image(0, 'RGBA32F', 'FLOAT_2D', 'accum', qualifiers={'READ', 'WRITE'})
+    info.push_constant('FLOAT', 'weight')
+    info.local_group_size(8, 8)
+    info.compute_source(assembled.source)
+    return info, assembled
+
+
+@_compiled_once
 def points_shader(fractal):
     """SDF bake: DE and inside flag at a batch of points (voxel centres, the
     sub-voxel test's points)."""

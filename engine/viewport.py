@@ -2,8 +2,9 @@
 drawing core and show the Combined image through the display shader."""
 
 from .. import fractals
-from . import camera
+from . import camera, samples
 from . import gpu_resources
+from . import params as params_mod
 from .core import DrawCore, eye_inside
 
 # Draws so far, the last one's FrameStats and the pixel sizes drawn, for
@@ -11,6 +12,7 @@ from .core import DrawCore, eye_inside
 draw_count = 0
 last_stats = None
 pixel_sizes_drawn = {}
+last_samples = (0, 0)  # (samples in the shown image, Viewport Samples)
 
 
 # A frame's time under this while the view moves: 60 frames a second.
@@ -42,8 +44,15 @@ class ViewportRender:
     def __init__(self):
         self.core = DrawCore()
         self.coarse = DrawCore()
+        self.sampler = DrawCore()  # samples after the first (no temporal cache)
         self.last_view = None
         self.full_ms = None  # the last full-resolution frame's time
+        # Progressive samples of a still view: the running mean, how many
+        # samples it holds, and what they were traced for.
+        self.accum = None
+        self.samples_done = 0
+        self.samples_key = None
+        self.first_stats = None
 
     def draw(self, engine, context, depsgraph):
         import gpu
@@ -64,19 +73,18 @@ class ViewportRender:
             engine.tag_redraw()  # once the view stops, the next draw is full resolution
         else:
             core = self.core
-        stats = core.trace(settings, view, read_info=False)
-        if size == 1:
-            self.full_ms = stats.ms
+        through_camera = context.region_data is not None and context.region_data.view_perspective == 'CAMERA'
+        texture, stats, sample_note = self._trace(engine, scene, settings, view, core, size, through_camera)
 
         shader = gpu_resources.display_shader()
         gpu.state.blend_set('ALPHA_PREMULT')
         engine.bind_display_space_shader(scene)
         shader.bind()
-        shader.uniform_sampler("image", core.colour_texture)
+        shader.uniform_sampler("image", texture)
         gpu_resources.fullscreen_batch(shader).draw(shader)
         engine.unbind_display_space_shader()
         gpu.state.blend_set('NONE')
-        text = "Fractal Tracer | " + stats.summary()
+        text = "Fractal Tracer | " + stats.summary() + sample_note
         if size > 1:
             text += " | pixel size %d while moving" % size
         if eye_inside(scene.fractal_tracer, view):
@@ -88,6 +96,55 @@ class ViewportRender:
         pixel_sizes_drawn[size] = pixel_sizes_drawn.get(size, 0) + 1
         return stats
 
+    def _trace(self, engine, scene, settings, view, core, size, through_camera):
+        """(texture to show, the frame's FrameStats, stats note). Moving: one
+        coarse sample. Still: sample 0 through the core (temporal cache and
+        all), then one more jittered sample a redraw into the running mean
+        until Viewport Samples; a view whose samples are done is shown
+        without tracing. The stats stay sample 0's: the cache's saving.
+        Depth of field only through the scene camera, as Blender's own."""
+        if size > 1 or settings.viewport_samples <= 1:
+            stats = core.trace(settings, view, read_info=False)
+            if size == 1:
+                self.full_ms = stats.ms
+            self.samples_key = None
+            return core.colour_texture, stats, ""
+        key = (bytes(params_mod.build(settings, view)), view.width, view.height)
+        if key != self.samples_key or self.accum is None:
+            stats = core.trace(settings, view, read_info=False)
+            self.full_ms = stats.ms
+            self.first_stats = stats
+            self._ensure_accum(view.width, view.height)
+            self._accumulate(core.colour_texture, 1.0)
+            self.samples_key, self.samples_done = key, 1
+        elif self.samples_done < settings.viewport_samples:
+            k = self.samples_done
+            lens = samples.lens_from_camera(scene.camera) if (through_camera and scene.camera is not None) else None
+            self.sampler.trace(samples.Uncached(settings), samples.sample_view(view, k, lens), read_info=False)
+            self._accumulate(self.sampler.colour_texture, 1.0 / (k + 1))
+            self.samples_done += 1
+        if self.samples_done < settings.viewport_samples:
+            engine.tag_redraw()  # refine while nothing changes
+        global last_samples
+        last_samples = (self.samples_done, settings.viewport_samples)
+        return self.accum, self.first_stats, " | sample %d/%d" % (self.samples_done, settings.viewport_samples)
+
+    def _ensure_accum(self, w, h):
+        import gpu
+        if self.accum is None or (self.accum.width, self.accum.height) != (w, h):
+            self.accum = gpu.types.GPUTexture((w, h), format='RGBA32F')
+
+    def _accumulate(self, texture, weight):
+        import gpu
+        sh = gpu_resources.accumulate_shader()
+        sh.bind()
+        sh.uniform_sampler('sample_in', texture)
+        sh.image('accum', self.accum)
+        sh.uniform_float('weight', weight)
+        gpu.compute.dispatch(sh, (self.accum.width + 7) // 8, (self.accum.height + 7) // 8, 1)
+
     def free(self):
         self.core.free()
         self.coarse.free()
+        self.sampler.free()
+        self.accum = None

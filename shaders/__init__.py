@@ -148,6 +148,12 @@ def reduce_source():
     return a
 
 
+def accumulate_source():
+    a = Assembled()
+    a.add("accumulate_comp.glsl")
+    return a
+
+
 def reproject_source():
     a = Assembled()
     a.add("camera_lib.glsl")

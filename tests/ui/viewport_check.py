@@ -118,6 +118,9 @@ def start():
         bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.shading = 'SEED'
+    # One sample each until the progressive check: the checks before it
+    # compare traces (viewport against F12, cache against none).
+    s.viewport_samples = s.render_samples = 1
     scene.render.resolution_x, scene.render.resolution_y = region.width, region.height
     scene.render.resolution_percentage = 100
     space = area.spaces.active
@@ -375,6 +378,37 @@ def key_view():
     cam.animation_data_clear()
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    wait_draws(2, lambda: step(progressive)())
+
+
+def progressive():
+    """Viewport Samples: a still view adds one jittered sample a redraw
+    until it has them all; silhouettes change, the rest stays."""
+    STATE["one_sample"] = capture("viewport_one_sample")
+    bpy.context.scene.fractal_tracer.viewport_samples = 8
+    state = {"waited": 0.0}
+
+    def poll():
+        vp = ft().engine.viewport
+        if vp.last_samples == (8, 8):
+            step(after_progressive)()
+            return None
+        state["waited"] += 0.2
+        if state["waited"] > 60.0:
+            check("viewport_progressive_samples", False, "samples %s after 60 s" % (vp.last_samples,))
+            step(bake_and_render)()
+            return None
+        return 0.2
+    bpy.app.timers.register(poll, first_interval=0.2)
+
+
+def after_progressive():
+    import numpy as np
+    many = capture("viewport_eight_samples")
+    delta = np.abs(many - STATE["one_sample"]).max(axis=-1)
+    changed = float((delta > 2.0 / 255.0).mean())
+    check("viewport_progressive_samples", 0.001 < changed < 0.25,
+          "8/8 samples, %.2f%% of pixels changed (the silhouettes)" % (100 * changed))
     bake_and_render()
 
 
