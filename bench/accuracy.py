@@ -5,8 +5,8 @@
         --refine 0 8 16
 
 For each view the float64 numpy trace of the formula's spec DE (the MSc
-report's loop, epsilon the smaller of 1e-5 and a thousandth of a pixel
-footprint, 5000 steps, no float32 anywhere) is the converged surface; each candidate renders through the engine and is
+report's loop, absolute epsilon 1e-5, 5000 steps, no float32 anywhere) is
+the converged surface; each candidate renders through the engine and is
 measured against it: hit/miss flips, the share of pixels both hit whose ray
 distance lies within one pixel footprint of the converged one, and the 99th
 percentile of that error in footprints; and against the converged GPU
@@ -44,10 +44,12 @@ def float64_trace(formula, values, view, width, height, view_distance, epsilon=1
         if not len(idx):
             break
         dist = de(o + d[idx] * t[idx, None])
-        # Converged against the pixel too: an absolute epsilon alone is
-        # several footprints in front of a close-up surface whose estimate
-        # underestimates (the Mandelbulb's bottleneck view at t ~ 0.02).
-        h = dist < np.minimum(epsilon, 1e-3 * t[idx] / height)
+        # An absolute epsilon: one relative to the footprint (1e-3 of it)
+        # was tried and tunnels through the Mandelbulb, whose estimate is no
+        # strict lower bound at 4 iterations (rays out of 5000 steps on the
+        # bottleneck view); 1e-5 is validated against the GPU's converged
+        # Reference (docs/accuracy.md).
+        h = dist < epsilon
         t[idx] += dist
         hit[idx[h]] = True
         active[idx[h | (t[idx] >= view_distance)]] = False
