@@ -45,10 +45,9 @@ def float64_trace(formula, values, view, width, height, view_distance, epsilon=1
             break
         dist = de(o + d[idx] * t[idx, None])
         # An absolute epsilon: one relative to the footprint (1e-3 of it)
-        # was tried and tunnels through the Mandelbulb, whose estimate is no
-        # strict lower bound at 4 iterations (rays out of 5000 steps on the
-        # bottleneck view); 1e-5 is validated against the GPU's converged
-        # Reference (docs/accuracy.md).
+        # was tried and lost a quarter of the Mandelbulb bottleneck view's
+        # hits (0.84 -> 0.63 of its pixels: out of 5000 steps, or through a
+        # surface its estimate, no strict bound at 4 iterations, oversteps).
         h = dist < epsilon
         t[idx] += dist
         hit[idx[h]] = True
