@@ -70,6 +70,66 @@ def test_view_matches_the_float64_trace(scene, fid, key):
     assert close >= 0.95, "%s: depth within a footprint on %.1f%% of hit pixels" % (key, 100 * close)
 
 
+# The Final preset against the converged float64 trace (absolute epsilon
+# 1e-5, 5000 steps: the accuracy bench's reference, docs/accuracy.md): the
+# share of both-hit pixels whose depth lies within one pixel footprint, and
+# the hit/miss flips. The targets are 99 % and 0.1 %; these are the floors
+# measured at this size (48x27, a footprint of 1/27 radian), a little below,
+# so a change that makes depths wrong fails. Where a floor is far below the
+# target the note says why: the Hall of Pillars' and Sierpinski's estimates
+# underestimate by 10-100x near the surface, and the Mandelbox's,
+# pseudo-Kleinian's and the hybrids' stay below 1e-4 over long stretches
+# near the camera (the converged depth depends on the epsilon itself there).
+FINAL_FLOORS = {  # formula: (within a footprint >=, flips <=)
+    'MANDELBULB': (0.96, 0.006), 'HALL_OF_PILLARS': (0.87, 0.01), 'JULIABULB': (0.99, 0.003),
+    'MENGER': (0.99, 0.002), 'QUATERNION_JULIA': (0.94, 0.012), 'SIERPINSKI': (0.87, 0.06),
+    'MANDELBOX': (0.0, 0.11), 'PSEUDO_KLEINIAN': (0.62, 0.21), 'HYBRID': (0.48, 0.38),
+}
+FINAL_VIEWS = [(f.id, key) for f in _registry() if f.id in FINAL_FLOORS for key in f.view_keys()]
+
+
+def _converged_de(formula, reg, view):
+    if formula.id == 'MANDELBULB':
+        v = formula.reference_values()
+        v.update(view.get("parameters") or {})
+        return lambda p: ref.mandelbulb_de(p, v["power"], v["iterations"], v["escape_radius"])
+    if formula.id == 'HALL_OF_PILLARS':
+        v = formula.reference_values()
+        v.update(view.get("parameters") or {})
+        return lambda p: ref.pillars_de(p, v["fold"], v["iterations"])
+    return _reference_de(formula, _values(formula, reg, view.get("parameters")))
+
+
+@pytest.mark.parametrize("fid,key", FINAL_VIEWS)
+def test_final_preset_against_the_converged_float64_trace(scene, fid, key):
+    reg = _registry()
+    formula, view = reg.view(key)
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    bpy.ops.script.execute_preset(
+        filepath=os.path.join(os.path.dirname(_registry_module().__file__), "presets", "quality", "Final.py"),
+        menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    passes = render_passes(scene)
+    gpu_hit, gpu_depth = hit_mask(passes), passes["Depth"][..., 0]
+    origins, dirs, f = ref.seed_rays(view["eye"], view["front"], W, H)
+    t, hit, steps = ref.sphere_trace(_converged_de(formula, reg, view), origins, dirs, max_steps=5000,
+                                     epsilon=1e-5, view_distance=formula.termination["view_distance"])
+    cpu_hit = (hit & (steps <= 5000)).reshape(H, W)
+    cpu_depth = (t * (dirs @ f)).reshape(H, W)
+    both = gpu_hit & cpu_hit
+    within = float((np.abs(gpu_depth - cpu_depth) <= cpu_depth * pixel_footprint(scene))[both].mean())
+    flips = float((gpu_hit != cpu_hit).mean())
+    floor, most = FINAL_FLOORS[fid]
+    assert within >= floor and flips <= most, "%s Final: %.1f%% within a footprint (floor %.0f%%), %.2f%% flips " \
+        "(at most %.1f%%)" % (key, 100 * within, 100 * floor, 100 * flips, 100 * most)
+
+
+def _registry_module():
+    import importlib
+    return importlib.import_module("bl_ext.user_default.fractal_tracer")
+
+
 def _lattice(formula, values, n=36):
     # The bounding ball's cube, or for a formula that fills space the cube
     # out to its first view's eye.
