@@ -107,6 +107,7 @@ def main(argv=None):
                     help="Refine Steps to try with each preset (default: the preset's)")
     ap.add_argument("--relax", type=float, nargs="+", default=[None],
                     help="Over-Relaxation factors to try (default: the preset's)")
+    ap.add_argument("--plot", default=None, help="PNG of the measured front (matplotlib)")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
     measure.check_candidates(ap, args.candidates)
@@ -150,6 +151,43 @@ def main(argv=None):
                       row["normal_p99_deg"]), flush=True)
     measure.write_csv(args.csv, rows)
     print("wrote", args.csv)
+    if args.plot:
+        plot_front(rows, args.plot, "%dx%d, %s" % (w, h, measure.renderer()))
+
+
+def plot_front(rows, path, title):
+    """The measured front: per formula, each candidate's DE evaluations
+    against the MSc rules' (mean over its views) and the worst view's share
+    of hits within a footprint."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
+        return
+    msc = {r["view"]: r["de_per_px"] for r in rows if r["preset"] == "MSc Report"}
+    families = sorted({r["view"].split("/")[0] for r in rows})
+    cols = min(len(families), 3)
+    fig, axes = plt.subplots((len(families) + cols - 1) // cols, cols, figsize=(4.2 * cols, 3.2 * len(families) / cols + 1),
+                             squeeze=False)
+    for ax, fam in zip(axes.ravel(), families):
+        for name in dict.fromkeys(r["preset"] for r in rows):
+            vr = [r for r in rows if r["preset"] == name and r["view"].split("/")[0] == fam]
+            cost = np.mean([r["de_per_px"] / msc[r["view"]] if msc else r["de_per_px"] for r in vr])
+            worst = 100 * min(r["within_footprint"] for r in vr)
+            shipped = name in measure.PRESETS or name == "Reference"
+            ax.scatter(cost, worst, c="tab:red" if shipped else "tab:blue", s=20 if shipped else 10)
+            ax.annotate(name.replace("pixel", "p").replace("_refine", " r"), (cost, worst), fontsize=6)
+        ax.set_title(fam, fontsize=8)
+        ax.set_xlabel("DE evaluations / MSc rules'" if msc else "DE evaluations / pixel", fontsize=7)
+        ax.set_ylabel("worst view: % within a footprint", fontsize=7)
+    for ax in axes.ravel()[len(families):]:
+        ax.axis("off")
+    fig.suptitle("Accuracy against float64, " + title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    print("wrote", path)
 
 
 if __name__ == "__main__":
