@@ -21,6 +21,8 @@ for step in $STEPS; do
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   quality) log "quality sweep, 1280x720, against the Reference render"
     timeout 230 $PY bench/quality_bench.py --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 \
+      --candidates seed Draft Preview Final pixel0.25_refine32 pixel0.5_refine64 pixel1_refine32 pixel2_refine32 \
+        pixel0.5_refine0 pixel1_refine0 \
       --csv "$OUT/gpu_quality_1280x720.csv" --plot "$OUT/gpu_pareto_1280x720.png" 2>&1 | quiet \
       | tee -a "$OUT/bench.log" ;;
   sizes) log "views, bare reference, 640x360 and 3840x2160"
