@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Set up a fresh Debian machine with Python 3.11: Mesa EGL (the GPU context
-# bpy gets headless), a venv with bpy and the test tools.
+# bpy gets headless), Node.js (the Flamenco job type's tests), a venv with
+# bpy and the test tools (openjd-cli among them).
 #   bash tools/setup.sh                    # .venv with bpy 5.0.1 (requirements.txt)
 #   bash tools/setup.sh 4.5.17 .venv-4.5   # another Blender as a module, in its own venv
 set -euo pipefail
@@ -9,7 +10,8 @@ BPY=${1:-}
 VENV=${2:-.venv}
 
 need=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri; do
+# nodejs: the tests compile the Flamenco job type (farm/flamenco) under Node.
+for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri nodejs; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then

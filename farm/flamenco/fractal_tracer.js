@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Flamenco job type: a Fractal Tracer animation render in chunks of frames,
+// the same job as farm/fractal_tracer_render.yaml (Open Job Description):
+// a check task (the scene renders on a worker as its artist set it up: no
+// missing or stale baked SDF), one render task per chunk, then a collect
+// task (every frame exists; the chunks' performance logs merged).
+// Install: copy this file into the Manager's `scripts/` folder and restart
+// it (docs/farm.md). The chunking is fractalTracerChunks below, tested under
+// Node (tests/test_farm.py); Flamenco's own globals (author, path, print)
+// are only touched in compileJob.
+
+const JOB_TYPE = {
+  label: "Fractal Tracer Render",
+  description: "Render a Fractal Tracer animation in chunks of frames",
+  settings: [
+    { key: "frames", type: "string", required: true,
+      eval: "f'{C.scene.frame_start}-{C.scene.frame_end}'",
+      description: "Frames to render: '47', '1-30', '3, 5-10, 47-327'" },
+    { key: "chunk_size", type: "int32", default: 2, description: "Frames per render task" },
+    { key: "render_output_path", type: "string", subtype: "file_path", required: true,
+      eval: "C.scene.render.filepath",
+      description: "Output path, #### for the frame number" },
+    { key: "blendfile", type: "string", required: true, visible: "web",
+      description: "The .blend to render" },
+    { key: "python", type: "string", default: "python3", visible: "web",
+      description: "A Python 3 on the workers for the collect task" },
+  ],
+};
+
+// The check that runs inside Blender before any frame (engine/core.py).
+const CHECK_SCENE = [
+  "import sys, bpy",
+  "ext = next((m for n, m in sys.modules.items() if n.endswith('.fractal_tracer') and hasattr(m, 'engine')), None)",
+  "assert ext is not None, 'the Fractal Tracer extension is not installed on this worker'",
+  "problems = ext.engine.core.farm_problems(bpy.data.scenes)",
+  "[print('Fractal Tracer farm check: ' + p, file=sys.stderr) for p in problems]",
+  "assert not problems, '%d problem(s) before rendering (above)' % len(problems)",
+].join("\n");
+
+// "3, 5-10" and a chunk size -> [[start, end], ...]: runs of consecutive
+// frames, at most chunkSize long, in order, duplicates dropped.
+function fractalTracerChunks(frames, chunkSize) {
+  const size = Math.floor(Number(chunkSize));
+  if (!(size >= 1)) {
+    throw "chunk_size must be 1 or more, got " + chunkSize;
+  }
+  const all = [];
+  for (const part of String(frames).split(",")) {
+    const p = part.trim();
+    if (!p) continue;
+    const m = p.match(/^(-?\d+)(?:\s*-\s*(-?\d+))?$/);
+    if (!m) {
+      throw "frames: cannot read '" + p + "' (use '1-30' or '3, 5-10')";
+    }
+    const a = Number(m[1]);
+    const b = m[2] === undefined ? a : Number(m[2]);
+    if (b < a) {
+      throw "frames: '" + p + "' ends before it starts";
+    }
+    for (let f = a; f <= b; f++) all.push(f);
+  }
+  const sorted = Array.from(new Set(all)).sort((x, y) => x - y);
+  const chunks = [];
+  for (const f of sorted) {
+    const last = chunks[chunks.length - 1];
+    if (last && f === last[1] + 1 && f - last[0] < size) {
+      last[1] = f;
+    } else {
+      chunks.push([f, f]);
+    }
+  }
+  return chunks;
+}
+
+function compileJob(job) {
+  const settings = job.settings;
+  const output = settings.render_output_path;
+  const chunks = fractalTracerChunks(settings.frames, settings.chunk_size);
+  if (!chunks.length) {
+    throw "frames: no frame to render";
+  }
+
+  const check = author.Task("check-scene", "blender");
+  check.addCommand(author.Command("blender-render", {
+    exe: "{blender}", exeArgs: "{blenderArgs}", argsBefore: [], blendfile: settings.blendfile,
+    args: ["--python-exit-code", "1", "--python-expr", CHECK_SCENE],
+  }));
+  job.addTask(check);
+
+  const renders = [];
+  for (const [start, end] of chunks) {
+    const task = author.Task(`render-${start}-${end}`, "blender");
+    task.addCommand(author.Command("blender-render", {
+      exe: "{blender}", exeArgs: "{blenderArgs}", argsBefore: [], blendfile: settings.blendfile,
+      args: ["-o", output, "-s", String(start), "-e", String(end), "-a"],
+    }));
+    task.addDependency(check);
+    job.addTask(task);
+    renders.push(task);
+  }
+
+  const collect = author.Task("collect", "misc");
+  collect.addCommand(author.Command("exec", {
+    exe: settings.python,
+    args: ["-c", COLLECT, output, String(settings.frames), path.join(path.dirname(output), "fractal_tracer_perf.csv")],
+  }));
+  for (const r of renders) collect.addDependency(r);
+  job.addTask(collect);
+}
+
+// The collect task: the Open Job Description template's Collect step for
+// a frame list: every frame exists, the chunks' performance logs merged.
+const COLLECT = `
+import csv, glob, os, re, sys
+pattern, frames, merged = sys.argv[1], sys.argv[2], sys.argv[3]
+wanted = sorted({f for part in frames.split(",") if part.strip()
+                 for a, _, b in [part.strip().partition("-")] for f in range(int(a), int(b or a) + 1)})
+h = re.search(r"#+", pattern)
+def exists(f):
+    base = pattern[:h.start()] + "%0*d" % (len(h.group()), f) + pattern[h.end():] if h else pattern + "%04d" % f
+    return os.path.exists(base) or bool(glob.glob(glob.escape(base) + ".*"))
+missing = [f for f in wanted if not exists(f)]
+if missing:
+    sys.exit("Fractal Tracer collect: frames missing: %s" % missing)
+rows, header = {}, None
+for log in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(pattern)), "fractal_tracer_perf_*.csv"))):
+    with open(log, newline="") as fh:
+        reader = csv.DictReader(fh)
+        header = header or reader.fieldnames
+        rows.update((int(r["frame"]), r) for r in reader)
+if header:
+    absent = [f for f in wanted if f not in rows]
+    if absent:
+        sys.exit("Fractal Tracer collect: no performance log row for frames %s" % absent)
+    with open(merged, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=header)
+        w.writeheader()
+        w.writerows(rows[f] for f in wanted)
+print("Fractal Tracer collect: %d frames" % len(wanted))
+`;
+
+// Under Node (the tests), the chunking and the compiler are exported; in
+// Flamenco's JavaScript engine `module` does not exist.
+if (typeof module !== "undefined") {
+  module.exports = { JOB_TYPE, fractalTracerChunks, compileJob };
+}
