@@ -5,8 +5,10 @@
 
 Each measured frame is a real final render (bpy.ops.render.render); the
 time is the drawing core's fenced trace (dispatch, then a 1-pixel read that
-waits for the GPU), never Blender's file or UI overhead. Prints a table with
-min/median/max and writes CSV."""
+waits for the GPU), never Blender's file or UI overhead. Beside each time:
+the ratio to a bare trace (bench/bare.py) and what the frame gets wrong
+against the converged Reference render (flips, hits within a footprint).
+Prints a table with min/median/max and writes CSV."""
 
 import argparse
 import os
@@ -26,6 +28,8 @@ def main(argv=None):
                     help="several sizes, as pairs (640 360 1280 720 3840 2160); overrides --resolution")
     ap.add_argument("--no-bare", action="store_true",
                     help="skip the bare reference trace (bench/bare.py) and the ratio to it")
+    ap.add_argument("--no-accuracy", action="store_true",
+                    help="skip the error measures against the converged Reference render of each view")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
     sizes = [tuple(args.resolution)]
@@ -49,8 +53,9 @@ def main(argv=None):
             for backend in args.backend:
                 scene.fractal_tracer.backend = backend
                 warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
-                ms_min, ms_med, ms_max, stats, _passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
-                                                                           args.batch)
+                ms_min, ms_med, ms_max, stats, passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
+                                                                          args.batch)
+                info = passes["info"].copy()
                 row = dict(view=view, backend=backend, width=width, height=height,
                            frames=args.frames, batch=args.batch, ms_min=round(ms_min, 4),
                            ms_median=round(ms_med, 4), ms_max=round(ms_max, 4),
@@ -62,12 +67,32 @@ def main(argv=None):
                     row.update(bare_ms_min=round(b_min, 4), bare_ms_median=round(b_med, 4),
                                bare_de_per_pixel=round(b_de, 3), ratio_to_bare=round(ms_med / b_med, 3))
                     text = "  bare %9.3f ms (%6.1f DE/px)  ours/bare x%.2f" % (b_med, b_de, row["ratio_to_bare"])
+                if not args.no_accuracy:
+                    row.update(accuracy(bpy, ft, scene, user, view, info, width, height))
+                    text += "  flips %.3f%%  within a footprint %.2f%%" % (100 * row["flips"],
+                                                                          100 * row["within_footprint"])
                 rows.append(row)
                 print("%-36s %4dx%-4d %-8s  ms min %9.3f  median %9.3f  max %9.3f   DE/px %7.1f%s" % (
                     view, width, height, backend, row["ms_min"], row["ms_median"], row["ms_max"],
                     row["de_per_pixel"], text), flush=True)
     measure.write_csv(args.csv, rows)
     print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
+
+
+def accuracy(bpy, ft, scene, user, view, info, width, height):
+    """What the timed frame gets wrong against the converged Reference
+    render of the same view (docs/accuracy.md): flips, the share of hits
+    within a footprint in depth and its 99th percentile in footprints.
+    Leaves the scene on the view's own rules again."""
+    measure.apply_candidate(bpy, scene, "Reference")
+    _lo, _med, _hi, _st, ref = measure.fenced(bpy, ft, scene, 0, 1, user)
+    v = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
+    flips, _off = ft.engine.metrics.error_rates(ref["info"], info, v.footprint(), v.ortho)
+    within, p99 = ft.engine.metrics.depth_agreement(ref["info"], info, v.footprint(), v.ortho)
+    shading = scene.fractal_tracer.shading
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    scene.fractal_tracer.shading = shading
+    return dict(flips=round(flips, 6), within_footprint=round(within, 5), p99_footprints=round(p99, 3))
 
 
 if __name__ == "__main__":
