@@ -16,6 +16,14 @@ def set_image_format(image_settings, file_format):
     image_settings.file_format = file_format
 
 
+def world_uses_nodes(world):
+    """Whether a World's colour comes from its node tree: always from 5.0
+    (World.use_nodes is deprecated there), else as the World says."""
+    if VERSION >= (5, 0, 0):
+        return world.node_tree is not None
+    return bool(world.use_nodes) and world.node_tree is not None
+
+
 def _expose():
     if hasattr(bpy.utils, "expose_bundled_modules"):
         bpy.utils.expose_bundled_modules()

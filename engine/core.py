@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .. import fractals
-from . import frame_plan, gpu_resources, options
+from . import frame_plan, gpu_resources, lighting, options
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -248,7 +248,8 @@ class DrawCore:
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,
                                rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True)
-        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid)
+        lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
+        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid, lights=lights)
         self._ensure(w, h)
         self._upload(block)
         if not plan.budgets:

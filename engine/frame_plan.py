@@ -21,6 +21,8 @@ class ShaderKey:
     eps_pixel: bool = False  # the pixel-footprint epsilon (else absolute)
     refine: bool = False     # Refine Steps after the hit test
     relax: bool = False      # over-relaxed steps (not with the secant, one pass)
+    shadows: bool = False    # Lit: soft shadow marches towards the suns
+    de_ao: bool = False      # Lit: DE ambient occlusion
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,8 +77,10 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
         and not relax) else ()
     scatter = mode == 'REPROJECT' and cache_frame is not None and cache_frame.warm and not cache_frame.static
     # The inner loop's switches are compiled variants, not per-step tests.
+    lit = settings.shading == 'LIT' and formula.is_3d
     loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL',
-                refine=settings.refine_steps > 0, relax=relax)
+                refine=settings.refine_steps > 0, relax=relax, shadows=lit and bool(settings.soft_shadows),
+                de_ao=lit and bool(settings.de_ao))
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

@@ -49,9 +49,10 @@ def _params_info():
 
 
 @_compiled_once
-def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax):
+def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows, de_ao):
     import gpu
-    assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax)
+    assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows,
+                                     de_ao)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
@@ -102,7 +103,8 @@ def trace_shader(key):
     """The compiled trace shader of a frame_plan.ShaderKey (fractal, stage,
     temporal-cache mode, baked SDF, compute round): shaders.trace_source;
     each variant is compiled once."""
-    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds, key.secant, key.eps_pixel, key.refine, key.relax)
+    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds, key.secant, key.eps_pixel, key.refine,
+                  key.relax, key.shadows, key.de_ao)
 
 
 @_compiled_once

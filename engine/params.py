@@ -50,7 +50,7 @@ class View:
     clip_start, clip_end: view-space z range (orthographic: may be negative).
     """
 
-    def __init__(self, eye, right, up, forward, frustum, clip_start, clip_end, ortho, width, height):
+    def __init__(self, eye, right, up, forward, frustum, clip_start, clip_end, ortho, width, height, sample=0):
         self.eye = np.asarray(eye, dtype=np.float64)
         self.right = _unit(right)
         self.up = _unit(up)
@@ -61,6 +61,7 @@ class View:
         self.ortho = bool(ortho)
         self.width = int(width)
         self.height = int(height)
+        self.sample = int(sample)  # which render sample (engine/samples.py): the suns' jitter
         if self.width <= 0 or self.height <= 0:
             raise ValueError("view size must be positive, got %dx%d" % (self.width, self.height))
 
@@ -87,7 +88,7 @@ class View:
         tx = (sx * width / self.width, sy * height / self.height,
               ox + sx * ((2.0 * x0 + width) / self.width - 1.0), oy + sy * ((2.0 * y0 + height) / self.height - 1.0))
         return View(self.eye, self.right, self.up, self.forward, tx, self.clip_start, self.clip_end, self.ortho,
-                    width, height)
+                    width, height, self.sample)
 
     def footprint(self):
         """Size of one pixel: radians (perspective) or world units (orthographic)."""
@@ -122,12 +123,13 @@ def bounding_radius(settings, view):
     return 1.02 * radius + 4.0 * epsilon
 
 
-def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0):
+def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0, lights=None):
     """Bytes of the FractalParams block (std140) for these settings and view.
 
     settings: anything with the attributes of scene.fractal_tracer.
     cache: a temporal_cache.CacheFrame, or None when the cache is off.
-    sdf: an sdf.grid.GPUGrid in use, or None."""
+    sdf: an sdf.grid.GPUGrid in use, or None.
+    lights: an engine.lighting.Lighting (default: the built-in key light)."""
     for name, label in USER_FLOATS:
         value = getattr(settings, name)
         if not all(math.isfinite(float(x)) for x in (value if hasattr(value, "__len__") else (value,))):
@@ -156,6 +158,14 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
         'imode': (SHADING_CODES[shading], 1 if (need_normals or shading == 'LIT') else 0,
                   1 if settings.secant_finish else 0, 0),
     }
+    from . import lighting
+    lights = (lights if lights is not None else lighting.builtin(settings)).for_sample(view.sample)
+    sun_dir, sun_col, sky, background = lights.packed()
+    values.update({
+        'sun_dir': sun_dir, 'sun_col': sun_col, 'sky': sky, 'background': background,
+        'lighting': (float(min(len(lights.suns), lighting.MAX_SUNS)), settings.view_distance,
+                     settings.de_ao_radius, settings.de_ao_strength),
+    })
     prev = cache.prev_view if cache is not None else view
     static = cache is not None and cache.static
     values.update({

@@ -167,7 +167,25 @@ class FractalTracerSceneSettings:
     light_direction: FloatVectorProperty(
         name="Key Light", description="Direction towards the key light (Lit shading)",
         default=(0.4, 0.8, 0.45), subtype='DIRECTION', size=3)
-    ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0)
+    ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0,
+                           description="Weight of the sky (the World's colour, else white) in Lit shading")
+    use_world: BoolProperty(
+        name="World", default=True,
+        description="Take the background and the ambient term's hue from the scene's World (Lit shading); off, "
+                    "or without a World: the built-in sky")
+    soft_shadows: BoolProperty(
+        name="Shadows", default=True,
+        description="March towards each sun along the DE (Lit shading); each render sample takes its own point "
+                    "of the sun's disk, so the penumbra follows the Sun's Angle as samples add up. Costs up to 97 "
+                    "DE evaluations per lit pixel and sun; compiled out when off")
+    de_ao: BoolProperty(
+        name="DE Occlusion", default=True,
+        description="Ambient occlusion from 6 DE samples along the normal (Lit shading); compiled out when off")
+    de_ao_radius: FloatProperty(
+        name="Occlusion Radius", default=0.02, min=1e-4, max=1.0, precision=3,
+        description="How far along the normal occlusion is looked for, as a share of the hit's distance from "
+                    "the camera (so it scales with the view)")
+    de_ao_strength: FloatProperty(name="Occlusion Strength", default=1.0, min=0.0, max=4.0)
     fog_density: FloatProperty(
         name="Fog Density", description="Distance fog per unit of depth (Lit shading)",
         default=0.0, min=0.0, max=100.0, precision=5)

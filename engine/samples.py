@@ -1,7 +1,9 @@
 """Render samples: where each sample's ray leaves the pixel and the lens.
 
 One sample is one trace of a View; anti-aliasing and depth of field are
-both changes of that View, so the tracer itself is untouched:
+both changes of that View, so the tracer itself is untouched (the View
+also carries its sample's index, from which engine/lighting.py takes each
+sun's direction within its disk: the shadows' penumbra):
 - the sub-pixel jitter moves the frustum's offset by a fraction of a pixel;
 - a lens position moves the eye across the aperture and shifts the frustum
   so that the rays still meet on the plane in focus (a thin lens).
@@ -104,7 +106,7 @@ def sample_view(view, k, lens=None):
         ox -= lx / lens.focus
         oy -= ly / lens.focus
     return View(eye, view.right, view.up, view.forward, (sx, sy, ox, oy), view.clip_start, view.clip_end,
-                view.ortho, view.width, view.height)
+                view.ortho, view.width, view.height, k)
 
 
 def lens_from_camera(cam_ob):

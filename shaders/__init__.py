@@ -75,7 +75,8 @@ CACHE_DEFINES = {'SEED': ("ACCEL_CACHE_SEED",), 'REPROJECT': ("ACCEL_CACHE_REPRO
 ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")}
 
 
-def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False, relax=False):
+def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False,
+                 relax=False, shadows=False, de_ao=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
@@ -83,7 +84,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     then the DE); rounds None (one pass), 'FIRST' or 'LIST' (compute, no
     cache, a 3D fractal); secant (FT_SECANT: the secant finish) and
     eps_pixel (FT_EPS_PIXEL: the pixel-footprint epsilon) compile the inner
-    loop's switches in. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
+    loop's switches in; shadows (FT_SHADOWS) and de_ao (FT_DE_AO) Lit
+    shading's soft shadows and DE occlusion. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
     (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -114,6 +116,10 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
         a.defines.append("FT_REFINE")
     if relax:
         a.defines.append("FT_RELAX")
+    if shadows:
+        a.defines.append("FT_SHADOWS")
+    if de_ao:
+        a.defines.append("FT_DE_AO")
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

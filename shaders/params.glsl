@@ -15,6 +15,12 @@ struct FractalParams {
   vec4 bound;      /* x: radius of a ball about the origin outside which no ray hits (0: none), y: over-relaxation, zw: unused */
   ivec4 iparams;   /* x: max steps, y: refine steps (0: off), z: epsilon mode (0 absolute, 1 pixel), w: 1 if orthographic */
   ivec4 imode;     /* x: shading (0 seed, 1 lit, 2 heat map), y: 1 to compute normals, z: 1 for the secant finish, w: unused */
+  /* Lit shading's lights (engine/lighting.py): the scene's Suns or the built-in key light, and the sky. */
+  vec4 sun_dir[4]; /* xyz: unit direction towards the sun, w: tan of half its angle (the penumbra) */
+  vec4 sun_col[4]; /* rgb: colour x strength */
+  vec4 sky;        /* rgb: ambient colour (times Ambient) */
+  vec4 background; /* rgb: the misses' colour (the World's), w: 1 to use it, 0 for the built-in gradient */
+  vec4 lighting;   /* x: suns, y: shadow distance, z: AO radius (share of the hit's distance), w: AO strength */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
   vec4 prev_eye;   /* xyz: previous camera position, w: its clip start */
   vec4 prev_right;

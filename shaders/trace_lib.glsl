@@ -54,11 +54,72 @@ vec3 ft_background(vec3 dir)
   if (P.imode.x == 0) {
     return vec3(1.0); /* The seed drew past-view-distance pixels white. */
   }
+  if (P.background.w > 0.5) {
+    return P.background.rgb; /* the World's colour */
+  }
   float h = clamp(dot(dir, vec3(0.0, 1.0, 0.0)) * 0.5 + 0.5, 0.0, 1.0);
   return mix(vec3(0.6, 0.65, 0.7), vec3(0.25, 0.4, 0.7), h);
 }
 
-vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
+#if !defined(FRACTAL_2D) && defined(FT_SHADOWS)
+/* Shadow towards a sun: march from p (just off the surface) along l; in
+ * shadow where the estimate falls below eps, the camera rays' own hit
+ * epsilon at this hit, so a shadow is cast by what those rays would call
+ * surface; lit past the shadow distance or after 96 steps. The test starts
+ * once the march has left the surface's band (an estimate above 2 eps):
+ * fractal estimates underestimate near their surface by 2-100x, so the
+ * first steps off it can read below eps. No penumbra from d / t here (it
+ * turned that underestimate into false shadow on a convex ball): each
+ * render sample takes its own direction within the sun's disk
+ * (engine/lighting.py), and their mean is the penumbra. Steps of at least
+ * 5 % of the distance bound the cost; `spent` counts the DE evaluations. */
+float ft_shadow(vec3 p, vec3 l, float eps, inout float spent)
+{
+  float t = 0.0;
+  bool left = false;
+  for (int i = 0; i < 96 && t < P.lighting.y; i++) {
+    float d = fractal_de(p + l * t);
+    spent += 1.0;
+    if (left && d < eps) {
+      return 0.0;
+    }
+    left = left || d > 2.0 * eps;
+    t += max(d, 0.05 * t + 0.5 * eps);
+  }
+  return 1.0;
+}
+#endif
+
+#if !defined(FRACTAL_2D) && defined(FT_DE_AO)
+/* Ambient occlusion from estimates along the normal out to `radius`: where
+ * the surface folds back, the estimate grows slower than the distance
+ * walked. Measured against the estimate's own slope along the normal over
+ * the first fifth (a fractal's estimate underestimates near its surface by
+ * 2-100x: against the distance itself, a flat patch would read as fully
+ * occluded, black); nearer samples weigh more. 6 DE evaluations. */
+float ft_de_ao(vec3 p, vec3 n, float radius, inout float spent)
+{
+  float h1 = 0.2 * radius;
+  float d0 = fractal_de(p);
+  float slope = max((fractal_de(p + n * h1) - d0) / h1, 1e-6);
+  float occlusion = 0.0;
+  float weight = 0.5;
+  for (int i = 2; i <= 5; i++) {
+    float h = h1 * float(i);
+    float rise = fractal_de(p + n * h) - d0;
+    occlusion += weight * clamp(1.0 - rise / (slope * h), 0.0, 1.0);
+    weight *= 0.5;
+  }
+  spent += 6.0;
+  return clamp(1.0 - P.lighting.w * occlusion / 0.9375, 0.0, 1.0);
+}
+#endif
+
+/* p: the hit, eps: a safe offset off the surface, hit_eps: the camera
+ * rays' hit epsilon there, t: its distance from the camera; spent counts
+ * the shading's DE evaluations. */
+vec3 ft_shade(vec3 p, float eps, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, float depth, float steps,
+              inout float spent)
 {
   /* The seed's free ambient occlusion: fewer steps, brighter. `steps`
    * counts from the camera, also for a cached ray (the seed's cache lost
@@ -67,9 +128,23 @@ vec3 ft_shade(vec3 albedo, vec3 n, vec3 dir, float depth, float steps)
   if (P.imode.x == 0) {
     return albedo * ao;
   }
-  vec3 l = P.light.xyz;
-  float diffuse = max(dot(n, l), 0.0);
-  vec3 c = albedo * (P.shade.z + (1.0 - P.shade.z) * diffuse) * ao;
+#if !defined(FRACTAL_2D) && defined(FT_DE_AO)
+  ao *= ft_de_ao(p, n, P.lighting.z * t, spent);
+#endif
+  /* Ambient (the sky, weighted by Ambient) plus each sun's diffuse light;
+   * with the built-in light this is ambient + (1 - ambient) x diffuse. */
+  vec3 light = P.shade.z * P.sky.rgb * ao;
+  for (int i = 0; i < int(P.lighting.x); i++) {
+    vec3 l = P.sun_dir[i].xyz;
+    float diffuse = max(dot(n, l), 0.0);
+#if !defined(FRACTAL_2D) && defined(FT_SHADOWS)
+    if (diffuse > 0.0) {
+      diffuse *= ft_shadow(p + n * 2.0 * hit_eps, l, hit_eps, spent);
+    }
+#endif
+    light += P.sun_col[i].rgb * diffuse * ao;
+  }
+  vec3 c = albedo * light;
   float fog = 1.0 - exp(-P.light.w * max(depth, 0.0));
   return mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
 }
@@ -378,8 +453,19 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
   if (status > 0.0) {
     depth = ray.depth_offset + t * ray.depth_scale;
 #ifndef FRACTAL_2D
-    vec3 albedo = fractal_albedo(ray.origin + ray.dir * t);
-    colour = vec4(P.imode.x == 2 ? ft_heat(evaluations) : ft_shade(albedo, normal, ray.dir, depth, float(steps_before) + steps), 1.0);
+    vec3 hit_p = ray.origin + ray.dir * t;
+    vec3 albedo = fractal_albedo(hit_p);
+    if (P.imode.x == 2) {
+      colour = vec4(ft_heat(evaluations), 1.0);
+    }
+    else {
+      float spent = 0.0;
+      float hit_eps = ft_hit_epsilon(hit_p, t);
+      float eps = 2.0 * max(hit_eps, 0.5 * ft_footprint(t));
+      colour = vec4(ft_shade(hit_p, eps, hit_eps, t, albedo, normal, ray.dir, depth, float(steps_before) + steps,
+                             spent), 1.0);
+      evaluations += spent;
+    }
 #endif
   }
   else {

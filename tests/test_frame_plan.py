@@ -9,7 +9,7 @@ import pytest
 def _settings(**kw):
     base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
                 compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE', refine_steps=0,
-                relaxation=1.0)
+                relaxation=1.0, shading='SEED', soft_shadows=True, de_ao=True)
     base.update(kw)
     return SimpleNamespace(**base)
 
@@ -89,3 +89,12 @@ def test_viewport_pixel_size(ft):
     assert size('AUTO', True, 200.0) == 4         # 200 / 16 = 12.5 ms
     assert size('AUTO', True, 5000.0) == 8        # as coarse as it goes
     assert size('AUTO', True, None) == 1          # no full frame yet
+
+
+def test_lit_shading_compiles_shadows_and_occlusion_only_when_on(ft):
+    keys = lambda **kw: _plan(ft, _settings(**kw)).shaders[0]  # noqa: E731
+    assert not keys(shading='SEED').shadows and not keys(shading='SEED').de_ao
+    lit = keys(shading='LIT')
+    assert lit.shadows and lit.de_ao
+    off = keys(shading='LIT', soft_shadows=False, de_ao=False)
+    assert not off.shadows and not off.de_ao

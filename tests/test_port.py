@@ -25,6 +25,10 @@ def _render(scene, view, shading):
     else:  # the code before the registry, writing the baseline
         bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.shading = shading
+    if hasattr(scene.fractal_tracer, "soft_shadows"):
+        # Lit shading as it was: the later shadows and occlusion are
+        # tested on their own (tests/test_lighting.py).
+        scene.fractal_tracer.soft_shadows = scene.fractal_tracer.de_ao = False
     p = render_passes(scene)
     return {"combined": p["Combined"], "depth": p["Depth"][..., 0], "steps": p["Steps"][..., 0]}
 

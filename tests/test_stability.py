@@ -45,6 +45,9 @@ def test_extreme_parameters(scene, name, value, view):
 def test_camera_inside_the_fractal_hits_at_once(scene, capfd):
     _setup(scene, "mandelbulb/default")
     scene.camera.location = (0.0, 0.0, 0.1)  # deep inside the bulb
+    # Steps counts the shading's estimates too: without shadows and
+    # occlusion, what is left is the march (1) and the normal (4).
+    scene.fractal_tracer.soft_shadows = scene.fractal_tracer.de_ao = False
     p = render_passes(scene)
     _finite(p)
     depth = p["Depth"][..., 0]

@@ -228,8 +228,18 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
             return
         layout.prop(s, "ao_strength")
         if s.shading == 'LIT':
-            layout.prop(s, "light_direction")
+            col = layout.column()
+            # The scene's Sun lights, where it has any, replace the key light.
+            col.active = not any(ob.type == 'LIGHT' and ob.data.type == 'SUN' for ob in context.scene.objects)
+            col.prop(s, "light_direction")
             layout.prop(s, "ambient")
+            layout.prop(s, "use_world")
+            layout.prop(s, "soft_shadows")
+            layout.prop(s, "de_ao")
+            sub = layout.column(align=True)
+            sub.active = s.de_ao
+            sub.prop(s, "de_ao_radius", text="Radius")
+            sub.prop(s, "de_ao_strength", text="Strength")
             layout.prop(s, "fog_density")
 
 

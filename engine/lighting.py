@@ -1,0 +1,108 @@
+"""Lit shading's lights, from the scene: its Sun lights (direction, colour x
+strength, angle for the penumbra) and its World colour (the ambient term's
+hue and the background). Where the scene has no Sun, the built-in key light
+(Light Direction, Ambient); where it has no World, the built-in sky. The
+built-in pair gives exactly the Lit shading of before scene lights were
+read. Reads bpy data only; packed by engine/params.py."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+MAX_SUNS = 4  # shaders/params.glsl sun_dir[4], sun_col[4]
+# The built-in key light's angular diameter: a soft but readable penumbra.
+BUILTIN_ANGLE = math.radians(3.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Lighting:
+    suns: tuple          # ((direction towards the light, rgb, tan of half the angle), ...)
+    sky: tuple           # rgb of the ambient term (times Ambient)
+    background: tuple    # rgb of the misses (the World's), or None: the built-in gradient
+
+    def packed(self):
+        """(sun_dir[4], sun_col[4], sky, background) as the parameter block's floats."""
+        dirs, cols = [], []
+        for d, c, tan_half in self.suns[:MAX_SUNS]:
+            dirs += list(d) + [tan_half]
+            cols += list(c) + [0.0]
+        pad = 4 * (MAX_SUNS - min(len(self.suns), MAX_SUNS))
+        bg = list(self.background) + [1.0] if self.background is not None else [0.0, 0.0, 0.0, 0.0]
+        return dirs + [0.0] * pad, cols + [0.0] * pad, list(self.sky) + [0.0], bg
+
+
+    def for_sample(self, k):
+        """The suns as sample k sees them: its own direction within each
+        sun's disk (Halton, bases 11 and 13; sample 0 the centre), so the
+        samples' mean shadow is the share of the disk in view: the penumbra."""
+        if k == 0:
+            return self
+        from .samples import halton
+        u, v = halton(k, 11), halton(k, 13)
+        r, phi = math.sqrt(u), 2.0 * math.pi * v  # uniform on the unit disk
+        suns = []
+        for d, c, tan_half in self.suns:
+            d = np.asarray(d, dtype=np.float64)
+            a = np.cross(d, (1.0, 0.0, 0.0) if abs(d[0]) < 0.9 else (0.0, 1.0, 0.0))
+            a /= np.linalg.norm(a)
+            b = np.cross(d, a)
+            j = d + tan_half * r * (math.cos(phi) * a + math.sin(phi) * b)
+            suns.append((tuple(j / np.linalg.norm(j)), c, tan_half))
+        return dataclasses.replace(self, suns=tuple(suns))
+
+
+def builtin(settings):
+    """The key light of Light Direction and the white sky, weighted by
+    Ambient as Lit always was: ambient + (1 - ambient) x diffuse."""
+    d = np.asarray(tuple(settings.light_direction), dtype=np.float64)
+    n = np.linalg.norm(d)
+    d = d / n if n > 0 else np.array([0.0, 1.0, 0.0])
+    k = 1.0 - settings.ambient
+    return Lighting(((tuple(d), (k, k, k), math.tan(BUILTIN_ANGLE / 2)),), (1.0, 1.0, 1.0), None)
+
+
+def _world_colour(world):
+    from .. import compat
+    if compat.world_uses_nodes(world):
+        bg = next((n for n in world.node_tree.nodes if n.type == 'BACKGROUND'), None)
+        if bg is not None and not bg.inputs["Color"].is_linked:
+            c = bg.inputs["Color"].default_value
+            s = bg.inputs["Strength"].default_value
+            return (c[0] * s, c[1] * s, c[2] * s)
+    return tuple(world.color)
+
+
+def from_scene(settings):
+    """The scene's lighting for Lit shading (settings.id_data: the Scene);
+    the built-in parts where it has none."""
+    base = builtin(settings)
+    scene = getattr(settings, "id_data", None)
+    if scene is None or not hasattr(scene, "objects"):
+        return base
+    suns = []
+    for ob in scene.objects:
+        if ob.type != 'LIGHT' or ob.data.type != 'SUN' or ob.hide_render:
+            continue
+        z = ob.matrix_world.to_3x3() @ _up()
+        if z.length == 0.0:
+            continue
+        z.normalize()  # a sun shines along its -Z: towards it is +Z
+        colour = tuple(float(x) * ob.data.energy for x in ob.data.color)
+        suns.append(((z.x, z.y, z.z), colour, math.tan(max(ob.data.angle, 1e-4) / 2)))
+    suns.sort(key=lambda s: -sum(s[1]))  # the strongest first, where more than MAX_SUNS
+    world = scene.world if settings.use_world else None
+    sky, background = base.sky, None
+    if world is not None:
+        # The World's hue lights the ambient term (its weight is Ambient:
+        # Blender's default World, 0.05 grey, would leave every shadow
+        # black); its colour as set is the background.
+        background = tuple(float(x) for x in _world_colour(world))
+        peak = max(background)
+        sky = tuple(x / peak for x in background) if peak > 0 else (0.0, 0.0, 0.0)
+    return Lighting(tuple(suns[:MAX_SUNS]) or base.suns, sky, background)
+
+
+def _up():
+    from mathutils import Vector
+    return Vector((0.0, 0.0, 1.0))
