@@ -98,7 +98,8 @@ class FinalRender:
             ms += stats.ms
             colour = None
             if n_samples > 1:
-                colour = self._more_samples(engine, settings, tile, lens, n_samples, need_normals,
+                rect = None if len(tiles) == 1 else (x0, y0, w, h)
+                colour = self._more_samples(engine, depsgraph, view, rect, lens, n_samples, need_normals,
                                             (n, len(tiles)))
                 if colour is None:
                     return None
@@ -125,24 +126,42 @@ class FinalRender:
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
 
-    def _more_samples(self, engine, settings, view, lens, count, need_normals, tile):
+    def _more_samples(self, engine, depsgraph, view, rect, lens, count, need_normals, tile):
         """Combined as the mean of `count` samples (engine/samples.py): the
         first is the core's last trace; the rest are traced by a second core
         without the temporal cache (their rays are not the frame's, and the
-        cache must see each frame once). None if the user cancelled."""
+        cache must see each frame once). With Blender's Motion Blur on, each
+        sample sees the scene at its own time within the shutter (camera
+        and every keyed setting, through RenderEngine.frame_set). rect: the
+        tile of `view` this call renders, or None. None if the user
+        cancelled."""
+        scene = depsgraph.scene
+        r = scene.render
+        blur = r.use_motion_blur and r.motion_blur_shutter > 0.0
+        frame = scene.frame_current
         mean = self.core.read_pass('colour').astype(np.float64)
         if self.sampler is None:
             self.sampler = DrawCore()
-        plain = samples.Uncached(settings)
         n, tiles = tile
-        for k in range(1, count):
-            if engine.test_break():
-                return None
-            self.sampler.trace(plain, samples.sample_view(view, k, lens), need_normals=need_normals,
-                               read_info=False)
-            mean += (self.sampler.read_pass('colour') - mean) / (k + 1)
-            engine.update_progress((n + (k + 1) / count) / tiles)
-            engine.update_stats("", "Fractal Tracer | sample %d/%d" % (k + 1, count))
+        try:
+            for k in range(1, count):
+                if engine.test_break():
+                    return None
+                v = view
+                if blur:
+                    time = frame + samples.shutter_offset(k, r.motion_blur_shutter, r.motion_blur_position)
+                    engine.frame_set(int(np.floor(time)), float(time - np.floor(time)))
+                    v = camera.view_from_scene_camera(scene, depsgraph, view.width, view.height)
+                if rect is not None:
+                    v = v.tile(*rect)
+                self.sampler.trace(samples.Uncached(scene.fractal_tracer), samples.sample_view(v, k, lens),
+                                   need_normals=need_normals, read_info=False)
+                mean += (self.sampler.read_pass('colour') - mean) / (k + 1)
+                engine.update_progress((n + (k + 1) / count) / tiles)
+                engine.update_stats("", "Fractal Tracer | sample %d/%d" % (k + 1, count))
+        finally:
+            if blur:
+                engine.frame_set(frame, 0.0)
         return mean.astype(np.float32)
 
     def _write(self, layer, view_layer, info, colour, keep):

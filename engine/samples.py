@@ -7,8 +7,10 @@ sun's direction within its disk: the shadows' penumbra):
 - the sub-pixel jitter moves the frustum's offset by a fraction of a pixel;
 - a lens position moves the eye across the aperture and shifts the frustum
   so that the rays still meet on the plane in focus (a thin lens).
-Sample 0 is the pixel centre through the lens centre: the passes that must
-stay exact for compositing (Depth, Normal, Steps) come from it. The others
+Motion blur moves the samples in time instead (engine/final.py asks Blender
+for the scene at each sample's time). Sample 0 is the pixel centre through
+the lens centre at the frame's own time: the passes that must stay exact
+for compositing (Depth, Normal, Steps) come from it. The others
 follow the Halton sequence (bases 2, 3 for the pixel, 5, 7 for the lens), so
 any prefix of the samples covers the pixel and the aperture evenly (a
 low-discrepancy sequence: the error falls about as 1/N, white noise's as
@@ -36,6 +38,20 @@ def pixel_offset(k):
     if k == 0:
         return 0.0, 0.0
     return halton(k, 2) - 0.5, halton(k, 3) - 0.5
+
+
+def shutter_offset(k, shutter, position='CENTER'):
+    """Sample k's time within the shutter, in frames from the frame's own
+    time (Blender's Motion Blur: Shutter in frames, Position CENTER, START
+    or END of the interval; Halton base 17; sample 0 at the frame)."""
+    if k == 0:
+        return 0.0
+    u = halton(k, 17)
+    if position == 'START':
+        return shutter * u
+    if position == 'END':
+        return -shutter * u
+    return shutter * (u - 0.5)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -127,3 +127,42 @@ def test_depth_of_field_from_the_camera_blurs_out_of_focus(scene):
     dof.focus_object = None
     with pytest.raises(RuntimeError, match="focus"):
         bpy.ops.render.render(scene=scene.name)
+
+
+def test_motion_blur_is_the_mean_over_the_shutter(scene):
+    """Blender's Motion Blur (Shutter 1 frame, centred): the frame equals the
+    mean of sharp renders at times across the shutter, made here with
+    Blender's own frame_set and one sample each; Depth stays the frame's."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.shading = 'SEED'
+    scene.view_layers[0].use_pass_z = True
+    scene.render.resolution_x, scene.render.resolution_y = 64, 36
+    cam = scene.camera
+    start = cam.location.copy()
+    right = cam.matrix_world.col[0].xyz
+    for frame, dx in ((0, -0.4), (1, 0.0), (2, 0.4)):  # fast sideways
+        cam.location = start + right * dx
+        cam.keyframe_insert("location", frame=frame)
+    for fc in cam.animation_data.action.fcurves if hasattr(cam.animation_data.action, "fcurves") else []:
+        for kp in fc.keyframe_points:
+            kp.interpolation = 'LINEAR'
+    scene.frame_set(1)
+    s.render_samples = 1
+    sharp = render_passes(scene, "sharp")
+    mean = np.zeros_like(sharp["Combined"][..., :3])
+    times = np.linspace(-0.5, 0.5, 17)
+    for t in times:
+        whole = int(np.floor(1 + t))
+        scene.frame_set(whole, subframe=float(1 + t - whole))
+        mean += render_passes(scene, "t%+.3f" % t)["Combined"][..., :3] / len(times)
+    scene.frame_set(1)
+    scene.render.use_motion_blur = True
+    scene.render.motion_blur_shutter = 1.0
+    s.render_samples = 32
+    blurred = render_passes(scene, "blurred")
+    reference = np.clip(mean, 0, 1)
+    p_blur = _psnr(np.clip(blurred["Combined"][..., :3], 0, 1), reference)
+    p_sharp = _psnr(np.clip(sharp["Combined"][..., :3], 0, 1), reference)
+    assert p_blur > p_sharp + 6.0 and p_blur > 28.0, (p_sharp, p_blur)
+    assert np.array_equal(blurred["Depth"], sharp["Depth"])
