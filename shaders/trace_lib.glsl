@@ -209,6 +209,7 @@ struct FtMarch {
   float grid_steps; /* baked-grid samples */
   float status;     /* 0 miss (so far), 1 hit */
   int i;            /* loop index: steps before t_start (a cached ray's) + steps */
+  float refined;    /* 1 once Refine Steps ended a hit: a still camera's restart there takes the hit as it is */
 };
 
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
@@ -236,6 +237,7 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
   m.steps = 0.0;
   m.status = 0.0;
   m.i = steps_before;
+  m.refined = 0.0;
   return m;
 }
 
@@ -350,11 +352,17 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
       m.t = t_here + d * step_scale; /* the hit as a plain step reports it */
 #endif
 #ifdef FT_REFINE
-      if (!ft_refine(ray, m, d, step_scale)) {
-        if (m.t >= ray.t_max) {
-          return true;
+      if (m.refined < 0.5) {
+        if (!ft_refine(ray, m, d, step_scale)) {
+          if (m.t >= ray.t_max) {
+            return true;
+          }
+          continue;
         }
-        continue;
+        m.refined = 1.0;
+      }
+      else {
+        m.t = t_here; /* a still camera's restart at the refined hit: as it was */
       }
 #endif
       return true;
@@ -477,14 +485,18 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
 }
 
 /* A whole trace in one go (fragment entry, temporal cache). */
-void ft_trace_pixel(FtRay ray, float t_start, int steps_before, out vec4 colour, out vec4 geom, out vec4 info,
-                    out float t_last)
+/* refined_before: a still camera's restart at a hit Refine Steps already
+ * ended (the cache's record); refined: whether this one's did. */
+void ft_trace_pixel(FtRay ray, float t_start, int steps_before, float refined_before, out vec4 colour, out vec4 geom,
+                    out vec4 info, out float t_last, out float refined)
 {
   FtMarch m = ft_march_begin(ray, t_start, steps_before);
+  m.refined = refined_before;
 #ifndef FRACTAL_2D
   ft_march(ray, m, P.iparams.x + 1);
 #endif
   t_last = m.t_last;
+  refined = m.refined;
   ft_march_end(ray, m, steps_before, colour, geom, info);
 }
 #endif

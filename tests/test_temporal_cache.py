@@ -175,3 +175,37 @@ def test_resize_reallocates_cold(scene, ft):
     assert [g[0] for g in got] == [W, W, W // 2, W // 2]
     assert [g[1] for g in got] == ["reproject cold", "reproject warm", "reproject cold", "reproject warm"]
     assert got[2][2] == (W // 2, H // 2)
+
+
+ALL_FORMULAS = [f.id for f in __import__("conftest").FT.fractals.registry() if f.is_3d]
+
+
+@pytest.mark.parametrize("preset", ["Draft", "Preview", "Final", "MSc Report", "Reference"])
+@pytest.mark.parametrize("fid", ALL_FORMULAS)
+def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset):
+    """A still camera's warm frames equal the uncached trace bit for bit in
+    hit/miss and within float32 rounding in depth, for every formula and
+    every shipped preset (Refine Steps, the pixel epsilon, the guard).
+    Misses' distances (past the view distance, never drawn) and rays out of
+    Max Steps (thousands of float32 steps in the Mandelbox's fuzz, which
+    the cached and plain variants round differently) are not compared."""
+    import os
+    formula = ft.fractals.registry()[fid]
+    bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    bpy.ops.script.execute_preset(filepath=os.path.join(os.path.dirname(ft.__file__), "presets", "quality",
+                                                        preset + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    s = scene.fractal_tracer
+    s.acceleration = 'NONE'
+    scene.frame_start = scene.frame_end = 1
+    plain = render_animation_frames(scene, ft)[0][2]
+    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
+    scene.frame_start, scene.frame_end = 1, 3
+    frames = render_animation_frames(scene, ft)
+    assert frames[-1][1].cache.endswith("warm")
+    hit = plain["info"][..., 2] > 0
+    converged = plain["info"][..., 2] == 1
+    for _f, _stats, passes in frames:
+        assert np.array_equal(passes["info"][..., 2] > 0, hit)
+        assert np.allclose(passes["info"][..., 1][converged], plain["info"][..., 1][converged], rtol=1e-5, atol=1e-6)
