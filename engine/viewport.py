@@ -2,7 +2,7 @@
 drawing core and show the Combined image through the display shader."""
 
 from .. import fractals
-from . import camera, samples
+from . import camera, lighting, samples
 from . import gpu_resources
 from . import params as params_mod
 from .core import DrawCore, eye_inside
@@ -109,7 +109,10 @@ class ViewportRender:
                 self.full_ms = stats.ms
             self.samples_key = None
             return core.colour_texture, stats, ""
-        key = (bytes(params_mod.build(settings, view)), view.width, view.height)
+        # Everything the block holds (settings, view, the scene's lights):
+        # any change starts the samples again.
+        lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
+        key = (bytes(params_mod.build(settings, view, lights=lights)), view.width, view.height)
         if key != self.samples_key or self.accum is None:
             stats = core.trace(settings, view, read_info=False)
             self.full_ms = stats.ms
