@@ -115,10 +115,10 @@ float ft_de_ao(vec3 p, vec3 n, float radius, inout float spent)
 }
 #endif
 
-/* p: the hit, eps: a safe offset off the surface, hit_eps: the camera
- * rays' hit epsilon there, t: its distance from the camera; spent counts
- * the shading's DE evaluations. */
-vec3 ft_shade(vec3 p, float eps, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, float depth, float steps,
+/* p: the hit, hit_eps: the camera rays' hit epsilon there (shadow rays
+ * start two of it off the surface), t: its distance from the camera; spent
+ * counts the shading's DE evaluations. */
+vec3 ft_shade(vec3 p, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, float depth, float steps,
               inout float spent)
 {
   /* The seed's free ambient occlusion: fewer steps, brighter. `steps`
@@ -468,10 +468,8 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
     }
     else {
       float spent = 0.0;
-      float hit_eps = ft_hit_epsilon(hit_p, t);
-      float eps = 2.0 * max(hit_eps, 0.5 * ft_footprint(t));
-      colour = vec4(ft_shade(hit_p, eps, hit_eps, t, albedo, normal, ray.dir, depth, float(steps_before) + steps,
-                             spent), 1.0);
+      colour = vec4(ft_shade(hit_p, ft_hit_epsilon(hit_p, t), t, albedo, normal, ray.dir, depth,
+                             float(steps_before) + steps, spent), 1.0);
       evaluations += spent;
     }
 #endif
