@@ -102,7 +102,7 @@ void main()
     m.grid_steps = uintBitsToFloat(b.z);
     m.t_last = uintBitsToFloat(b.w);
     m.status = 0.0; /* a ray on the list has not hit yet */
-    m.refined = 0.0;
+    m.settled = 0.0;
   }
 #else
   px = ivec2(gl_GlobalInvocationID.xy);
@@ -148,11 +148,11 @@ void main()
   ivec2 px = ivec2(int(entry.x) % w, int(entry.x) / w);
   FtRay ray = ft_trace_ray(vec2(px) + 0.5);
   vec4 colour, geom, info;
-  float t_last, refined;
-  ft_trace_pixel(ray, -1.0, 0, 0.0, colour, geom, info, t_last, refined);
+  float t_last, settled;
+  ft_trace_pixel(ray, -1.0, 0, 0.0, colour, geom, info, t_last, settled);
   info.x += float(entry.y);
   ft_store(px, colour, geom, info);
-  imageStore(cache_out, px, vec4(t_last, info.w, refined, 1.0));
+  imageStore(cache_out, px, vec4(t_last, info.w, settled, 1.0));
 }
 #else
 void main()
@@ -164,7 +164,7 @@ void main()
   FtRay ray = ft_trace_ray(vec2(px) + 0.5);
   float t_start = -1.0;
   int steps_before = 0;
-  float refined_before = 0.0;
+  float settled_before = 0.0;
 #if defined(ACCEL_CACHE_SEED)
   vec4 history = texelFetch(cache_in, px, 0);
   t_start = ft_cache_seed_start(history);
@@ -176,7 +176,7 @@ void main()
     if (own.w > 0.5) {
       t_start = own.x;
       steps_before = max(int(own.y) - 1, 0);
-      refined_before = own.z;
+      settled_before = own.z;
     }
   }
   else if (P.icache.y == 1) {
@@ -209,8 +209,8 @@ void main()
   }
 #endif
   vec4 colour, geom, info;
-  float t_last, refined;
-  ft_trace_pixel(ray, t_start, steps_before, refined_before, colour, geom, info, t_last, refined);
+  float t_last, settled;
+  ft_trace_pixel(ray, t_start, steps_before, settled_before, colour, geom, info, t_last, settled);
 #if defined(ACCEL_CACHE_REPROJECT)
   /* A reprojected start under motion that hits at its very first step may
    * have started past the surface (a neighbour's distance on a surface seen
@@ -228,7 +228,7 @@ void main()
 #elif defined(ACCEL_CACHE_REPROJECT)
   /* Where along the ray the DE was last evaluated (misses: just before the
    * view distance stopped them) and the steps taken from the camera. */
-  imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, refined, 1.0));
+  imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, settled, 1.0));
 #endif
 }
 #endif

@@ -2,7 +2,7 @@
  * kept so compute and fragment can be measured against each other. */
 void main()
 {
-  float t_last, refined;
+  float t_last, settled;
   ft_trace_pixel(ft_trace_ray(floor(gl_FragCoord.xy) + 0.5), -1.0, 0, 0.0, out_colour, out_geom, out_info, t_last,
-                 refined);
+                 settled);
 }

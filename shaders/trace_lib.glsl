@@ -209,7 +209,8 @@ struct FtMarch {
   float grid_steps; /* baked-grid samples */
   float status;     /* 0 miss (so far), 1 hit */
   int i;            /* loop index: steps before t_start (a cached ray's) + steps */
-  float refined;    /* 1 once Refine Steps ended a hit: a still camera's restart there takes the hit as it is */
+  float settled;    /* 1 when the hit at t_last is final (Refine Steps or a secant jump ended it): a still
+                     * camera's restart there takes it as it is, not one plain step on */
 };
 
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
@@ -237,7 +238,7 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
   m.steps = 0.0;
   m.status = 0.0;
   m.i = steps_before;
-  m.refined = 0.0;
+  m.settled = 0.0;
   return m;
 }
 
@@ -348,22 +349,21 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
 #endif
     if (d < ft_hit_epsilon(p, m.t)) {
       m.status = 1.0;
+      if (m.settled > 0.5) {
+        m.t = t_here; /* a still camera's restart at a settled hit: as it was */
+        return true;
+      }
 #ifdef FT_RELAX
       m.t = t_here + d * step_scale; /* the hit as a plain step reports it */
 #endif
 #ifdef FT_REFINE
-      if (m.refined < 0.5) {
-        if (!ft_refine(ray, m, d, step_scale)) {
-          if (m.t >= ray.t_max) {
-            return true;
-          }
-          continue;
+      if (!ft_refine(ray, m, d, step_scale)) {
+        if (m.t >= ray.t_max) {
+          return true;
         }
-        m.refined = 1.0;
+        continue;
       }
-      else {
-        m.t = t_here; /* a still camera's restart at the refined hit: as it was */
-      }
+      m.settled = 1.0;
 #endif
       return true;
     }
@@ -389,6 +389,7 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
           m.t = tj;
           m.t_last = tj;
           m.status = 1.0;
+          m.settled = 1.0;
           return true;
         }
         if (jump <= (d + dj) * step_scale) {
@@ -483,18 +484,18 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
 }
 
 /* A whole trace in one go (fragment entry, temporal cache). */
-/* refined_before: a still camera's restart at a hit Refine Steps already
- * ended (the cache's record); refined: whether this one's did. */
-void ft_trace_pixel(FtRay ray, float t_start, int steps_before, float refined_before, out vec4 colour, out vec4 geom,
-                    out vec4 info, out float t_last, out float refined)
+/* settled_before: a still camera's restart at a hit that was settled (the
+ * cache's record, FtMarch.settled); settled: whether this one's is. */
+void ft_trace_pixel(FtRay ray, float t_start, int steps_before, float settled_before, out vec4 colour, out vec4 geom,
+                    out vec4 info, out float t_last, out float settled)
 {
   FtMarch m = ft_march_begin(ray, t_start, steps_before);
-  m.refined = refined_before;
+  m.settled = settled_before;
 #ifndef FRACTAL_2D
   ft_march(ray, m, P.iparams.x + 1);
 #endif
   t_last = m.t_last;
-  refined = m.refined;
+  settled = m.settled;
   ft_march_end(ray, m, steps_before, colour, geom, info);
 }
 #endif

@@ -180,12 +180,15 @@ def test_resize_reallocates_cold(scene, ft):
 ALL_FORMULAS = [f.id for f in __import__("conftest").FT.fractals.registry() if f.is_3d]
 
 
-@pytest.mark.parametrize("preset", ["Draft", "Preview", "Final", "MSc Report", "Reference"])
+@pytest.mark.parametrize("preset,secant", [("Draft", False), ("Preview", False), ("Final", False),
+                                           ("MSc Report", False), ("Reference", False),
+                                           ("MSc Report", True), ("Final", True)])
 @pytest.mark.parametrize("fid", ALL_FORMULAS)
-def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset):
+def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset, secant):
     """A still camera's warm frames equal the uncached trace bit for bit in
     hit/miss and within float32 rounding in depth, for every formula and
-    every shipped preset (Refine Steps, the pixel epsilon, the guard).
+    every shipped preset (Refine Steps, the pixel epsilon, the guard), with
+    and without the Secant Finish.
     Misses' distances (past the view distance, never drawn) and rays out of
     Max Steps (thousands of float32 steps in the Mandelbox's fuzz, which
     the cached and plain variants round differently) are not compared."""
@@ -197,6 +200,7 @@ def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset):
                                                         preset + ".py"),
                                   menu_idname="FRACTAL_TRACER_MT_quality_presets")
     s = scene.fractal_tracer
+    s.secant_finish = secant  # with an absolute epsilon too: a secant hit is settled where it landed
     s.acceleration = 'NONE'
     scene.frame_start = scene.frame_end = 1
     plain = render_animation_frames(scene, ft)[0][2]
