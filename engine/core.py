@@ -97,33 +97,6 @@ def sync_bakes(scenes, reload=()):
     grid.evict(keep)
 
 
-def farm_problems(scenes):
-    """What would make a render on a machine that only renders (a farm
-    worker) differ from the one its artist set up: a scene set to trace a
-    baked SDF whose file is missing, unreadable or stale. A render there
-    would fall back to the DE with a warning, never bake; a farm job checks
-    this first and fails with these messages instead (farm/)."""
-    import bpy
-    from ..sdf import grid
-    sync_bakes(scenes)
-    problems = []
-    for scene in scenes:
-        s = scene.fractal_tracer
-        if scene.render.engine != 'FRACTAL_TRACER' or s.acceleration != 'SDF':
-            continue
-        path = os.path.abspath(bpy.path.abspath(s.sdf_filepath))
-        entry = grid.stored(path)
-        if entry is None or entry.error is not None:
-            why = "cannot be read (%s)" % (entry.error if entry is not None else "not found")
-        else:
-            why = grid.stale_reason(entry.meta, s)
-            why = None if why is None else "is stale (%s)" % why
-        if why:
-            problems.append("scene %r traces the baked SDF %s, which %s: bake it again (Baked SDF > Bake SDF) "
-                            "and submit the .vdb with the job" % (scene.name, path, why))
-    return problems
-
-
 def eye_inside(settings, view):
     """Whether the camera sits inside the formula's set (float64 DE at the
     eye at or below 0, or an orbit that never escapes): every ray hits at once."""

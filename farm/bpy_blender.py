@@ -1,7 +1,8 @@
 """Blender's command line for the parts a farm job uses, over Blender as a
 Python module (bpy): where a worker (or CI) has bpy and no Blender binary.
 
-    bpy_blender.py -b FILE [-o PATTERN] [-s START] [-e END] (-a | -f N) [--python-exit-code N] [--python SCRIPT | --python-expr CODE]
+    bpy_blender.py -b [FILE] [-o PATTERN] [-s START] [-e END] (-a | -f N) [--python-exit-code N]
+                   [--python SCRIPT | --python-expr CODE] [-- SCRIPT ARGS]
 
 Arguments act in order, as Blender's do. The extension is installed into a
 private user folder from a fresh zip first (tools/session.py), as a worker
@@ -19,7 +20,7 @@ from tools import session  # noqa: E402
 
 def main(argv):
     if "-b" not in argv:
-        print("bpy_blender: -b FILE comes first (background mode is the only mode)", file=sys.stderr)
+        print("bpy_blender: -b comes first (background mode is the only mode)", file=sys.stderr)
         return 2
     user = os.environ.get("FRACTAL_TRACER_USER_DIR", os.path.join(ROOT, "out", "farm-user"))
     bpy, _module = session.start(user, session.build_zip(os.path.join(user, "dist")))
@@ -27,8 +28,11 @@ def main(argv):
     exit_code = 0
     while args:
         flag = args.pop(0)
+        if flag == "--":
+            break  # the rest is the scripts' (sys.argv), as Blender leaves it
         if flag == "-b":
-            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.pop(0)))
+            if args and not args[0].startswith("-"):
+                bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.pop(0)))
         elif flag == "-o":
             bpy.context.scene.render.filepath = args.pop(0)
         elif flag == "-s":

@@ -5,7 +5,8 @@ specificationVersion: 'jobtemplate-2023-09'
 # missing or stale baked SDF), Render (one task per chunk of frames,
 # `blender -b FILE -o PATTERN -s START -e END -a`, the extension installed
 # on the worker) and Collect (every frame exists; the chunks' performance
-# logs merged into one CSV). docs/farm.md says how to submit it.
+# logs merged into one CSV). Check and Collect run engine/farm.py inside
+# Blender. docs/farm.md says how to submit it.
 name: 'Fractal Tracer render'
 description: 'Render a .blend drawn with the Fractal Tracer engine, in chunks of frames.'
 parameterDefinitions:
@@ -33,10 +34,6 @@ parameterDefinitions:
   type: STRING
   default: 'blender'
   description: "The worker's Blender command (farm/bpy-blender where only the bpy module is installed)."
-- name: Python
-  type: STRING
-  default: 'python3'
-  description: 'A Python 3 for the Collect step (standard library only).'
 - name: MergedLog
   type: PATH
   dataFlow: OUT
@@ -44,30 +41,15 @@ parameterDefinitions:
   description: "The chunks' performance logs merged into one CSV, one row per frame."
 steps:
 - name: Check
+  # Inside Blender on the worker, before any frame: a scene that would
+  # render otherwise than its artist set it up (a missing or stale baked
+  # SDF) fails the job with the reason (engine/farm.py check).
   script:
-    embeddedFiles:
-    - name: CheckScene
-      type: TEXT
-      filename: check_scene.py
-      data: |
-        # Runs inside Blender on the worker: fail the job, before any frame,
-        # where a render would differ from the artist's (engine/core.py).
-        import sys
-        import bpy
-        ext = next((m for n, m in sys.modules.items()
-                    if n.endswith(".fractal_tracer") and hasattr(m, "engine")), None)
-        if ext is None:
-            raise RuntimeError("the Fractal Tracer extension is not installed on this worker")
-        problems = ext.engine.core.farm_problems(bpy.data.scenes)
-        for p in problems:
-            print("Fractal Tracer farm check: " + p, file=sys.stderr)
-        if problems:
-            raise RuntimeError("%d problem(s) before rendering (above)" % len(problems))
-        print("Fractal Tracer farm check: ok")
     actions:
       onRun:
         command: '{{Param.Blender}}'
-        args: ['-b', '{{Param.BlendFile}}', '--python-exit-code', '1', '--python', '{{Task.File.CheckScene}}']
+        args: ['-b', '{{Param.BlendFile}}', '--python-exit-code', '1', '--python-expr', 
+               "import importlib, sys; name = next((n for n in sys.modules if n.endswith('.fractal_tracer')), None); assert name, 'the Fractal Tracer extension is not installed on this worker'; importlib.import_module(name + '.engine.farm').check()"]
 - name: Render
   dependencies:
   - dependsOn: Check
@@ -94,49 +76,15 @@ steps:
       onRun:
         command: '{{Task.File.Chunk}}'
 - name: Collect
+  # Every frame exists; the chunks' performance logs merged into one CSV,
+  # one row per frame (engine/farm.py collect, in Blender: no other Python
+  # is needed on the worker).
   dependencies:
   - dependsOn: Render
   script:
-    embeddedFiles:
-    - name: Collect
-      type: TEXT
-      filename: collect.py
-      data: |
-        # Every frame of the range exists, and the chunks' performance logs
-        # (fractal_tracer_perf_SSSS-EEEE.csv beside the frames) become one
-        # CSV with one row per frame. Standard library only.
-        import csv, glob, os, re, sys
-        pattern, first, last, merged = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
-        hashes = re.search(r"#+", pattern)
-        def frame_path(f):
-            base = pattern[:hashes.start()] + "%0*d" % (len(hashes.group()), f) + pattern[hashes.end():] \
-                if hashes else pattern + "%04d" % f
-            return base if os.path.exists(base) else next(iter(glob.glob(glob.escape(base) + ".*")), None)
-        missing = [f for f in range(first, last + 1) if not frame_path(f)]
-        if missing:
-            sys.exit("Fractal Tracer collect: frames missing: %s" % missing)
-        rows, header = {}, None
-        for log in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(pattern)),
-                                                 "fractal_tracer_perf_*.csv"))):
-            with open(log, newline="") as fh:
-                reader = csv.DictReader(fh)
-                header = header or reader.fieldnames
-                for row in reader:
-                    if first <= int(row["frame"]) <= last:
-                        rows[int(row["frame"])] = row
-        if header is None:
-            print("Fractal Tracer collect: %d frames; no performance logs (Log Performance off)" % (last - first + 1))
-            sys.exit(0)
-        absent = [f for f in range(first, last + 1) if f not in rows]
-        if absent:
-            sys.exit("Fractal Tracer collect: no performance log row for frames %s" % absent)
-        with open(merged, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=header)
-            w.writeheader()
-            w.writerows(rows[f] for f in sorted(rows))
-        print("Fractal Tracer collect: %d frames, log %s" % (last - first + 1, merged))
     actions:
       onRun:
-        command: '{{Param.Python}}'
-        args: ['{{Task.File.Collect}}', '{{Param.OutputPattern}}', '{{Param.FrameStart}}', '{{Param.FrameEnd}}',
-               '{{Param.MergedLog}}']
+        command: '{{Param.Blender}}'
+        args: ['-b', '--python-exit-code', '1', '--python-expr',
+               "import importlib, sys; name = next((n for n in sys.modules if n.endswith('.fractal_tracer')), None); assert name, 'the Fractal Tracer extension is not installed on this worker'; importlib.import_module(name + '.engine.farm').collect(*sys.argv[sys.argv.index('--') + 1:])",
+               '--', '{{Param.OutputPattern}}', '{{Param.FrameStart}}-{{Param.FrameEnd}}', '{{Param.MergedLog}}']

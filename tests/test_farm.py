@@ -44,8 +44,7 @@ def _openjd_run(blend, out, tmp_path, start=1, end=8, chunk=2):
     return subprocess.run(
         [OPENJD, "run", TEMPLATE, "-p", "BlendFile=" + blend, "-p", "OutputPattern=" + out,
          "-p", "FrameStart=%d" % start, "-p", "FrameEnd=%d" % end, "-p", "ChunkSize=%d" % chunk,
-         "-p", "Blender=" + SHIM, "-p", "Python=" + sys.executable,
-         "-p", "MergedLog=" + str(tmp_path / "merged.csv")],
+         "-p", "Blender=" + SHIM, "-p", "MergedLog=" + str(tmp_path / "merged.csv")],
         capture_output=True, text=True, timeout=900, env=env, cwd=str(tmp_path))
 
 
@@ -141,7 +140,7 @@ def _flamenco(settings):
 ])
 def test_flamenco_chunks(frames, size, chunks, tmp_path):
     proc = _flamenco(dict(frames=frames, chunk_size=size, render_output_path="/o/f_####.png",
-                          blendfile="/b.blend", python="python3"))
+                          blendfile="/b.blend"))
     assert proc.returncode == 0, proc.stderr
     tasks = json.loads(proc.stdout)
     renders = [t for t in tasks if t["name"].startswith("render-")]
@@ -157,25 +156,26 @@ def test_flamenco_chunks(frames, size, chunks, tmp_path):
     (dict(frames="1-x", chunk_size=2), "cannot read '1-x'"),
 ])
 def test_flamenco_refuses_bad_settings(settings, message):
-    settings.update(render_output_path="/o/f_####.png", blendfile="/b.blend", python="python3")
+    settings.update(render_output_path="/o/f_####.png", blendfile="/b.blend")
     proc = _flamenco(settings)
     assert proc.returncode == 3 and message in proc.stderr, proc.stderr
 
 
 def test_flamenco_tasks_run_as_a_worker_equal_one_render(scene, tmp_path):
     """The job's tasks, run in order as a Flamenco worker runs them
-    ({blender} = the module's stand-in), render what one run renders."""
+    ({blender} = the module's stand-in), render what one run renders, and
+    its collect task merges the chunks' logs."""
     blend = _flight(scene, tmp_path)
     out = str(tmp_path / "flamenco" / "f_####.png")
-    proc = _flamenco(dict(frames="1-8", chunk_size=3, render_output_path=out, blendfile=blend,
-                          python=sys.executable))
+    proc = _flamenco(dict(frames="1-8", chunk_size=3, render_output_path=out, blendfile=blend))
     assert proc.returncode == 0, proc.stderr
     env = dict(ENV, FRACTAL_TRACER_USER_DIR=str(tmp_path / "worker"))
     for task in json.loads(proc.stdout):
         for cmd in task["commands"]:
             p = cmd["params"]
+            # {blender}: the worker's Blender, here the module's stand-in.
             argv = ([SHIM, "-b", p["blendfile"]] + p["args"]) if cmd["type"] == "blender-render" \
-                else [p["exe"]] + p["args"]
+                else [SHIM if p["exe"] == "{blender}" else p["exe"]] + p["args"]
             run = subprocess.run(argv, capture_output=True, text=True, timeout=900, env=env)
             assert run.returncode == 0, (task["name"], run.stdout[-2000:], run.stderr[-2000:])
     _single(blend, str(tmp_path / "single" / "f_####.png"), tmp_path)

@@ -22,20 +22,14 @@ const JOB_TYPE = {
       description: "Output path, #### for the frame number" },
     { key: "blendfile", type: "string", required: true, visible: "web",
       description: "The .blend to render" },
-    { key: "python", type: "string", default: "python3", visible: "web",
-      description: "A Python 3 on the workers for the collect task" },
   ],
 };
 
-// The check that runs inside Blender before any frame (engine/core.py).
-const CHECK_SCENE = [
-  "import sys, bpy",
-  "ext = next((m for n, m in sys.modules.items() if n.endswith('.fractal_tracer') and hasattr(m, 'engine')), None)",
-  "assert ext is not None, 'the Fractal Tracer extension is not installed on this worker'",
-  "problems = ext.engine.core.farm_problems(bpy.data.scenes)",
-  "[print('Fractal Tracer farm check: ' + p, file=sys.stderr) for p in problems]",
-  "assert not problems, '%d problem(s) before rendering (above)' % len(problems)",
-].join("\n");
+// Inside Blender on a worker: find the extension, then its farm step
+// (engine/farm.py: the check before any frame, the collect after the last).
+const FARM = "import importlib, sys; name = next((n for n in sys.modules if n.endswith('.fractal_tracer')), None); " +
+  "assert name, 'the Fractal Tracer extension is not installed on this worker'; " +
+  "importlib.import_module(name + '.engine.farm').";
 
 // "3, 5-10" and a chunk size -> [[start, end], ...]: runs of consecutive
 // frames, at most chunkSize long, in order, duplicates dropped.
@@ -83,7 +77,7 @@ function compileJob(job) {
   const check = author.Task("check-scene", "blender");
   check.addCommand(author.Command("blender-render", {
     exe: "{blender}", exeArgs: "{blenderArgs}", argsBefore: [], blendfile: settings.blendfile,
-    args: ["--python-exit-code", "1", "--python-expr", CHECK_SCENE],
+    args: ["--python-exit-code", "1", "--python-expr", FARM + "check()"],
   }));
   job.addTask(check);
 
@@ -99,45 +93,17 @@ function compileJob(job) {
     renders.push(task);
   }
 
-  const collect = author.Task("collect", "misc");
+  // No .blend: Blender only runs the extension's collect step.
+  const collect = author.Task("collect", "blender");
   collect.addCommand(author.Command("exec", {
-    exe: settings.python,
-    args: ["-c", COLLECT, output, String(settings.frames), path.join(path.dirname(output), "fractal_tracer_perf.csv")],
+    exe: "{blender}",
+    args: ["-b", "--python-exit-code", "1", "--python-expr",
+           FARM + "collect(*sys.argv[sys.argv.index('--') + 1:])",
+           "--", output, String(settings.frames), path.join(path.dirname(output), "fractal_tracer_perf.csv")],
   }));
   for (const r of renders) collect.addDependency(r);
   job.addTask(collect);
 }
-
-// The collect task: the Open Job Description template's Collect step for
-// a frame list: every frame exists, the chunks' performance logs merged.
-const COLLECT = `
-import csv, glob, os, re, sys
-pattern, frames, merged = sys.argv[1], sys.argv[2], sys.argv[3]
-wanted = sorted({f for part in frames.split(",") if part.strip()
-                 for a, _, b in [part.strip().partition("-")] for f in range(int(a), int(b or a) + 1)})
-h = re.search(r"#+", pattern)
-def exists(f):
-    base = pattern[:h.start()] + "%0*d" % (len(h.group()), f) + pattern[h.end():] if h else pattern + "%04d" % f
-    return os.path.exists(base) or bool(glob.glob(glob.escape(base) + ".*"))
-missing = [f for f in wanted if not exists(f)]
-if missing:
-    sys.exit("Fractal Tracer collect: frames missing: %s" % missing)
-rows, header = {}, None
-for log in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(pattern)), "fractal_tracer_perf_*.csv"))):
-    with open(log, newline="") as fh:
-        reader = csv.DictReader(fh)
-        header = header or reader.fieldnames
-        rows.update((int(r["frame"]), r) for r in reader)
-if header:
-    absent = [f for f in wanted if f not in rows]
-    if absent:
-        sys.exit("Fractal Tracer collect: no performance log row for frames %s" % absent)
-    with open(merged, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=header)
-        w.writeheader()
-        w.writerows(rows[f] for f in wanted)
-print("Fractal Tracer collect: %d frames" % len(wanted))
-`;
 
 // Under Node (the tests), the chunking and the compiler are exported; in
 // Flamenco's JavaScript engine `module` does not exist.
