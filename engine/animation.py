@@ -105,6 +105,17 @@ def key_parameter_animation(scene, fractal, time_scale=1.0):
     return last
 
 
+def key_camera_pose(scene, matrix):
+    """Key the scene camera (made if missing) at a camera-to-world pose on
+    the current frame, linear, its rotation kept next to the previous key's."""
+    cam = ensure_camera(scene)
+    previous = cam.rotation_quaternion.copy() if cam.rotation_mode == 'QUATERNION' else None
+    with linear_keys():
+        key_camera(cam, tuple(matrix.translation), tuple(-matrix.col[2].xyz), scene.frame_current, previous,
+                   up=tuple(matrix.col[1].xyz))
+    return cam
+
+
 def key_camera_path(scene, name, time_scale=1.0):
     """The seed's camera animation `name` ('hall_of_pillars_flythrough' or
     'hall_of_pillars_artefact_slide') as camera keys from the start frame."""

@@ -84,10 +84,10 @@ def from_scene(settings):
     for ob in scene.objects:
         if ob.type != 'LIGHT' or ob.data.type != 'SUN' or ob.hide_render:
             continue
-        z = ob.matrix_world.to_3x3() @ _up()
+        z = ob.matrix_world.col[2].xyz  # a sun shines along its -Z: towards it is +Z
         if z.length == 0.0:
             continue
-        z.normalize()  # a sun shines along its -Z: towards it is +Z
+        z.normalize()
         colour = tuple(float(x) * ob.data.energy for x in ob.data.color)
         suns.append(((z.x, z.y, z.z), colour, math.tan(max(ob.data.angle, 1e-4) / 2)))
     suns.sort(key=lambda s: -sum(s[1]))  # the strongest first, where more than MAX_SUNS
@@ -101,8 +101,3 @@ def from_scene(settings):
         peak = max(background)
         sky = tuple(x / peak for x in background) if peak > 0 else (0.0, 0.0, 0.0)
     return Lighting(tuple(suns[:MAX_SUNS]) or base.suns, sky, background)
-
-
-def _up():
-    from mathutils import Vector
-    return Vector((0.0, 0.0, 1.0))

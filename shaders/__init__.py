@@ -108,18 +108,10 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
         a.defines.extend(CACHE_DEFINES[cache])
     if rounds is not None:
         a.defines.extend(ROUND_DEFINES[rounds])
-    if secant:
-        a.defines.append("FT_SECANT")
-    if eps_pixel:
-        a.defines.append("FT_EPS_PIXEL")
-    if refine:
-        a.defines.append("FT_REFINE")
-    if relax:
-        a.defines.append("FT_RELAX")
-    if shadows:
-        a.defines.append("FT_SHADOWS")
-    if de_ao:
-        a.defines.append("FT_DE_AO")
+    # The inner loop's and the shading's compiled switches.
+    switches = (("FT_SECANT", secant), ("FT_EPS_PIXEL", eps_pixel), ("FT_REFINE", refine), ("FT_RELAX", relax),
+                ("FT_SHADOWS", shadows), ("FT_DE_AO", de_ao))
+    a.defines.extend(name for name, on in switches if on)
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
 

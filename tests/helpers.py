@@ -149,3 +149,16 @@ def pixel_footprint(scene):
     assert cam.type == 'PERSP' and cam.sensor_fit == 'VERTICAL', "pixel_footprint expects the gallery camera"
     height = scene.render.resolution_y * scene.render.resolution_percentage / 100.0
     return 2.0 * math.tan(cam.angle_y / 2.0) / height
+
+
+def still_camera_frames(scene, ft, frames=3):
+    """(passes of the uncached frame, [(frame, FrameStats, passes)] of a
+    REPROJECT job of `frames` frames of the same still camera): what a
+    still camera's warm frames are compared with."""
+    s = scene.fractal_tracer
+    s.acceleration = 'NONE'
+    scene.frame_start = scene.frame_end = 1
+    plain = render_animation_frames(scene, ft)[0][2]
+    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
+    scene.frame_start, scene.frame_end = 1, frames
+    return plain, render_animation_frames(scene, ft)

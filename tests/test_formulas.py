@@ -15,7 +15,7 @@ import pytest
 
 import cpu_reference as ref
 import formula_reference as fref
-from helpers import hit_mask, pixel_footprint, render_animation_frames, render_passes
+from helpers import hit_mask, pixel_footprint, render_animation_frames, render_passes, still_camera_frames
 from conftest import needs_openvdb
 
 W, H = 48, 27
@@ -231,12 +231,7 @@ def test_still_camera_cache_is_exact(scene, ft, fid):
     formula = _registry()[fid]
     bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
     s = scene.fractal_tracer
-    s.acceleration = 'NONE'
-    scene.frame_start = scene.frame_end = 1
-    plain = render_animation_frames(scene, ft)[0][2]
-    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
-    scene.frame_start, scene.frame_end = 1, 3
-    frames = render_animation_frames(scene, ft)
+    plain, frames = still_camera_frames(scene, ft)
     assert frames[-1][1].cache.endswith("warm")
     for _f, _stats, passes in frames:
         assert np.array_equal(passes["info"][..., 2] > 0, plain["info"][..., 2] > 0)

@@ -129,7 +129,7 @@ def test_depth_of_field_from_the_camera_blurs_out_of_focus(scene):
         bpy.ops.render.render(scene=scene.name)
 
 
-def test_motion_blur_is_the_mean_over_the_shutter(scene):
+def test_motion_blur_is_the_mean_over_the_shutter(ft, scene):
     """Blender's Motion Blur (Shutter 1 frame, centred): the frame equals the
     mean of sharp renders at times across the shutter, made here with
     Blender's own frame_set and one sample each; Depth stays the frame's."""
@@ -141,12 +141,10 @@ def test_motion_blur_is_the_mean_over_the_shutter(scene):
     cam = scene.camera
     start = cam.location.copy()
     right = cam.matrix_world.col[0].xyz
-    for frame, dx in ((0, -0.4), (1, 0.0), (2, 0.4)):  # fast sideways
-        cam.location = start + right * dx
-        cam.keyframe_insert("location", frame=frame)
-    for fc in cam.animation_data.action.fcurves if hasattr(cam.animation_data.action, "fcurves") else []:
-        for kp in fc.keyframe_points:
-            kp.interpolation = 'LINEAR'
+    with ft.engine.animation.linear_keys():
+        for frame, dx in ((0, -0.4), (1, 0.0), (2, 0.4)):  # fast sideways
+            cam.location = start + right * dx
+            cam.keyframe_insert("location", frame=frame)
     scene.frame_set(1)
     s.render_samples = 1
     sharp = render_passes(scene, "sharp")

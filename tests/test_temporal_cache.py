@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import artefact_rate, in_gpu_context, render_animation_frames
+from helpers import artefact_rate, in_gpu_context, render_animation_frames, still_camera_frames
 
 W, H = 80, 45
 PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
@@ -199,14 +199,8 @@ def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset, secant
     bpy.ops.script.execute_preset(filepath=os.path.join(os.path.dirname(ft.__file__), "presets", "quality",
                                                         preset + ".py"),
                                   menu_idname="FRACTAL_TRACER_MT_quality_presets")
-    s = scene.fractal_tracer
-    s.secant_finish = secant  # with an absolute epsilon too: a secant hit is settled where it landed
-    s.acceleration = 'NONE'
-    scene.frame_start = scene.frame_end = 1
-    plain = render_animation_frames(scene, ft)[0][2]
-    s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
-    scene.frame_start, scene.frame_end = 1, 3
-    frames = render_animation_frames(scene, ft)
+    scene.fractal_tracer.secant_finish = secant  # with an absolute epsilon too: a secant hit is settled where it landed
+    plain, frames = still_camera_frames(scene, ft)
     assert frames[-1][1].cache.endswith("warm")
     hit = plain["info"][..., 2] > 0
     converged = plain["info"][..., 2] == 1

@@ -149,12 +149,7 @@ class FRACTAL_TRACER_OT_fly(bpy.types.Operator):
 
     def _key_camera(self, context):
         scene = context.scene
-        cam = animation.ensure_camera(scene)
-        m = self._flight.matrix_world
-        previous = cam.rotation_quaternion.copy() if cam.rotation_mode == 'QUATERNION' else None
-        with animation.linear_keys():
-            animation.key_camera(cam, tuple(m.translation), tuple(-m.col[2].xyz), scene.frame_current, previous,
-                                 up=tuple(m.col[1].xyz))
+        animation.key_camera_pose(scene, self._flight.matrix_world)
         self._keys += 1
         self.report({'INFO'}, "Keyed camera at frame %d" % scene.frame_current)
         self._header(context)

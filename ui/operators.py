@@ -121,12 +121,7 @@ class FRACTAL_TRACER_OT_key_current_view(bpy.types.Operator):
 
     def execute(self, context):
         scene = context.scene
-        cam = animation.ensure_camera(scene)
-        world = context.region_data.view_matrix.inverted()
-        previous = cam.rotation_quaternion.copy() if cam.rotation_mode == 'QUATERNION' else None
-        with animation.linear_keys():
-            animation.key_camera(cam, tuple(world.translation), tuple(-world.col[2].xyz), scene.frame_current,
-                                 previous, up=tuple(world.col[1].xyz))
+        animation.key_camera_pose(scene, context.region_data.view_matrix.inverted())
         self.report({'INFO'}, "Keyed camera at frame %d" % scene.frame_current)
         return {'FINISHED'}
 
