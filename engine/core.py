@@ -18,6 +18,9 @@ from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
 
 PASS_SLOTS = {'colour': 0, 'geom': 1, 'info': 2}
+# The AO, Shadow and Mist passes' image (x, y, z): made and written only for
+# a trace that asks for them (trace(light_pass=True)), the frame buffer's 4th.
+LIGHT_SLOT = 3
 
 
 class FrameStats:
@@ -125,6 +128,7 @@ class DrawCore:
     def __init__(self):
         self._size = None
         self._textures = None
+        self._light = None
         self._ubo = None
         self._fb = None
         self._info = None
@@ -144,11 +148,14 @@ class DrawCore:
             raise ValueError("Resolution %dx%d is larger than this GPU's largest image (%d pixels a side): lower "
                              "the resolution or its %% scale" % (width, height, limit))
 
-    def _ensure(self, width, height):
+    def _ensure(self, width, height, light_pass):
         import gpu
         if self._size != (width, height):
             self._textures = tuple(gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in PASS_SLOTS)
+            self._light = None
             self._size = (width, height)
+        if light_pass and self._light is None:
+            self._light = gpu.types.GPUTexture((width, height), format='RGBA32F')
 
     def _upload(self, block):
         import gpu
@@ -164,6 +171,7 @@ class DrawCore:
         self._info = None
         self._sums = None
         self._textures = None
+        self._light = None
         self._ubo = None
         self._size = None
 
@@ -179,7 +187,8 @@ class DrawCore:
 
     def gpu_bytes(self):
         w, h = self._size or (0, 0)
-        return (w * h * 16 * len(PASS_SLOTS) + (self.cache.gpu_bytes() if self.cache else 0)
+        images = len(PASS_SLOTS) + (1 if self._light is not None else 0)
+        return (w * h * 16 * images + (self.cache.gpu_bytes() if self.cache else 0)
                 + (self.rounds.gpu_bytes() if self.rounds else 0))
 
     @property
@@ -197,7 +206,7 @@ class DrawCore:
         return self._textures[0] if self._textures else None
 
     # -- tracing ---------------------------------------------------------------
-    def trace(self, settings, view, need_normals=False, read_info=True, batch=1):
+    def trace(self, settings, view, need_normals=False, read_info=True, batch=1, light_pass=False):
         """Trace `view` with `settings` into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
@@ -205,7 +214,8 @@ class DrawCore:
         read_info=False (the viewport) the mean comes from per-tile sums on
         the GPU and the info pass stays there. batch > 1 submits that many
         identical traces before the fence and times one of them: the GPU's
-        work alone (engine/frame_plan.py says when a temporal cache may)."""
+        work alone (engine/frame_plan.py says when a temporal cache may).
+        light_pass: also write the AO, Shadow and Mist passes (read_pass('light'))."""
         import gpu
         self.check_size(view.width, view.height)
         mode = frame_plan.cache_mode(settings)
@@ -220,10 +230,11 @@ class DrawCore:
         grid, sdf_note = sdf_grid(settings)
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,
-                               rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True)
+                               rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True,
+                               light_pass=light_pass)
         lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
         block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid, lights=lights)
-        self._ensure(w, h)
+        self._ensure(w, h, light_pass)
         self._upload(block)
         if not plan.budgets:
             self._free_rounds()
@@ -231,17 +242,18 @@ class DrawCore:
         shaders = [gpu_resources.trace_shader(key) for key in plan.shaders]
         # Frame buffers belong to one GL context: made per call (cheap), kept
         # for this call's reads.
-        fb = self._fb = gpu.types.GPUFrameBuffer(color_slots=self._textures)
+        fb = self._fb = gpu.types.GPUFrameBuffer(
+            color_slots=self._textures + ((self._light,) if light_pass else ()))
         t0 = time.perf_counter()
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
         for _ in range(plan.batch):
             if plan.scatter:
                 self._scatter(groups)
             if plan.budgets:
-                self._trace_rounds(settings, grid, shaders, plan.budgets, groups)
+                self._trace_rounds(settings, grid, shaders, plan.budgets, groups, light_pass)
             elif plan.backend == 'COMPUTE':
                 for shader in shaders:  # the trace; under motion then the deferred pixels, packed
-                    self._bind_compute(shader, grid, frame, mode)
+                    self._bind_compute(shader, grid, frame, mode, light_pass)
                     gpu.compute.dispatch(shader, *groups)
             else:
                 shader = shaders[0]
@@ -286,7 +298,7 @@ class DrawCore:
         scatter.image('reproj', self.cache.reproj)
         gpu.compute.dispatch(scatter, *groups)
 
-    def _trace_rounds(self, settings, grid, shaders, budgets, groups):
+    def _trace_rounds(self, settings, grid, shaders, budgets, groups, light):
         """The frame in rounds (engine/rounds.py): each round's budget of DE
         steps, then a last round that runs the rays still going to the end.
         shaders: the first round's and the later rounds' variants."""
@@ -300,7 +312,7 @@ class DrawCore:
         # Max Steps + 1 more steps end every ray (ft_march's loop index).
         for r, budget in enumerate(tuple(budgets) + (settings.max_steps + 1,)):
             shader = shaders[1 if r else 0]
-            self._bind_compute(shader, grid, None, None)
+            self._bind_compute(shader, grid, None, None, light)
             shader.image('round_out', lists.lists[r % 2])
             shader.image('round_counts', lists.counts)
             if r:
@@ -315,12 +327,14 @@ class DrawCore:
             shader.uniform_sampler('sdf_atlas', grid.atlas)
             shader.uniform_sampler('sdf_index', grid.index)
 
-    def _bind_compute(self, shader, grid, frame, mode):
+    def _bind_compute(self, shader, grid, frame, mode, light=False):
         shader.bind()
         self._bind_grid(shader, grid)
         shader.uniform_block('P', self._ubo)
         for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
             shader.image(name, tex)
+        if light:
+            shader.image('out_light', self._light)
         if frame is not None:
             shader.uniform_sampler('cache_in', self.cache.images[0])
             shader.image('cache_out', self.cache.images[1])
@@ -346,14 +360,16 @@ class DrawCore:
         return float(sums.sum(dtype=np.float64) / (w * h))
 
     def read_pass(self, name):
-        """(H, W, 4) float32 array of one pass image of the last trace; row 0
-        is the bottom row. Call in the same GPU context as trace()."""
+        """(H, W, 4) float32 array of one pass image of the last trace
+        (PASS_SLOTS, or 'light' after a light_pass trace); row 0 is the
+        bottom row. Call in the same GPU context as trace()."""
         import gpu
         w, h = self._size
         arr = np.empty((h, w, 4), dtype=np.float32)
         buf = gpu.types.Buffer('FLOAT', arr.size, arr.reshape(-1))
         with self._fb.bind():
-            self._fb.read_color(0, 0, w, h, 4, PASS_SLOTS[name], 'FLOAT', data=buf)
+            self._fb.read_color(0, 0, w, h, 4, LIGHT_SLOT if name == 'light' else PASS_SLOTS[name], 'FLOAT',
+                                data=buf)
         return arr
 
     def read_passes(self):

@@ -17,6 +17,19 @@ STEPS_PASS = "Steps"
 last_frame = None
 
 
+# The light image's passes (core.LIGHT_SLOT: x AO, y Shadow, z Mist), with
+# Blender's names, channels and View Layer switches (Cycles' AO and Mist,
+# EEVEE's Shadow); means over the render samples, as Combined.
+LIGHT_PASSES = (("AO", 0, 3, "RGB", 'COLOR', "use_pass_ambient_occlusion"),
+                ("Shadow", 1, 3, "RGB", 'COLOR', "use_pass_shadow"),
+                ("Mist", 2, 1, "Z", 'VALUE', "use_pass_mist"))
+
+
+def light_passes(view_layer):
+    """The LIGHT_PASSES the view layer asks for (a switch this Blender lacks is off)."""
+    return [p for p in LIGHT_PASSES if getattr(view_layer, p[5], False)]
+
+
 def register_passes(engine, scene, view_layer):
     """The passes this engine writes (Blender asks in update_render_passes)."""
     engine.register_pass(scene, view_layer, "Combined", 4, "RGBA", 'COLOR')
@@ -24,6 +37,8 @@ def register_passes(engine, scene, view_layer):
         engine.register_pass(scene, view_layer, "Depth", 1, "Z", 'VALUE')
     if view_layer.use_pass_normal:
         engine.register_pass(scene, view_layer, "Normal", 3, "XYZ", 'VECTOR')
+    for name, _x, channels, ids, kind, _switch in light_passes(view_layer):
+        engine.register_pass(scene, view_layer, name, channels, ids, kind)
     engine.register_pass(scene, view_layer, STEPS_PASS, 1, "X", 'VALUE')
 
 
@@ -56,13 +71,14 @@ class FinalRender:
         view_layer = depsgraph.view_layer
         engine.update_stats("", "Fractal Tracer | tracing %dx%d" % (width, height))
         need_normals = view_layer.use_pass_normal
+        light = bool(light_passes(view_layer))
         # A repeated trace would see its own frame in a temporal cache: with
         # the cache on, each frame is traced once (repeat whole jobs instead).
         cached = frame_plan.cache_mode(settings) is not None
         if settings.log_performance and self.log is None:
             self.log = perf_log.PerfLog.for_scene(scene)
             for _ in range(0 if cached else settings.log_warmup):
-                self.core.trace(settings, view, need_normals=need_normals)
+                self.core.trace(settings, view, need_normals=need_normals, light_pass=light)
         side = options.current.tile_size
         if not cached and self.log is None and max(width, height) > side:
             tiles = [(x, y, min(side, width - x), min(side, height - y))
@@ -82,7 +98,8 @@ class FinalRender:
         repeats = reference = artefacts = stats = None
         for n, (x0, y0, w, h) in enumerate(tiles):
             tile = view if len(tiles) == 1 else view.tile(x0, y0, w, h)
-            repeats = [self.core.trace(settings, tile, need_normals=need_normals, batch=batch) for _ in range(count)]
+            repeats = [self.core.trace(settings, tile, need_normals=need_normals, batch=batch, light_pass=light)
+                       for _ in range(count)]
             stats = repeats[-1]
             if engine.test_break():
                 return None
@@ -96,19 +113,19 @@ class FinalRender:
             counts = [a + b for a, b in zip(counts, metrics.status_counts(info))]
             evaluations += stats.mean_evaluations * w * h
             ms += stats.ms
-            colour = None
+            means = None
             if n_samples > 1:
                 rect = None if len(tiles) == 1 else (x0, y0, w, h)
-                colour = self._more_samples(engine, depsgraph, view, rect, lens, n_samples, need_normals,
-                                            (n, len(tiles)))
-                if colour is None:
+                means = self._more_samples(engine, depsgraph, view, rect, lens, n_samples, need_normals,
+                                           (n, len(tiles)), light)
+                if means is None:
                     return None
             result = engine.begin_result(x0, y0, w, h)
             try:
-                self._write(result.layers[0], view_layer, info, colour, passes if keep else None)
+                self._write(result.layers[0], view_layer, info, means, passes if keep else None)
             finally:
                 engine.end_result(result)
-            del info, colour
+            del info, means
             engine.update_progress((n + 1) / len(tiles))
         if len(tiles) > 1:
             stats = FrameStats(ms, evaluations / (width * height), width, height, stats.backend, stats.cache,
@@ -126,20 +143,22 @@ class FinalRender:
         engine.update_stats("", "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()))
         return stats
 
-    def _more_samples(self, engine, depsgraph, view, rect, lens, count, need_normals, tile):
-        """Combined as the mean of `count` samples (engine/samples.py): the
+    def _more_samples(self, engine, depsgraph, view, rect, lens, count, need_normals, tile, light):
+        """{'colour': Combined[, 'light': the light passes]} as the means of
+        `count` samples (engine/samples.py): the
         first is the core's last trace; the rest are traced by a second core
         without the temporal cache (their rays are not the frame's, and the
         cache must see each frame once). With Blender's Motion Blur on, each
         sample sees the scene at its own time within the shutter (camera
         and every keyed setting, through RenderEngine.frame_set). rect: the
-        tile of `view` this call renders, or None. None if the user
-        cancelled."""
+        tile of `view` this call renders, or None; light: whether the light
+        passes are written. None if the user cancelled."""
         scene = depsgraph.scene
         r = scene.render
         blur = r.use_motion_blur and r.motion_blur_shutter > 0.0
         frame = scene.frame_current
-        mean = self.core.read_pass('colour').astype(np.float64)
+        names = ('colour', 'light') if light else ('colour',)
+        mean = {name: self.core.read_pass(name).astype(np.float64) for name in names}
         if self.sampler is None:
             self.sampler = DrawCore()
         n, tiles = tile
@@ -155,31 +174,43 @@ class FinalRender:
                 if rect is not None:
                     v = v.tile(*rect)
                 self.sampler.trace(samples.Uncached(scene.fractal_tracer), samples.sample_view(v, k, lens),
-                                   need_normals=need_normals, read_info=False)
-                mean += (self.sampler.read_pass('colour') - mean) / (k + 1)
+                                   need_normals=need_normals, read_info=False, light_pass=light)
+                for name in names:
+                    mean[name] += (self.sampler.read_pass(name) - mean[name]) / (k + 1)
                 engine.update_progress((n + (k + 1) / count) / tiles)
                 engine.update_stats("", "Fractal Tracer | sample %d/%d" % (k + 1, count))
         finally:
             if blur:
                 engine.frame_set(frame, 0.0)
-        return mean.astype(np.float32)
+        return {name: m.astype(np.float32) for name, m in mean.items()}
 
-    def _write(self, layer, view_layer, info, colour, keep):
+    def _write(self, layer, view_layer, info, means, keep):
         """The passes of the last trace into a render result's layer. The
         info pass goes into Steps first and is let go; then the image passes
         are read one at a time, so a frame (or tile) holds about one pass
-        beside Blender's own result. colour: Combined when the samples'
-        mean is it (else the trace's own); keep: a dict to keep them in
-        (tests)."""
+        beside Blender's own result. means: the samples' means of Combined
+        and the light passes ('colour', 'light'; None: the trace's own);
+        keep: a dict to keep them in (tests)."""
+        means = means or {}
         layer.passes[STEPS_PASS].rect.foreach_set(np.ascontiguousarray(info[..., 0]).reshape(-1))
         if keep is not None:
             keep['info'] = info
+        colour = means.pop('colour', None)
         if colour is None:
             colour = self.core.read_pass('colour')
         layer.passes["Combined"].rect.foreach_set(colour.reshape(-1))
         if keep is not None:
             keep['colour'] = colour
         del colour
+        wanted = light_passes(view_layer)
+        if wanted:
+            light = means.pop('light', None)
+            if light is None:
+                light = self.core.read_pass('light')
+            for name, x, channels, _ids, _kind, _switch in wanted:
+                values = np.repeat(light[..., x:x + 1], channels, axis=-1)
+                layer.passes[name].rect.foreach_set(np.ascontiguousarray(values).reshape(-1))
+            del light
         if view_layer.use_pass_z or view_layer.use_pass_normal or keep is not None:
             geom = self.core.read_pass('geom')
             if view_layer.use_pass_z:

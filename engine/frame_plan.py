@@ -23,6 +23,9 @@ class ShaderKey:
     relax: bool = False      # over-relaxed steps (not with the secant, one pass)
     shadows: bool = False    # Lit: soft shadow marches towards the suns
     de_ao: bool = False      # Lit: DE ambient occlusion
+    gradient: bool = False   # the Colour setting's orbit-trap gradient (not the heat map)
+    fog: bool = False        # Lit: fog (Fog Density, or the World's Mist)
+    light_pass: bool = False  # the AO, Shadow and Mist passes' image
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,13 +52,14 @@ def cache_mode(settings):
     return settings.cache_mode
 
 
-def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
+def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, light_pass=False):
     """The FramePlan of one frame.
 
     cache_frame: the temporal cache's CacheFrame (None with the cache off);
     sdf: whether a baked grid is traced; options: engine.options.TraceOptions;
     batch: traces wanted before the fence; rounds_fit: whether the compute
-    rounds' lists fit the GPU's largest texture at this size."""
+    rounds' lists fit the GPU's largest texture at this size; light_pass:
+    whether the AO, Shadow and Mist passes are written."""
     mode = cache_mode(settings)
     if mode is not None and not (cache_frame is not None and cache_frame.warm and cache_frame.static):
         # A cache must see each frame once, except a warm frame of a still
@@ -80,7 +84,9 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True):
     lit = settings.shading == 'LIT' and formula.is_3d
     loop = dict(secant=bool(settings.secant_finish), eps_pixel=settings.epsilon_mode == 'PIXEL',
                 refine=settings.refine_steps > 0, relax=relax, shadows=lit and bool(settings.soft_shadows),
-                de_ao=lit and bool(settings.de_ao))
+                de_ao=lit and bool(settings.de_ao),
+                gradient=settings.colour != 'FORMULA' and settings.shading != 'HEATMAP',
+                fog=lit and (settings.fog_density > 0.0 or bool(settings.fog_from_mist)), light_pass=light_pass)
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

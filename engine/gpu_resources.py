@@ -3,6 +3,7 @@ the full-screen batch. Created on first use inside a GPU context, freed by
 `free()` on unregister. The `gpu` module is imported lazily: it refuses to
 load drawing functions at top level in background mode."""
 
+import dataclasses
 import re
 
 from .. import shaders
@@ -49,10 +50,11 @@ def _params_info():
 
 
 @_compiled_once
-def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows, de_ao):
+def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows, de_ao, gradient, fog,
+           light_pass):
     import gpu
     assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows,
-                                     de_ao)
+                                     de_ao, gradient, fog, light_pass)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
@@ -63,6 +65,8 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
         info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
         info.image(2, 'RGBA32F', 'FLOAT_2D', 'out_info', qualifiers={'WRITE'})
+        if light_pass:
+            info.image(7, 'RGBA32F', 'FLOAT_2D', 'out_light', qualifiers={'WRITE'})
         # gpu.compute.dispatch ends with texture-fetch and image barriers, so
         # the next dispatch sees these writes. The integer image is read as an
         # image: a usampler on a linearly filtered R32UI texture is incomplete
@@ -94,6 +98,8 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
         info.fragment_out(0, 'VEC4', "out_colour")
         info.fragment_out(1, 'VEC4', "out_geom")
         info.fragment_out(2, 'VEC4', "out_info")
+        if light_pass:
+            info.fragment_out(3, 'VEC4', "out_light")
         info.vertex_source(shaders.read("fullscreen_vert.glsl"))
         info.fragment_source(assembled.source)
     return info, assembled
@@ -103,8 +109,8 @@ def trace_shader(key):
     """The compiled trace shader of a frame_plan.ShaderKey (fractal, stage,
     temporal-cache mode, baked SDF, compute round): shaders.trace_source;
     each variant is compiled once."""
-    return _trace(key.fractal, key.stage, key.cache, bool(key.sdf), key.rounds, key.secant, key.eps_pixel, key.refine,
-                  key.relax, key.shadows, key.de_ao)
+    # ShaderKey's fields are _trace's arguments, in order.
+    return _trace(*dataclasses.astuple(key))
 
 
 @_compiled_once

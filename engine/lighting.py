@@ -101,3 +101,19 @@ def from_scene(settings):
         peak = max(background)
         sky = tuple(x / peak for x in background) if peak > 0 else (0.0, 0.0, 0.0)
     return Lighting(tuple(suns[:MAX_SUNS]) or base.suns, sky, background)
+
+
+# The World's Mist Falloff as the exponent Cycles raises the mist to.
+MIST_FALLOFF = {'QUADRATIC': 2.0, 'LINEAR': 1.0, 'INVERSE_QUADRATIC': 0.5}
+
+
+def mist(settings):
+    """The block's `mist` field: the World's Mist settings (start, 1 / depth,
+    falloff exponent; Blender's defaults without a World) and whether the
+    fog follows them (Fog from Mist)."""
+    world = getattr(getattr(settings, "id_data", None), "world", None)
+    m = world.mist_settings if world is not None else None
+    start, depth, falloff = (m.start, m.depth, m.falloff) if m is not None else (5.0, 25.0, 'QUADRATIC')
+    return (float(start), 1.0 / depth if depth > 0.0 else 0.0, MIST_FALLOFF[falloff],
+            1.0 if settings.fog_from_mist else 0.0)
+

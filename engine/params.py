@@ -12,7 +12,7 @@ import struct
 import numpy as np
 
 from .. import fractals, shaders
-from . import options
+from . import colour, options
 
 _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*(?:\[(\d+)\])?\s*;', re.M)
 
@@ -28,7 +28,8 @@ USER_FLOATS = (("hit_epsilon", "Hit Epsilon"), ("epsilon_pixels", "Pixel Fractio
                ("heatmap_scale", "Heat Map Scale"), ("ambient", "Ambient"), ("secant_reach", "Secant Reach"), ("refine_pixels", "Refine Epsilon"), ("relaxation", "Over-Relaxation"),
                ("fog_density", "Fog Density"), ("light_direction", "Key Light"),
                ("cache_threshold", "Invalidation Threshold"), ("cache_underestimate", "Underestimate"),
-               ("reproject_margin", "Margin"))
+               ("reproject_margin", "Margin"), ("gradient_scale", "Scale (Colour)"),
+               ("gradient_offset", "Offset (Colour)"), ("trap_point", "Trap Point"), ("trap_plane", "Trap Plane"))
 # Block fields that come from the camera, for the message when one is not finite.
 CAMERA_FIELDS = {'eye': "position", 'cam_right': "orientation", 'cam_up': "orientation",
                  'cam_fwd': "orientation", 'frustum': "lens (focal length, shift)", 'clip': "clip range"}
@@ -163,9 +164,11 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
     sun_dir, sun_col, sky, background = lights.packed()
     values.update({
         'sun_dir': sun_dir, 'sun_col': sun_col, 'sky': sky, 'background': background,
+        'mist': lighting.mist(settings),
         'lighting': (float(min(len(lights.suns), lighting.MAX_SUNS)), settings.view_distance,
                      settings.de_ao_radius, settings.de_ao_strength),
     })
+    values.update(colour.packed(settings))
     prev = cache.prev_view if cache is not None else view
     static = cache is not None and cache.static
     values.update({

@@ -51,6 +51,16 @@ SHADING_ITEMS = (
     ('HEATMAP', "Step Heat Map", "DE evaluations per pixel as a heat map"),
 )
 
+COLOUR_ITEMS = (
+    ('FORMULA', "Formula", "The formula's own colouring"),
+    ('TRAP_POINT', "Orbit Trap: Point", "The orbit's nearest approach to the Trap Point, through the gradient"),
+    ('TRAP_PLANE', "Orbit Trap: Plane", "The orbit's nearest approach to the plane through the origin normal to "
+     "Trap Plane, through the gradient"),
+    ('TRAP_ORIGIN', "Orbit Trap: Origin", "The orbit's nearest approach to the origin, through the gradient"),
+    ('ITERATIONS', "Iterations", "The share of the iterations the orbit ran before it escaped, through the "
+     "gradient (formulas that fold without escaping take the gradient's end)"),
+)
+
 BACKEND_ITEMS = (
     ('COMPUTE', "Compute", "Trace in a compute shader writing the pass images (fast on every GPU)"),
     ('FRAGMENT', "Fragment", "Trace in a full-screen fragment shader (same GLSL; for measurement)"),
@@ -187,8 +197,32 @@ class FractalTracerSceneSettings:
                     "the camera (so it scales with the view)")
     de_ao_strength: FloatProperty(name="Occlusion Strength", default=1.0, min=0.0, max=4.0)
     fog_density: FloatProperty(
-        name="Fog Density", description="Distance fog per unit of depth (Lit shading)",
+        name="Fog Density", description="Distance fog per unit of depth (Lit shading); compiled out at 0",
         default=0.0, min=0.0, max=100.0, precision=5)
+    fog_from_mist: BoolProperty(
+        name="Fog from Mist", default=False,
+        description="Fog follows the World's Mist settings (Start, Depth, Falloff: World properties), as the Mist "
+                    "pass does, instead of Fog Density (Lit shading)")
+    colour: EnumProperty(
+        name="Colour", items=COLOUR_ITEMS, default='FORMULA',
+        description="Surface colour of the Lit and Step Occlusion shadings: the formula's own, or an orbit trap "
+                    "through the gradient")
+    gradient: PointerProperty(
+        name="Gradient", type=bpy.types.NodeTree,
+        poll=lambda self, tree: any(n.bl_idname == 'ShaderNodeValToRGB' for n in tree.nodes),
+        description="Node group whose ColorRamp maps the orbit trap to a colour (New makes one); none: the "
+                    "default gradient")
+    trap_point: FloatVectorProperty(name="Trap Point", default=(0.25, 0.25, 0.0), size=3, subtype='TRANSLATION',
+                                    description="Point of the point orbit trap, in the formula's coordinates")
+    trap_plane: FloatVectorProperty(name="Trap Plane", default=(0.0, 0.0, 1.0), size=3, subtype='DIRECTION',
+                                    description="Normal of the plane orbit trap (through the origin)")
+    gradient_scale: FloatProperty(name="Scale", default=1.0, min=-1000.0, max=1000.0, soft_min=-10.0,
+                                  soft_max=10.0, description="The trap's value is multiplied by this before the "
+                                  "gradient")
+    gradient_offset: FloatProperty(name="Offset", default=0.0, min=-1000.0, max=1000.0, soft_min=-1.0,
+                                   soft_max=1.0, description="Added to the scaled value before the gradient")
+    gradient_repeat: BoolProperty(name="Repeat", default=False,
+                                  description="Repeat the gradient (values past 1 wrap) instead of holding its ends")
     heatmap_scale: FloatProperty(
         name="Heat Map Scale", description="DE evaluations shown at full heat",
         default=200.0, min=1.0, max=10000.0)

@@ -37,9 +37,12 @@ Spec names (a module):
   inside(p, v)  optional: mask of points where the DE is no distance
 
 GLSL contract (3D): float <prefix>_de(vec3 p), vec3 <prefix>_albedo(vec3 p),
-optionally bool <prefix>_bounded(vec3 p) and, with HYBRID_DE,
+optionally bool <prefix>_bounded(vec3 p), void <prefix>_orbit(vec3 p, inout
+FtTraps traps) (each orbit point to ft_trap, common_lib.glsl; without it the
+Colour gradient traps p alone) and, with HYBRID_DE,
 void <prefix>_iterate(inout vec3 z, inout float dr, vec3 c). 2D:
-int <prefix>_escape_count(vec2 c) and vec3 <prefix>_colour(int n).
+int <prefix>_escape_count(vec2 c), vec3 <prefix>_colour(int n) and
+optionally void <prefix>_orbit(vec2 c, inout FtTraps traps).
 Parameters are read through the generated macros, never from P directly.
 """
 
@@ -403,11 +406,19 @@ def glsl_members(reg):
 
 def glsl_contract(formula):
     p = formula.prefix
-    if not formula.is_3d:
-        return ("#define FRACTAL_2D\n#define fractal_escape_count %s_escape_count\n"
-                "#define fractal_2d_colour %s_colour\n" % (p, p))
     src = formula.glsl
-    lines = []
+    # The orbit traps' types (FtTraps), for a formula file that did not include them.
+    lines = ['#include "common_lib.glsl"']
+    vec = "vec3" if formula.is_3d else "vec2"
+    if re.search(r'\bvoid\s+%s_orbit\s*\(' % p, src):
+        lines.append("#define fractal_orbit %s_orbit" % p)
+    else:
+        lines.append("void fractal_orbit(%s p, inout FtTraps t) { ft_trap(t, %s); } /* no orbit: p itself */" % (
+            vec, "p" if formula.is_3d else "vec3(p, 0.0)"))
+    if not formula.is_3d:
+        lines += ["#define FRACTAL_2D", "#define fractal_escape_count %s_escape_count" % p,
+                  "#define fractal_2d_colour %s_colour" % p]
+        return "\n".join(lines) + "\n"
     if formula.step_factor != 1.0:
         lines.append("float fractal_de(vec3 p) { return %r * %s_de(p); }" % (formula.step_factor, p))
     else:

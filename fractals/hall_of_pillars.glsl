@@ -47,3 +47,15 @@ vec3 pillars_albedo(vec3 position)
   vec3 c = clamp(acc / (1.0 + acc), 0.0, 1.0);
   return mix(vec3(0.35, 0.3, 0.25), vec3(0.95, 0.85, 0.7), ft_finite_or(c.x * 0.6 + c.y * 0.4, 0.5));
 }
+
+/* The folds' orbit, in the formula's own axes (z up), for the orbit traps
+ * (the seed's colouring above keeps its own accumulation). */
+void pillars_orbit(vec3 position, inout FtTraps traps)
+{
+  vec3 z = position.xzy;
+  for (int i = 0; i < PILLARS_ITERATIONS; i++) {
+    z = PILLARS_FOLD * clamp(z, -PILLARS_SIZE_CLAMP, PILLARS_SIZE_CLAMP) - z;
+    z *= max(PILLARS_FOLD / max(dot(z, z), 1e-30), PILLARS_K_FLOOR);
+    ft_trap(traps, z);
+  }
+}

@@ -51,18 +51,26 @@ bool juliabulb_bounded(vec3 p)
   return length(z) <= JULIABULB_ESCAPE_RADIUS;
 }
 
-vec3 juliabulb_albedo(vec3 p)
+void juliabulb_orbit(vec3 p, inout FtTraps traps)
 {
   vec3 z = p;
-  float trap = 1e10;
-  for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
+  int i = 0;
+  for (; i < JULIABULB_ITERATIONS; i++) {
     float r = length(z);
     if (r > JULIABULB_ESCAPE_RADIUS) {
       break;
     }
     z = juliabulb_power(z, r, JULIABULB_POWER) + JULIABULB_JULIA;
-    trap = min(trap, length(z - JULIABULB_JULIA));
+    ft_trap(traps, z);
   }
-  float t = clamp(ft_finite_or(trap, 1.0), 0.0, 1.0);
+  ft_trap_end(traps, i, JULIABULB_ITERATIONS);
+}
+
+vec3 juliabulb_albedo(vec3 p)
+{
+  /* The orbit's nearest approach to the Julia seed. */
+  FtTraps traps = ft_traps(JULIABULB_JULIA, vec3(0.0, 0.0, 1.0));
+  juliabulb_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_point, 1.0), 0.0, 1.0);
   return ft_palette(t, vec3(0.5), vec3(0.45), vec3(1.0), vec3(0.6, 0.4, 0.2));
 }

@@ -42,19 +42,27 @@ float mandelbox_de(vec3 p)
   return ft_finite_or(length(z) / abs(dr), 0.0);
 }
 
-vec3 mandelbox_albedo(vec3 p)
+void mandelbox_orbit(vec3 p, inout FtTraps traps)
 {
-  /* Orbit trap: the orbit's nearest approach to the origin. */
   vec3 z = p;
   float dr = 1.0;
-  float trap = 1e10;
-  for (int i = 0; i < MANDELBOX_ITERATIONS; i++) {
+  int i = 0;
+  for (; i < MANDELBOX_ITERATIONS; i++) {
     mandelbox_iterate(z, dr, p);
-    trap = min(trap, dot(z, z));
+    ft_trap(traps, z);
     if (dot(z, z) > MANDELBOX_BAILOUT) {
+      i++;
       break;
     }
   }
-  float t = clamp(sqrt(ft_finite_or(trap, 1.0)) * 0.5, 0.0, 1.0);
+  ft_trap_end(traps, i, MANDELBOX_ITERATIONS);
+}
+
+vec3 mandelbox_albedo(vec3 p)
+{
+  /* Orbit trap: the orbit's nearest approach to the origin. */
+  FtTraps traps = ft_traps(vec3(0.0), vec3(0.0, 0.0, 1.0));
+  mandelbox_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_origin, 1.0) * 0.5, 0.0, 1.0);
   return ft_palette(t, vec3(0.5), vec3(0.4), vec3(1.0), vec3(0.3, 0.2, 0.2));
 }

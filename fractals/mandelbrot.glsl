@@ -17,6 +17,22 @@ int mandelbrot_escape_count(vec2 c)
   return iterations;
 }
 
+/* The orbit of c (in the plane z = 0) for the orbit traps. */
+void mandelbrot_orbit(vec2 c, inout FtTraps traps)
+{
+  vec2 z = vec2(MANDELBROT_START, 0.0);
+  int i = 0;
+  for (; i < MANDELBROT_ITERATIONS; i++) {
+    z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+    ft_trap(traps, vec3(z, 0.0));
+    if (dot(z, z) > 4.0) {
+      i++;
+      break;
+    }
+  }
+  ft_trap_end(traps, i, MANDELBROT_ITERATIONS);
+}
+
 vec3 mandelbrot_colour(int n)
 {
   if (n >= MANDELBROT_ITERATIONS) {

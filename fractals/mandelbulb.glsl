@@ -52,28 +52,6 @@ bool mandelbulb_bounded(vec3 pos)
   return length(z) <= MANDELBULB_ESCAPE_RADIUS;
 }
 
-vec3 mandelbulb_albedo(vec3 pos)
-{
-  /* Orbit trap: the orbit's closest approach to a fixed point, as the seed. */
-  float power = MANDELBULB_POWER;
-  int iterations = MANDELBULB_ITERATIONS;
-  vec3 z = pos;
-  float trap = 1e10;
-  for (int i = 0; i < iterations; i++) {
-    float r = length(z);
-    if (r > MANDELBULB_ESCAPE_RADIUS) {
-      break;
-    }
-    float rs = max(r, 1e-30);
-    float theta = ((r > 0.0) ? atan(length(z.xy), z.z) : 0.0) * power;
-    float phi = atan(z.y, z.x) * power;
-    z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
-    trap = min(trap, length(z - vec3(0.25, 0.25, 0.0)));
-  }
-  float t = clamp(ft_finite_or(trap, 1.0), 0.0, 1.0);
-  return ft_palette(t, vec3(0.55), vec3(0.45), vec3(1.0), vec3(0.0, 0.1, 0.2));
-}
-
 /* One iteration for hybrids: z -> z^power + c with the running derivative. */
 void mandelbulb_iterate(inout vec3 z, inout float dr, vec3 c)
 {
@@ -84,4 +62,29 @@ void mandelbulb_iterate(inout vec3 z, inout float dr, vec3 c)
   float phi = atan(z.y, z.x) * power;
   dr = pow(rs, power - 1.0) * power * dr + 1.0;
   z = pow(rs, power) * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + c;
+}
+
+/* The orbit of pos for the orbit traps, up to its escape. */
+void mandelbulb_orbit(vec3 pos, inout FtTraps traps)
+{
+  vec3 z = pos;
+  float dr = 1.0;
+  int i = 0;
+  for (; i < MANDELBULB_ITERATIONS; i++) {
+    if (length(z) > MANDELBULB_ESCAPE_RADIUS) {
+      break;
+    }
+    mandelbulb_iterate(z, dr, pos);
+    ft_trap(traps, z);
+  }
+  ft_trap_end(traps, i, MANDELBULB_ITERATIONS);
+}
+
+vec3 mandelbulb_albedo(vec3 pos)
+{
+  /* Orbit trap: the orbit's closest approach to a fixed point, as the seed. */
+  FtTraps traps = ft_traps(vec3(0.25, 0.25, 0.0), vec3(0.0, 0.0, 1.0));
+  mandelbulb_orbit(pos, traps);
+  float t = clamp(ft_finite_or(traps.to_point, 1.0), 0.0, 1.0);
+  return ft_palette(t, vec3(0.55), vec3(0.45), vec3(1.0), vec3(0.0, 0.1, 0.2));
 }

@@ -42,15 +42,21 @@ float menger_de(vec3 p)
   return ft_finite_or(box / scale, 0.0);
 }
 
-vec3 menger_albedo(vec3 p)
+/* The folds' orbit for the orbit traps (it never escapes). */
+void menger_orbit(vec3 p, inout FtTraps traps)
 {
-  /* Which of the first folds' sub-cubes: a tint per depth of the nearest hole. */
   vec3 z = p;
-  float trap = 1e10;
   for (int i = 0; i < MENGER_ITERATIONS; i++) {
     menger_fold(z);
-    trap = min(trap, abs(z.z) + 0.25 * float(i));
+    ft_trap(traps, z);
   }
-  float t = clamp(ft_finite_or(trap, 1.0) * 0.35, 0.0, 1.0);
+}
+
+vec3 menger_albedo(vec3 p)
+{
+  /* The orbit's nearest approach to the plane z = 0: a tint per hole. */
+  FtTraps traps = ft_traps(vec3(0.0), vec3(0.0, 0.0, 1.0));
+  menger_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_plane, 1.0) * 0.35, 0.0, 1.0);
   return ft_palette(t, vec3(0.6), vec3(0.3), vec3(1.0), vec3(0.0, 0.15, 0.3));
 }

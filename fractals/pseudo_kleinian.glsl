@@ -25,15 +25,21 @@ float pseudo_kleinian_de(vec3 p)
   return ft_finite_or(d, 0.0);
 }
 
-vec3 pseudo_kleinian_albedo(vec3 p)
+/* The folds' orbit, in the formula's own axes (z up), for the orbit traps. */
+void pseudo_kleinian_orbit(vec3 p, inout FtTraps traps)
 {
   vec3 z = p.xzy;
   float k_total = 1.0;
-  float trap = 1e10;
   for (int i = 0; i < PSEUDO_KLEINIAN_ITERATIONS; i++) {
     pseudo_kleinian_fold(z, k_total);
-    trap = min(trap, abs(z.z));
+    ft_trap(traps, z);
   }
-  float t = clamp(ft_finite_or(trap, 1.0) * 0.8, 0.0, 1.0);
+}
+
+vec3 pseudo_kleinian_albedo(vec3 p)
+{
+  FtTraps traps = ft_traps(vec3(0.0), vec3(0.0, 0.0, 1.0));
+  pseudo_kleinian_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_plane, 1.0) * 0.8, 0.0, 1.0);
   return mix(vec3(0.3, 0.32, 0.4), vec3(0.9, 0.8, 0.65), t);
 }

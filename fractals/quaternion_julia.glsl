@@ -36,17 +36,25 @@ bool quaternion_julia_bounded(vec3 p)
   return true;
 }
 
-vec3 quaternion_julia_albedo(vec3 p)
+void quaternion_julia_orbit(vec3 p, inout FtTraps traps)
 {
   vec4 q = vec4(p, QUATERNION_JULIA_SLICE);
-  float trap = 1e10;
-  for (int i = 0; i < QUATERNION_JULIA_ITERATIONS; i++) {
+  int i = 0;
+  for (; i < QUATERNION_JULIA_ITERATIONS; i++) {
     q = quaternion_julia_square(q) + QUATERNION_JULIA_C;
-    trap = min(trap, dot(q, q));
+    ft_trap4(traps, q);
     if (dot(q, q) > QUATERNION_JULIA_BAILOUT) {
+      i++;
       break;
     }
   }
-  float t = clamp(sqrt(ft_finite_or(trap, 1.0)), 0.0, 1.0);
+  ft_trap_end(traps, i, QUATERNION_JULIA_ITERATIONS);
+}
+
+vec3 quaternion_julia_albedo(vec3 p)
+{
+  FtTraps traps = ft_traps(vec3(0.0), vec3(0.0, 0.0, 1.0));
+  quaternion_julia_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_origin, 1.0), 0.0, 1.0);
   return ft_palette(t, vec3(0.5), vec3(0.5), vec3(1.0, 0.7, 0.4), vec3(0.0, 0.15, 0.2));
 }

@@ -50,14 +50,21 @@ float sierpinski_de(vec3 p)
   return ft_finite_or((length(z) - length(SIERPINSKI_OFFSET)) / scale, 0.0);
 }
 
-vec3 sierpinski_albedo(vec3 p)
+/* The folds' orbit for the orbit traps (it never escapes). */
+void sierpinski_orbit(vec3 p, inout FtTraps traps)
 {
   vec3 z = p;
-  float trap = 1e10;
-  for (int i = 0; i < min(SIERPINSKI_ITERATIONS, 6); i++) {
+  for (int i = 0; i < SIERPINSKI_ITERATIONS; i++) {
     sierpinski_fold(z);
-    trap = min(trap, length(z - SIERPINSKI_OFFSET));
+    ft_trap(traps, z);
   }
-  float t = clamp(ft_finite_or(trap, 1.0) * 0.3, 0.0, 1.0);
+}
+
+vec3 sierpinski_albedo(vec3 p)
+{
+  /* The orbit's nearest approach to the fold's fixed vertex. */
+  FtTraps traps = ft_traps(SIERPINSKI_OFFSET, vec3(0.0, 0.0, 1.0));
+  sierpinski_orbit(p, traps);
+  float t = clamp(ft_finite_or(traps.to_point, 1.0) * 0.3, 0.0, 1.0);
   return ft_palette(t, vec3(0.55), vec3(0.4), vec3(1.0), vec3(0.1, 0.3, 0.5));
 }

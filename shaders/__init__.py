@@ -76,7 +76,7 @@ ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")
 
 
 def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False,
-                 relax=False, shadows=False, de_ao=False):
+                 relax=False, shadows=False, de_ao=False, gradient=False, fog=False, light_pass=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
@@ -85,7 +85,9 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     cache, a 3D fractal); secant (FT_SECANT: the secant finish) and
     eps_pixel (FT_EPS_PIXEL: the pixel-footprint epsilon) compile the inner
     loop's switches in; shadows (FT_SHADOWS) and de_ao (FT_DE_AO) Lit
-    shading's soft shadows and DE occlusion. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
+    shading's soft shadows and DE occlusion, gradient (FT_GRADIENT) the
+    Colour setting's orbit-trap gradient, fog (FT_FOG) the fog, light_pass
+    (FT_LIGHT_PASS) the AO, Shadow and Mist passes' image. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
     (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -110,7 +112,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
         a.defines.extend(ROUND_DEFINES[rounds])
     # The inner loop's and the shading's compiled switches.
     switches = (("FT_SECANT", secant), ("FT_EPS_PIXEL", eps_pixel), ("FT_REFINE", refine), ("FT_RELAX", relax),
-                ("FT_SHADOWS", shadows), ("FT_DE_AO", de_ao))
+                ("FT_SHADOWS", shadows), ("FT_DE_AO", de_ao), ("FT_GRADIENT", gradient),
+                ("FT_FOG", fog), ("FT_LIGHT_PASS", light_pass))
     a.defines.extend(name for name, on in switches if on)
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a

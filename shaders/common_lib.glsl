@@ -15,4 +15,42 @@ vec3 ft_palette(float t, vec3 a, vec3 b, vec3 c, vec3 d)
   /* Inigo Quilez's cosine palette: smooth bands from one scalar. */
   return a + b * cos(2.0 * FT_PI * (c * t + d));
 }
+
+/* Orbit traps: a formula's <prefix>_orbit(p, traps) passes each point of
+ * the orbit of p to ft_trap, and says at the end how far it ran. They give
+ * the formulas' own colouring (<prefix>_albedo, with fixed traps) and the
+ * Colour setting's gradient (the user's point and plane). */
+struct FtTraps {
+  vec3 point;        /* the trap point */
+  vec3 normal;       /* unit normal of the trap plane (through the origin) */
+  float to_point;    /* the orbit's nearest approach to the point */
+  float to_plane;    /* ... to the plane */
+  float to_origin;   /* ... to the origin */
+  float iterations;  /* share of the formula's iterations run before the orbit escaped (1: never) */
+};
+
+FtTraps ft_traps(vec3 point, vec3 normal)
+{
+  return FtTraps(point, normal, 1e10, 1e10, 1e10, 1.0);
+}
+
+void ft_trap(inout FtTraps t, vec3 z)
+{
+  t.to_point = min(t.to_point, length(z - t.point));
+  t.to_plane = min(t.to_plane, abs(dot(z, t.normal)));
+  t.to_origin = min(t.to_origin, length(z));
+}
+
+/* A 4D orbit (quaternions): point and plane in its first three
+ * coordinates, the origin in all four. */
+void ft_trap4(inout FtTraps t, vec4 q)
+{
+  ft_trap(t, q.xyz);
+  t.to_origin = min(t.to_origin, length(q));
+}
+
+void ft_trap_end(inout FtTraps t, int done, int iterations)
+{
+  t.iterations = float(done) / float(max(iterations, 1));
+}
 #endif

@@ -20,7 +20,13 @@ struct FractalParams {
   vec4 sun_col[4]; /* rgb: colour x strength */
   vec4 sky;        /* rgb: ambient colour (times Ambient) */
   vec4 background; /* rgb: the misses' colour (the World's), w: 1 to use it, 0 for the built-in gradient */
+  vec4 mist;       /* the World's Mist: x start, y 1 / depth, z falloff exponent, w 1 if fog follows it */
   vec4 lighting;   /* x: suns, y: shadow distance, z: AO radius (share of the hit's distance), w: AO strength */
+  /* Colour gradient (engine/colour.py): which orbit trap, mapped how, through the ColorRamp's samples. */
+  vec4 gradient;   /* x: scale, y: offset, z: source (0 point, 1 plane, 2 origin, 3 iterations), w: 1 to repeat */
+  vec4 trap_point; /* xyz: the trap point */
+  vec4 trap_plane; /* xyz: unit normal of the trap plane through the origin */
+  vec4 ramp[64];   /* rgba: the ColorRamp at i / 63 */
   /* Temporal cache: the previous frame's camera and the rule's constants. */
   vec4 prev_eye;   /* xyz: previous camera position, w: its clip start */
   vec4 prev_right;

@@ -14,6 +14,9 @@ void ft_store(ivec2 px, vec4 colour, vec4 geom, vec4 info)
   imageStore(out_colour, px, colour);
   imageStore(out_geom, px, geom);
   imageStore(out_info, px, info);
+#ifdef FT_LIGHT_PASS
+  imageStore(out_light, px, ft_light);
+#endif
 }
 
 #if defined(ACCEL_CACHE_REPROJECT)

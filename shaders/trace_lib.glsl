@@ -49,6 +49,36 @@ vec3 ft_heat(float steps)
   return clamp(vec3(3.0 * x - 1.5, 2.0 * x - 0.5, sin(x * FT_PI) + max(3.0 * x - 2.0, 0.0)), 0.0, 1.0);
 }
 
+#ifdef FT_GRADIENT
+/* The Colour setting's gradient: one orbit trap of the hit's orbit (the
+ * formula's <prefix>_orbit), scaled and offset, through the ColorRamp's 64
+ * samples (P.ramp, engine/colour.py). */
+vec3 ft_gradient(FtTraps t)
+{
+  int source = int(P.gradient.z);
+  float v = (source == 0) ? t.to_point : (source == 1) ? t.to_plane : (source == 2) ? t.to_origin : t.iterations;
+  v = ft_finite_or(v * P.gradient.x + P.gradient.y, 0.0);
+  v = (P.gradient.w > 0.5) ? fract(v) : clamp(v, 0.0, 1.0);
+  float x = v * 63.0;
+  int i = min(int(x), 62);
+  return mix(P.ramp[i].rgb, P.ramp[i + 1].rgb, x - float(i));
+}
+#endif
+
+#ifndef FRACTAL_2D
+/* The surface colour at a hit: the formula's own, or the gradient. */
+vec3 ft_albedo(vec3 p)
+{
+#ifdef FT_GRADIENT
+  FtTraps t = ft_traps(P.trap_point.xyz, P.trap_plane.xyz);
+  fractal_orbit(p, t);
+  return ft_gradient(t);
+#else
+  return fractal_albedo(p);
+#endif
+}
+#endif
+
 vec3 ft_background(vec3 dir)
 {
   if (P.imode.x == 0) {
@@ -115,6 +145,19 @@ float ft_de_ao(vec3 p, vec3 n, float radius, inout float spent)
 }
 #endif
 
+/* The AO, Shadow and Mist passes' values of this invocation's pixel (x,
+ * y, z), set by its shading; a miss keeps 1 (unoccluded, lit, all mist),
+ * as Cycles' passes read there. Written only with FT_LIGHT_PASS. */
+vec4 ft_light = vec4(1.0);
+
+/* Blender's Mist pass at distance t (the World's Mist settings, as Cycles
+ * computes it): 0 before Start, 1 past Start + Depth, Falloff between. */
+float ft_mist(float t)
+{
+  float m = clamp((t - P.mist.x) * P.mist.y, 0.0, 1.0);
+  return pow(m, P.mist.z);
+}
+
 /* p: the hit, hit_eps: the camera rays' hit epsilon there (shadow rays
  * start two of it off the surface), t: its distance from the camera; spent
  * counts the shading's DE evaluations. */
@@ -125,28 +168,44 @@ vec3 ft_shade(vec3 p, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, flo
    * counts from the camera, also for a cached ray (the seed's cache lost
    * its occlusion; this one keeps it where it knows the steps). */
   float ao = clamp(1.0 - P.shade.x * steps / float(max(P.iparams.x, 1)), 0.0, 1.0);
+  /* Orthographic: the distance from the camera plane, as Cycles' mist. */
+  ft_light.z = ft_mist(P.iparams.w == 1 ? depth : t);
   if (P.imode.x == 0) {
+    ft_light.x = ao;
     return albedo * ao;
   }
 #if !defined(FRACTAL_2D) && defined(FT_DE_AO)
   ao *= ft_de_ao(p, n, P.lighting.z * t, spent);
 #endif
+  ft_light.x = ao;
   /* Ambient (the sky, weighted by Ambient) plus each sun's diffuse light;
    * with the built-in light this is ambient + (1 - ambient) x diffuse. */
   vec3 light = P.shade.z * P.sky.rgb * ao;
+  float direct = 0.0, unshadowed = 0.0;
   for (int i = 0; i < int(P.lighting.x); i++) {
     vec3 l = P.sun_dir[i].xyz;
     float diffuse = max(dot(n, l), 0.0);
+    float weight = diffuse * dot(P.sun_col[i].rgb, vec3(0.2126, 0.7152, 0.0722));
+    unshadowed += weight;
 #if !defined(FRACTAL_2D) && defined(FT_SHADOWS)
     if (diffuse > 0.0) {
-      diffuse *= ft_shadow(p + n * 2.0 * hit_eps, l, hit_eps, spent);
+      float lit = ft_shadow(p + n * 2.0 * hit_eps, l, hit_eps, spent);
+      diffuse *= lit;
+      weight *= lit;
     }
 #endif
+    direct += weight;
     light += P.sun_col[i].rgb * diffuse * ao;
   }
+  /* Shadow: the share of the suns' direct light that reaches the hit. */
+  ft_light.y = unshadowed > 0.0 ? direct / unshadowed : 1.0;
   vec3 c = albedo * light;
-  float fog = 1.0 - exp(-P.light.w * max(depth, 0.0));
-  return mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
+#ifdef FT_FOG
+  /* Fog towards the background: the World's Mist curve, or Fog Density. */
+  float fog = (P.mist.w > 0.5) ? ft_light.z : 1.0 - exp(-P.light.w * max(depth, 0.0));
+  c = mix(c, ft_background(dir), clamp(fog, 0.0, 1.0));
+#endif
+  return c;
 }
 
 #ifdef ACCEL_SDF
@@ -434,7 +493,13 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
       steps = float(n);
       evaluations = steps;
       normal = vec3(0.0, 0.0, ray.dir.z < 0.0 ? 1.0 : -1.0);
+#ifdef FT_GRADIENT
+      FtTraps traps = ft_traps(P.trap_point.xyz, P.trap_plane.xyz);
+      fractal_orbit(p.xy, traps);
+      vec3 albedo = ft_gradient(traps);
+#else
       vec3 albedo = fractal_2d_colour(n);
+#endif
       colour = vec4(P.imode.x == 2 ? ft_heat(steps) : albedo, 1.0);
     }
   }
@@ -463,11 +528,11 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
     depth = ray.depth_offset + t * ray.depth_scale;
 #ifndef FRACTAL_2D
     vec3 hit_p = ray.origin + ray.dir * t;
-    vec3 albedo = fractal_albedo(hit_p);
     if (P.imode.x == 2) {
       colour = vec4(ft_heat(evaluations), 1.0);
     }
     else {
+      vec3 albedo = ft_albedo(hit_p);
       float spent = 0.0;
       colour = vec4(ft_shade(hit_p, ft_hit_epsilon(hit_p, t), t, albedo, normal, ray.dir, depth,
                              float(steps_before) + steps, spent), 1.0);

@@ -9,7 +9,8 @@ import pytest
 def _settings(**kw):
     base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
                 compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE', refine_steps=0,
-                relaxation=1.0, shading='SEED', soft_shadows=True, de_ao=True)
+                relaxation=1.0, shading='SEED', soft_shadows=True, de_ao=True, colour='FORMULA',
+                fog_density=0.0, fog_from_mist=False)
     base.update(kw)
     return SimpleNamespace(**base)
 
@@ -27,6 +28,23 @@ def test_plain_frame_is_one_variant_batched(ft):
     p = _plan(ft, _settings())
     key = ft.engine.frame_plan.ShaderKey('MANDELBULB', 'COMPUTE')
     assert p.shaders == (key,) and p.batch == 4 and not p.scatter and p.budgets == () and p.rounds == 1
+
+
+@pytest.mark.parametrize("shading,colour,gradient", [
+    ('SEED', 'FORMULA', False), ('LIT', 'TRAP_POINT', True), ('SEED', 'ITERATIONS', True),
+    ('HEATMAP', 'TRAP_POINT', False),  # the heat map shows no surface colour
+])
+def test_the_gradient_is_compiled_in_only_when_it_colours(ft, shading, colour, gradient):
+    p = _plan(ft, _settings(shading=shading, colour=colour))
+    assert p.shaders[0].gradient == gradient
+
+
+@pytest.mark.parametrize("shading,density,mist,fog", [
+    ('LIT', 0.0, False, False), ('LIT', 0.1, False, True), ('LIT', 0.0, True, True), ('SEED', 0.1, True, False),
+])
+def test_fog_is_compiled_in_only_when_on(ft, shading, density, mist, fog):
+    p = _plan(ft, _settings(shading=shading, fog_density=density, fog_from_mist=mist))
+    assert p.shaders[0].fog == fog
 
 
 @pytest.mark.parametrize("warm,static,batch,scatter,keys", [

@@ -58,7 +58,9 @@ def test_shadows_agree_with_a_float64_march_to_the_sun(scene):
          light_direction=(0.55, 0.35, 0.76))
     plain = render_passes(scene, "plain")
     scene.fractal_tracer.soft_shadows = True
-    shadowed = _colour(scene, "shadows")
+    scene.view_layers[0].use_pass_shadow = True
+    shadowed_passes = render_passes(scene, "shadows")
+    shadowed = shadowed_passes["Combined"][..., :3]
     s = scene.fractal_tracer
     l = np.array(tuple(s.light_direction))
     l /= np.linalg.norm(l)
@@ -85,6 +87,10 @@ def test_shadows_agree_with_a_float64_march_to_the_sun(scene):
     gpu = gpu_shadow.reshape(-1)[idx]
     agree = (gpu == blocked).mean()
     assert agree >= 0.95, "GPU shadows agree with the float64 march on %.1f%% of lit pixels" % (100 * agree)
+    # The Shadow pass says the same: the share of the sun's light that arrives.
+    shadow_pass = shadowed_passes["Shadow"][..., 0].reshape(-1)[idx]
+    agree = ((shadow_pass < 0.5) == blocked).mean()
+    assert agree >= 0.95, "the Shadow pass agrees with the float64 march on %.1f%% of lit pixels" % (100 * agree)
 
 
 def test_scene_sun_and_world_light_the_frame(scene):
@@ -146,3 +152,54 @@ def test_each_sample_takes_its_own_point_of_the_suns_disk(ft, scene, k):
     angle = np.arccos(np.clip(dk @ d0, -1, 1))
     assert 0 < angle <= np.arctan(tan_half) + 1e-9
     assert base.for_sample(0) is base
+
+
+def test_ao_pass_is_the_occlusion_that_darkens_the_frame(scene):
+    """With Ambient 1 the built-in light is the sky alone, so Combined is
+    the albedo times the occlusion: the AO pass is their ratio."""
+    _lit(scene, "hall_of_pillars/intricate_geometry", soft_shadows=False, de_ao=False, ambient=1.0, ao_strength=0.0,
+         use_world=False)
+    scene.view_layers[0].use_pass_ambient_occlusion = True
+    off = render_passes(scene, "ao_off")
+    assert np.allclose(off["AO"], 1.0), "no occlusion term: AO is 1"
+    scene.fractal_tracer.de_ao = True
+    on = render_passes(scene, "ao_on")
+    hit = on["Depth"][..., 0] < 1e9
+    albedo = off["Combined"][..., :3][hit].mean(-1)
+    bright = albedo > 0.05
+    ratio = on["Combined"][..., :3][hit].mean(-1)[bright] / albedo[bright]
+    ao = on["AO"][..., 0][hit][bright]
+    assert np.abs(ratio - ao).max() < 1e-3
+    assert (ao < 0.7).mean() > 0.02, "the view tests nothing: no crevice occluded"
+    assert np.allclose(on["AO"][~hit], 1.0) and np.allclose(on["AO"][..., 0], on["AO"][..., 2])
+
+
+@pytest.mark.parametrize("falloff,power", [('QUADRATIC', 2.0), ('LINEAR', 1.0), ('INVERSE_QUADRATIC', 0.5)])
+def test_mist_pass_and_fog_follow_the_worlds_mist(scene, falloff, power):
+    """Mist as Cycles computes it, from the ray's distance to the camera
+    (the Depth pass over the ray's cosine here, in float64); Fog from Mist
+    blends the frame into the World's colour by the same amount."""
+    _lit(scene, "mandelbulb/default", soft_shadows=False, de_ao=False)
+    world = bpy.data.worlds.new("World")
+    scene.world = world
+    m = world.mist_settings
+    m.start, m.depth, m.falloff = 1.6, 0.6, falloff
+    vl = scene.view_layers[0]
+    vl.use_pass_mist = True
+    clear = render_passes(scene, "clear")
+    hit = clear["Depth"][..., 0] < 1e9
+    formula, v = __import__("conftest").FT.fractals.registry().view("mandelbulb/default")
+    _o, d, f = ref.seed_rays(v["eye"], v["front"], W, H)
+    dist = clear["Depth"][..., 0].reshape(-1) / (d @ f)
+    expected = np.clip((dist - m.start) / m.depth, 0.0, 1.0) ** power
+    mist = clear["Mist"][..., 0].reshape(-1)
+    assert np.abs(mist - expected)[hit.reshape(-1)].max() < 2e-3
+    assert 0.1 < expected[hit.reshape(-1)].mean() < 0.9, "the view tests nothing"
+    assert np.allclose(mist[~hit.reshape(-1)], 1.0)
+    scene.fractal_tracer.fog_from_mist = True
+    fogged = render_passes(scene, "fogged")["Combined"][..., :3].reshape(-1, 3)
+    plain = clear["Combined"][..., :3].reshape(-1, 3)
+    background = plain[~hit.reshape(-1)][0]  # the World's colour (test_scene_sun_and_world_light_the_frame)
+    want = plain + (background - plain) * mist[:, None]
+    assert np.abs(fogged - want)[hit.reshape(-1)].max() < 2e-3
+

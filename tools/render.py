@@ -64,6 +64,8 @@ def main(argv=None):
     ap.add_argument("--view", default="mandelbulb/default", help="gallery view of the default scene")
     ap.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     ap.add_argument("--shading", choices=("SEED", "LIT", "HEATMAP"), default="LIT")
+    ap.add_argument("--colour", choices=("FORMULA", "TRAP_POINT", "TRAP_PLANE", "TRAP_ORIGIN", "ITERATIONS"),
+                    default=None, help="surface colour: the formula's, or an orbit trap through a new gradient")
     ap.add_argument("--samples", type=int, default=None,
                     help="Render Samples (anti-aliasing, depth of field); default: the scene's (16 in a new one)")
     ap.add_argument("--frames", type=int, nargs=2, metavar=("START", "END"),
@@ -93,6 +95,10 @@ def main(argv=None):
 
     if args.samples is not None:
         scene.fractal_tracer.render_samples = args.samples
+    if args.colour is not None:
+        if args.colour != 'FORMULA' and scene.fractal_tracer.gradient is None:
+            bpy.ops.fractal_tracer.new_gradient()
+        scene.fractal_tracer.colour = args.colour
 
     out = os.path.abspath(args.output)
     os.makedirs(os.path.dirname(out), exist_ok=True)

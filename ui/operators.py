@@ -1,4 +1,4 @@
-"""Operators: gallery views, reference rules, the MSc report's animations,
+"""Operators: gallery views, the colour gradient, reference rules, the MSc report's animations,
 camera keys and clearance, SDF bake and load."""
 
 import os
@@ -8,7 +8,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import fractals
-from ..engine import animation, gallery, properties
+from ..engine import animation, colour, gallery, properties
 
 
 _ITEMS = {}
@@ -153,8 +153,23 @@ class FRACTAL_TRACER_OT_clear_camera_path(bpy.types.Operator):
         return {'FINISHED'}
 
 
+class FRACTAL_TRACER_OT_new_gradient(bpy.types.Operator):
+    """Make a colour gradient (a node group holding a ColorRamp) for the orbit-trap colouring"""
+    bl_idname = "fractal_tracer.new_gradient"
+    bl_label = "New Gradient"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        settings = context.scene.fractal_tracer
+        settings.gradient = colour.new_gradient()
+        if settings.colour == 'FORMULA':
+            settings.colour = 'TRAP_POINT'
+        return {'FINISHED'}
+
+
 classes = (
     FRACTAL_TRACER_OT_gallery_view,
+    FRACTAL_TRACER_OT_new_gradient,
     FRACTAL_TRACER_OT_reference_rules,
     FRACTAL_TRACER_OT_seed_animation,
     FRACTAL_TRACER_OT_key_current_view,

@@ -6,6 +6,7 @@ import bpy
 from bl_operators.presets import AddPresetBase
 
 from .. import compat, fractals
+from ..engine import colour
 
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
@@ -21,7 +22,9 @@ BUILTIN_PANEL_PREFIXES = (
     "DATA_PT_camera_safe_areas", "DATA_PT_custom_props_camera",
 )
 # Exact names: their sub-panels (passes, light groups) belong to other engines.
-BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer"}
+# The World's Mist settings drive the Mist pass and Fog from Mist (EEVEE's
+# panel draws exactly them).
+BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist"}
 
 
 def builtin_panels():
@@ -226,6 +229,7 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
         if s.shading == 'HEATMAP':
             layout.prop(s, "heatmap_scale")
             return
+        self.draw_colour(layout, s)
         layout.prop(s, "ao_strength")
         if s.shading == 'LIT':
             col = layout.column()
@@ -240,7 +244,31 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
             sub.active = s.de_ao
             sub.prop(s, "de_ao_radius", text="Radius")
             sub.prop(s, "de_ao_strength", text="Strength")
-            layout.prop(s, "fog_density")
+            col = layout.column()
+            col.active = not s.fog_from_mist
+            col.prop(s, "fog_density")
+            layout.prop(s, "fog_from_mist")
+
+    @staticmethod
+    def draw_colour(layout, s):
+        layout.prop(s, "colour")
+        if s.colour == 'FORMULA':
+            return
+        col = layout.column()
+        col.template_ID(s, "gradient", new="fractal_tracer.new_gradient")
+        node = colour.ramp_node(s.gradient)
+        if node is not None:
+            col.template_color_ramp(node, "color_ramp", expand=True)
+        else:
+            col.label(text="Default gradient (New makes one to edit)", icon='INFO')
+        if s.colour == 'TRAP_POINT':
+            col.prop(s, "trap_point")
+        elif s.colour == 'TRAP_PLANE':
+            col.prop(s, "trap_plane")
+        sub = col.column(align=True)
+        sub.prop(s, "gradient_scale")
+        sub.prop(s, "gradient_offset")
+        col.prop(s, "gradient_repeat")
 
 
 class RENDER_PT_fractal_tracer_log(FractalTracerPanel, bpy.types.Panel):
@@ -281,7 +309,11 @@ class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
         layout.use_property_split = True
         vl = context.view_layer
         layout.prop(vl, "use_pass_z")
+        layout.prop(vl, "use_pass_mist")
         layout.prop(vl, "use_pass_normal")
+        layout.prop(vl, "use_pass_ambient_occlusion", text="Ambient Occlusion")
+        if hasattr(vl, "use_pass_shadow"):
+            layout.prop(vl, "use_pass_shadow")
         layout.label(text="Combined and Steps (DE evaluations) are always written", icon='INFO')
 
 
