@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Session 10's GPU run (one device command, each step under its own time
+# Session 11's GPU run (one device command, each step under its own time
 # limit so a slow one leaves the others' results): the views benchmark with
 # the bare reference, the quality sweep in GPU time against the converged
-# Reference render, the same at other sizes, and the temporal cache in motion.
-#   run: OUT=... bash docs/research/gpu_session10.sh   (on the lent machine, after the bundle)
+# Reference render, the same at other sizes, the temporal cache in motion,
+# and what each picture term costs (issue 18).
+#   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
 quiet() { grep -v -E "EGL|leaked|nanobind|Fra:|Saved|Info: |STATUS"; }
@@ -13,14 +14,17 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-views quality sizes cache}"
+STEPS="${STEPS:-terms views quality sizes cache}"
 for step in $STEPS; do
   case $step in
+  terms) log "picture terms, 1280x720"
+    timeout 100 $PY -m bench terms --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 --dof-samples 8 \
+      --csv "$OUT/gpu_terms_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   views) log "views, bare reference, 1280x720"
     timeout 110 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 \
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   quality) log "quality sweep, 1280x720, against the Reference render"
-    timeout 230 $PY bench/quality_bench.py --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 \
+    timeout 200 $PY bench/quality_bench.py --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 \
       --candidates seed Draft Preview Final pixel0.25_refine32 pixel0.5_refine64 pixel1_refine32 pixel2_refine32 \
         pixel0.5_refine0 pixel1_refine0 \
       --csv "$OUT/gpu_quality_1280x720.csv" --plot "$OUT/gpu_pareto_1280x720.png" 2>&1 | quiet \
@@ -30,7 +34,7 @@ for step in $STEPS; do
       --resolutions 640 360 3840 2160 --batch 16 --frames 8 --warm-seconds 0.5 \
       --csv "$OUT/gpu_views_bare_sizes.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cache) log "temporal cache in motion, 1280x720"
-    timeout 170 $PY bench/cache_bench.py --resolution 1280 720 --methods REPROJECT \
+    timeout 120 $PY bench/cache_bench.py --resolution 1280 720 --methods REPROJECT \
       --scenarios flythrough flythrough_10x slide --anim-frames ${ANIM_FRAMES:-300} \
       --csv "$OUT/gpu_cache_1280x720.csv" --frames-csv "$OUT/gpu_cache_frames_1280x720.csv" 2>&1 | quiet \
       | tee -a "$OUT/bench.log" ;;
