@@ -409,6 +409,44 @@ def after_progressive():
     changed = float((delta > 2.0 / 255.0).mean())
     check("viewport_progressive_samples", 0.001 < changed < 0.25,
           "8/8 samples, %.2f%% of pixels changed (the silhouettes)" % (100 * changed))
+    s = bpy.context.scene.fractal_tracer
+    s.viewport_samples = 1
+    bpy.ops.fractal_tracer.new_gradient()
+    s.colour = 'TRAP_ORIGIN'
+    wait_draws(2, lambda: step(gradient_edit)())
+
+
+def gradient_edit():
+    """An edit of the gradient's ColorRamp (as its widget makes it) shows in
+    the viewport by itself: no view change, no redraw asked for here."""
+    STATE["before_edit"] = capture("viewport_gradient")
+    tree = bpy.context.scene.fractal_tracer.gradient
+    ramp = next(n for n in tree.nodes if n.bl_idname == 'ShaderNodeValToRGB').color_ramp
+    for element in ramp.elements:
+        element.color = (1.0, 0.0, 0.0, 1.0)
+    vp = ft().engine.viewport
+    state = {"waited": 0.0, "draws": vp.draw_count}
+
+    def poll():
+        if vp.draw_count > state["draws"]:
+            step(after_gradient_edit)()
+            return None
+        state["waited"] += 0.2
+        if state["waited"] > 10.0:
+            check("gradient_edit_redraws_viewport", False, "no redraw within 10 s of the ramp edit")
+            step(bake_and_render)()
+            return None
+        return 0.2
+    bpy.app.timers.register(poll, first_interval=0.2)
+
+
+def after_gradient_edit():
+    import numpy as np
+    after = capture("viewport_gradient_red")
+    hit = hit_mask(STATE["before_edit"])
+    red = (after[..., 0] > after[..., 1] + 0.2)[hit].mean()
+    check("gradient_edit_redraws_viewport", red > 0.8, "%.0f%% of the hit pixels red after the edit" % (100 * red))
+    bpy.context.scene.fractal_tracer.colour = 'FORMULA'
     bake_and_render()
 
 
