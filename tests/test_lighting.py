@@ -203,3 +203,27 @@ def test_mist_pass_and_fog_follow_the_worlds_mist(scene, falloff, power):
     want = plain + (background - plain) * mist[:, None]
     assert np.abs(fogged - want)[hit.reshape(-1)].max() < 2e-3
 
+
+
+@pytest.mark.parametrize("path", [dict(backend='FRAGMENT'), dict(compact_rays=True),
+                                  dict(acceleration='TEMPORAL_CACHE')])
+def test_light_passes_are_the_same_through_every_trace_path(scene, path):
+    """The fragment entry, compute rounds and the temporal cache's (cold)
+    frame write the same AO, Shadow and Mist as the plain compute trace."""
+    _lit(scene, "hall_of_pillars/intricate_geometry")
+    world = bpy.data.worlds.new("World")
+    scene.world = world
+    vl = scene.view_layers[0]
+    vl.use_pass_ambient_occlusion = vl.use_pass_shadow = vl.use_pass_mist = True
+    depth = render_passes(scene, "depth")["Depth"][..., 0]
+    # Mist over the view's own depths, so the pass varies.
+    world.mist_settings.start, world.mist_settings.depth = 0.0, 2.0 * float(np.median(depth[depth < 1e9]))
+    plain = render_passes(scene, "plain")
+    for name in ("AO", "Shadow", "Mist"):
+        v = plain[name][..., 0]
+        assert v.min() < 0.9 and v.max() > 0.1, "%s: the view tests nothing" % name
+    for k, v in path.items():
+        setattr(scene.fractal_tracer, k, v)
+    other = render_passes(scene, "other")
+    for name in ("AO", "Shadow", "Mist"):
+        assert np.abs(other[name] - plain[name]).max() < 1e-4, name

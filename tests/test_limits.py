@@ -49,6 +49,8 @@ def test_range_limits_render_finite(scene, identifier, limit, value, view):
     bpy.ops.fractal_tracer.gallery_view(view=view)
     s = scene.fractal_tracer
     s.shading = 'LIT'
+    if identifier.startswith("gradient_"):
+        s.colour = 'TRAP_POINT'  # the gradient's settings act only through it
     setattr(s, identifier, value)
     assert getattr(s, identifier) == pytest.approx(value, rel=1e-6)
     p = render_passes(scene)
