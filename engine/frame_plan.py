@@ -26,6 +26,7 @@ class ShaderKey:
     gradient: bool = False   # the Colour setting's orbit-trap gradient (not the heat map)
     fog: bool = False        # Lit: fog (Fog Density, or the World's Mist)
     light_pass: bool = False  # the AO, Shadow and Mist passes' image
+    prepass: bool = False    # rays start where the Cone Pre-pass stopped (one pass, no cache, no grid)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,7 +87,9 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, li
                 refine=settings.refine_steps > 0, relax=relax, shadows=lit and bool(settings.soft_shadows),
                 de_ao=lit and bool(settings.de_ao),
                 gradient=settings.colour != 'FORMULA' and settings.shading != 'HEATMAP',
-                fog=lit and (settings.fog_density > 0.0 or bool(settings.fog_from_mist)), light_pass=light_pass)
+                fog=lit and (settings.fog_density > 0.0 or bool(settings.fog_from_mist)), light_pass=light_pass,
+                prepass=bool(settings.cone_prepass) and backend == 'COMPUTE' and mode is None and not sdf
+                and formula.is_3d and not budgets)
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

@@ -76,7 +76,8 @@ ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")
 
 
 def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False,
-                 relax=False, shadows=False, de_ao=False, gradient=False, fog=False, light_pass=False):
+                 relax=False, shadows=False, de_ao=False, gradient=False, fog=False, light_pass=False,
+                 prepass=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
@@ -87,7 +88,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     loop's switches in; shadows (FT_SHADOWS) and de_ao (FT_DE_AO) Lit
     shading's soft shadows and DE occlusion, gradient (FT_GRADIENT) the
     Colour setting's orbit-trap gradient, fog (FT_FOG) the fog, light_pass
-    (FT_LIGHT_PASS) the AO, Shadow and Mist passes' image. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
+    (FT_LIGHT_PASS) the AO, Shadow and Mist passes' image, prepass
+    (FT_PREPASS) rays that start where the Cone Pre-pass stopped. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
     (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
@@ -113,7 +115,7 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     # The inner loop's and the shading's compiled switches.
     switches = (("FT_SECANT", secant), ("FT_EPS_PIXEL", eps_pixel), ("FT_REFINE", refine), ("FT_RELAX", relax),
                 ("FT_SHADOWS", shadows), ("FT_DE_AO", de_ao), ("FT_GRADIENT", gradient),
-                ("FT_FOG", fog), ("FT_LIGHT_PASS", light_pass))
+                ("FT_FOG", fog), ("FT_LIGHT_PASS", light_pass), ("FT_PREPASS", prepass))
     a.defines.extend(name for name, on in switches if on)
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a
@@ -130,6 +132,20 @@ def add_formula(a, formula):
         a.add("formula_members", fractals.glsl_members(reg), "<hybrid members>")
     a.add(formula.glsl_path, formula.glsl, os.path.basename(formula.glsl_path))
     a.add("formula_contract", fractals.glsl_contract(formula), "<formula contract>")
+
+
+def prepass_source(fractal, eps_pixel):
+    """The Cone Pre-pass (prepass_comp.glsl): one cone march per 8x8 tile."""
+    formula = fractals.registry()[fractal]
+    if not formula.is_3d:
+        raise ValueError("no distance field to pre-pass for %s (a 2D formula)" % formula.label)
+    a = Assembled()
+    add_formula(a, formula)
+    a.add("trace_lib.glsl")
+    if eps_pixel:
+        a.defines.append("FT_EPS_PIXEL")
+    a.add("prepass_comp.glsl")
+    return a
 
 
 def points_source(fractal):

@@ -168,6 +168,14 @@ void main()
   float t_start = -1.0;
   int steps_before = 0;
   float settled_before = 0.0;
+#if defined(FT_PREPASS)
+  /* The Cone Pre-pass's start for this pixel's tile (prepass_comp.glsl),
+   * with its steps: they count against Max Steps and in the step occlusion,
+   * as the steps from the camera to there would. */
+  vec4 pre = texelFetch(prepass_in, px / 8, 0);
+  t_start = pre.x;
+  steps_before = int(pre.y);
+#endif
 #if defined(ACCEL_CACHE_SEED)
   vec4 history = texelFetch(cache_in, px, 0);
   t_start = ft_cache_seed_start(history);
@@ -214,6 +222,11 @@ void main()
   vec4 colour, geom, info;
   float t_last, settled;
   ft_trace_pixel(ray, t_start, steps_before, settled_before, colour, geom, info, t_last, settled);
+#if defined(FT_PREPASS)
+  /* The pre-pass's evaluations, shared out over its tile's pixels. */
+  ivec2 tile_size = min(ivec2(8), ivec2(P.resolution.xy) - (px / 8) * 8);
+  info.x += pre.y / float(tile_size.x * tile_size.y);
+#endif
 #if defined(ACCEL_CACHE_REPROJECT)
   /* A reprojected start under motion that hits at its very first step may
    * have started past the surface (a neighbour's distance on a surface seen
