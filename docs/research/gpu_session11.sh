@@ -3,7 +3,8 @@
 # limit so a slow one leaves the others' results): the views benchmark with
 # the bare reference, the quality sweep in GPU time against the converged
 # Reference render, the same at other sizes, the temporal cache in motion,
-# and what each picture term costs (issue 18).
+# the Cone Pre-pass against the same presets, and what each picture term
+# costs (issue 18).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -14,9 +15,14 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-terms views quality sizes cache}"
+STEPS="${STEPS:-cone terms views quality sizes cache}"
 for step in $STEPS; do
   case $step in
+  cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
+    timeout 120 $PY bench/quality_bench.py --views hall_of_pillars/default hall_of_pillars/large_hall \
+      mandelbox/overview pseudo_kleinian/gallery mandelbulb/default --resolution 1280 720 --batch 8 --frames 3 \
+      --candidates Draft Draft+cone Preview Preview+cone Final Final+cone \
+      --csv "$OUT/gpu_quality_cone_1280x720.csv" --plot "$OUT/gpu_pareto_cone.png" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   terms) log "picture terms, 1280x720"
     timeout 100 $PY -m bench terms --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 --dof-samples 8 \
       --csv "$OUT/gpu_terms_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
