@@ -134,13 +134,19 @@ def add_formula(a, formula):
     a.add("formula_contract", fractals.glsl_contract(formula), "<formula contract>")
 
 
-def prepass_source(fractal, eps_pixel):
-    """The Cone Pre-pass (prepass_comp.glsl): one cone march per 8x8 tile."""
+def _distance_field(fractal, purpose):
+    """An Assembled with a 3D formula's code, for a pass over its DE alone."""
     formula = fractals.registry()[fractal]
     if not formula.is_3d:
-        raise ValueError("no distance field to pre-pass for %s (a 2D formula)" % formula.label)
+        raise ValueError("no distance field to %s for %s (a 2D formula)" % (purpose, formula.label))
     a = Assembled()
     add_formula(a, formula)
+    return a
+
+
+def prepass_source(fractal, eps_pixel):
+    """The Cone Pre-pass (prepass_comp.glsl): one cone march per 8x8 tile."""
+    a = _distance_field(fractal, "pre-pass")
     a.add("trace_lib.glsl")
     if eps_pixel:
         a.defines.append("FT_EPS_PIXEL")
@@ -150,11 +156,7 @@ def prepass_source(fractal, eps_pixel):
 
 def points_source(fractal):
     """The bake's compute shader: the fractal's DE at a batch of points."""
-    formula = fractals.registry()[fractal]
-    if not formula.is_3d:
-        raise ValueError("no distance field to bake for %s (a 2D formula)" % formula.label)
-    a = Assembled()
-    add_formula(a, formula)
+    a = _distance_field(fractal, "bake")
     a.add("points_comp.glsl")
     return a
 

@@ -107,6 +107,25 @@ def step(fn):
 STATE = {}
 
 
+def poll_until(done, then, timeout, on_timeout):
+    """Call `then` once done() holds, polled every 0.2 s without asking for
+    a redraw; else on_timeout() after `timeout` seconds and go on to the
+    bake (the checks after it still run)."""
+    state = {"waited": 0.0}
+
+    def poll():
+        if done():
+            step(then)()
+            return None
+        state["waited"] += 0.2
+        if state["waited"] > timeout:
+            on_timeout()
+            step(bake_and_render)()
+            return None
+        return 0.2
+    bpy.app.timers.register(poll, first_interval=0.2)
+
+
 @step
 def start():
     bpy.context.preferences.view.show_splash = False
@@ -386,20 +405,9 @@ def progressive():
     until it has them all; silhouettes change, the rest stays."""
     STATE["one_sample"] = capture("viewport_one_sample")
     bpy.context.scene.fractal_tracer.viewport_samples = 8
-    state = {"waited": 0.0}
-
-    def poll():
-        vp = ft().engine.viewport
-        if vp.last_samples == (8, 8):
-            step(after_progressive)()
-            return None
-        state["waited"] += 0.2
-        if state["waited"] > 60.0:
-            check("viewport_progressive_samples", False, "samples %s after 60 s" % (vp.last_samples,))
-            step(bake_and_render)()
-            return None
-        return 0.2
-    bpy.app.timers.register(poll, first_interval=0.2)
+    vp = ft().engine.viewport
+    poll_until(lambda: vp.last_samples == (8, 8), after_progressive, 60.0,
+               lambda: check("viewport_progressive_samples", False, "samples %s after 60 s" % (vp.last_samples,)))
 
 
 def after_progressive():
@@ -425,19 +433,9 @@ def gradient_edit():
     for element in ramp.elements:
         element.color = (1.0, 0.0, 0.0, 1.0)
     vp = ft().engine.viewport
-    state = {"waited": 0.0, "draws": vp.draw_count}
-
-    def poll():
-        if vp.draw_count > state["draws"]:
-            step(after_gradient_edit)()
-            return None
-        state["waited"] += 0.2
-        if state["waited"] > 10.0:
-            check("gradient_edit_redraws_viewport", False, "no redraw within 10 s of the ramp edit")
-            step(bake_and_render)()
-            return None
-        return 0.2
-    bpy.app.timers.register(poll, first_interval=0.2)
+    draws = vp.draw_count
+    poll_until(lambda: vp.draw_count > draws, after_gradient_edit, 10.0,
+               lambda: check("gradient_edit_redraws_viewport", False, "no redraw within 10 s of the ramp edit"))
 
 
 def after_gradient_edit():
