@@ -63,7 +63,9 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
         info.sampler(3, 'FLOAT_3D', 'sdf_index')
     if stage == 'COMPUTE':
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
-        info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom', qualifiers={'WRITE'})
+        # A still camera's REPROJECT restart reads back last frame's normal.
+        info.image(1, 'RGBA32F', 'FLOAT_2D', 'out_geom',
+                   qualifiers={'READ', 'WRITE'} if cache == 'REPROJECT' else {'WRITE'})
         info.image(2, 'RGBA32F', 'FLOAT_2D', 'out_info', qualifiers={'WRITE'})
         if light_pass:
             info.image(7, 'RGBA32F', 'FLOAT_2D', 'out_light', qualifiers={'WRITE'})

@@ -20,6 +20,13 @@ void ft_store(ivec2 px, vec4 colour, vec4 geom, vec4 info)
 }
 
 #if defined(ACCEL_CACHE_REPROJECT)
+/* The cache record's flag (z: + 2) that the Normal image now holds this
+ * pixel's hit normal, for a still camera's next frame. */
+float ft_normal_stored(vec4 info)
+{
+  return (info.z == 1.0 && P.imode.y == 1) ? 2.0 : 0.0;
+}
+
 /* Put a pixel on the list for the second pass, with the DE evaluations it
  * has spent so far. */
 void ft_defer(ivec2 px, float spent)
@@ -155,7 +162,7 @@ void main()
   ft_trace_pixel(ray, -1.0, 0, 0.0, colour, geom, info, t_last, settled);
   info.x += float(entry.y);
   ft_store(px, colour, geom, info);
-  imageStore(cache_out, px, vec4(t_last, info.w, settled, 1.0));
+  imageStore(cache_out, px, vec4(t_last, info.w, settled + ft_normal_stored(info), 1.0));
 }
 #else
 void main()
@@ -196,7 +203,13 @@ void main()
     if (own.w > 0.5) {
       t_start = own.x;
       steps_before = max(int(own.y) - 1, 0);
-      settled_before = own.z;
+      settled_before = mod(own.z, 2.0);
+      /* The hit's normal is still in the Normal image, written by this
+       * pixel last frame: a restart that finds the same hit takes it
+       * (ft_march_end) instead of 4 more estimates. */
+      if (own.z >= 2.0) {
+        ft_known_normal = vec4(imageLoad(out_geom, px).xyz, t_start);
+      }
     }
   }
   else if (P.icache.y == 1) {
@@ -252,8 +265,9 @@ void main()
   imageStore(cache_out, px, vec4(info.y, history.x, history.y, history.z));
 #elif defined(ACCEL_CACHE_REPROJECT)
   /* Where along the ray the DE was last evaluated (misses: just before the
-   * view distance stopped them) and the steps taken from the camera. */
-  imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, settled, 1.0));
+   * view distance stopped them), the steps taken from the camera, and z:
+   * settled (1) + 2 where the Normal image now holds this hit's normal. */
+  imageStore(cache_out, px, vec4(t_last, float(steps_before) + info.w, settled + ft_normal_stored(info), 1.0));
 #endif
 }
 #endif

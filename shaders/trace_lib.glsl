@@ -472,6 +472,30 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
 }
 #endif
 
+/* A still camera's restart (trace_comp.glsl, REPROJECT): the normal of the
+ * hit it restarts at, computed last frame, and that hit's t (w; -1: none). */
+vec4 ft_known_normal = vec4(0.0, 0.0, 0.0, -1.0);
+
+/* Whether this march ended on exactly last frame's hit: a settled hit is
+ * taken as it was; otherwise one estimate at the restart point passed the
+ * hit test and, without Refine Steps, reported the same plain step. Then
+ * the normal, a function of the hit point and the epsilon alone (both in
+ * the cache's key), is the one computed there last frame. */
+bool ft_same_hit_as_before(FtMarch m, float status)
+{
+  if (ft_known_normal.w < 0.0 || status != 1.0) {
+    return false;
+  }
+  if (m.settled > 0.5 && m.t == ft_known_normal.w) {
+    return true;
+  }
+#ifdef FT_REFINE
+  return false;
+#else
+  return m.steps == 1.0;
+#endif
+}
+
 /* The pass values of a finished march: status, normal, shading. */
 void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out vec4 geom, out vec4 info)
 {
@@ -517,8 +541,13 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
     vec3 p = ray.origin + ray.dir * t;
     /* Normals cost 4 DE evaluations: only when lit or the Normal pass is on. */
     if (P.imode.y == 1) {
-      normal = ft_normal(p, max(ft_hit_epsilon(p, t), 0.5 * ft_footprint(t)));
-      evaluations += 4.0;
+      if (ft_same_hit_as_before(m, status)) {
+        normal = ft_known_normal.xyz;
+      }
+      else {
+        normal = ft_normal(p, max(ft_hit_epsilon(p, t), 0.5 * ft_footprint(t)));
+        evaluations += 4.0;
+      }
     }
   }
 #endif

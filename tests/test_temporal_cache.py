@@ -207,3 +207,31 @@ def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset, secant
     for _f, _stats, passes in frames:
         assert np.array_equal(passes["info"][..., 2] > 0, hit)
         assert np.allclose(passes["info"][..., 1][converged], plain["info"][..., 1][converged], rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("preset", ["MSc Report", "Final"])
+@pytest.mark.parametrize("view", ["mandelbulb/default", "hall_of_pillars/default", "menger/overview"])
+def test_a_still_lit_frame_reuses_its_normals(scene, ft, view, preset):
+    """A still camera's warm Lit frame takes each hit's normal from last
+    frame (the restart finds the same hit): the same normals and colours as
+    the uncached trace, at about one DE evaluation a pixel instead of five
+    on its hits. Shadows and DE occlusion off: they are lighting, traced
+    every frame."""
+    import os
+    bpy.ops.fractal_tracer.gallery_view(view=view)
+    scene.render.resolution_x, scene.render.resolution_y = 48, 27
+    bpy.ops.script.execute_preset(filepath=os.path.join(os.path.dirname(ft.__file__), "presets", "quality",
+                                                        preset + ".py"),
+                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    s = scene.fractal_tracer
+    s.shading, s.soft_shadows, s.de_ao = 'LIT', False, False
+    plain, frames = still_camera_frames(scene, ft)
+    hit = plain["info"][..., 2] == 1
+    assert hit.mean() > 0.05
+    for _f, stats, passes in frames[1:]:
+        assert stats.cache.endswith("warm")
+        assert np.array_equal(passes["geom"][..., :3][hit], plain["geom"][..., :3][hit])
+        assert np.allclose(passes["colour"][hit], plain["colour"][hit], atol=1e-6)
+        assert stats.mean_evaluations <= 1.05, "%.2f DE evaluations a pixel on a still warm Lit frame" % (
+            stats.mean_evaluations)
+    assert float(plain["info"][..., 0][hit].mean()) >= 5.0
