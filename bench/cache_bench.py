@@ -9,7 +9,12 @@ in the same render call, without acceleration (NONE), so the pair is always
 measured side by side and the artefact rate is per frame against NONE.
 Scenarios: every seed view held still (after warm-up), the seed's Hall of
 Pillars flythrough (its first frames at the seed's speed and at 10x), and
-its artefact slide. Prints a table and writes CSV."""
+its artefact slide. With --converged N, every Nth frame of each animation
+(and its last) is also rendered with the converged Reference preset and
+no cache, and both the cached frame and NONE's are measured against it:
+hit/miss flips and the share of hits within a footprint (the accuracy
+issue's measures), so what the cache adds to the preset's own error shows.
+Prints a table and writes CSV."""
 
 import argparse
 import csv
@@ -22,7 +27,8 @@ import measure
 
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
-          "width", "height", "renderer")
+          "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "width", "height",
+          "renderer")
 
 
 def run_job(bpy, scene, method, out_dir):
@@ -79,6 +85,9 @@ def main(argv=None):
     ap.add_argument("--secant-reach", type=float, default=None, help="secant reach in footprints")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
+    ap.add_argument("--converged", type=int, default=0, metavar="N",
+                    help="every Nth frame of the animations (and the last): the cached frame and NONE's against the "
+                         "converged Reference render of that frame; 0: off")
     ap.add_argument("--frames-csv", default=os.path.join("bench", "results", "temporal_cache_frames.csv"),
                     help="per-frame rows of the animations (for the report's plots)")
     ap.add_argument("--heatmap", default=os.path.join("bench", "results", "heatmaps.npz"),
@@ -118,12 +127,38 @@ def main(argv=None):
         scene.frame_start = 0 if animation else 1
         scene.frame_end = scene.frame_start + frames - 1
 
+    def against_converged(kept):
+        """Flips and within-a-footprint of each kept cached frame and of
+        NONE's frame, against the Reference render of the same frame."""
+        s = scene.fractal_tracer
+        errors = {"none": [], "cache": []}
+        for frame, cached in sorted(kept.items()):
+            scene.frame_set(frame)
+            view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+                                                           *args.resolution)
+            converged = measure.converged_info(bpy, ft, scene)
+            acceleration, logging = s.acceleration, s.log_performance
+            s.acceleration, s.log_performance = 'NONE', False
+            bpy.ops.render.render()
+            none = ft.engine.final.last_frame[2]["info"]
+            s.acceleration, s.log_performance = acceleration, logging
+            errors["none"].append(measure.converged_errors(ft, converged, none, view))
+            errors["cache"].append(measure.converged_errors(ft, converged, cached, view))
+        mean = lambda name, i: round(statistics.mean(e[i] for e in errors[name]), 6)  # noqa: E731
+        return dict(converged_frames=len(kept), none_flips=mean("none", 0), none_within=mean("none", 1),
+                    cache_flips=mean("cache", 0), cache_within=mean("cache", 1))
+
     def report(row):
         results.append(row)
         print("%-44s %-9s DE/px %8.2f (NONE %8.2f, %5.2fx)  ms %9.2f (NONE %9.2f, gain %6.1f%%)  artefacts %.4f%% "
               "(max %.4f%%)" % (row["scenario"], row["method"], row["de_per_px"], row["none_de_per_px"],
                                 row["de_ratio"] or 0, row["ms_median"], row["none_ms_median"], row["gain_percent"],
                                 100 * row["artefact_rate_mean"], 100 * row["artefact_rate_max"]), flush=True)
+        if row.get("converged_frames"):
+            print("%-44s %-9s against the converged Reference (%d frames): flips %.3f%% (NONE %.3f%%), within a "
+                  "footprint %.2f%% (NONE %.2f%%)" % (
+                      row["scenario"], row["method"], row["converged_frames"], 100 * row["cache_flips"],
+                      100 * row["none_flips"], 100 * row["cache_within"], 100 * row["none_within"]), flush=True)
 
     if "static" in args.scenarios:
         views = measure.gallery_views(ft, args.views)
@@ -144,9 +179,24 @@ def main(argv=None):
         animation, scale = anims[name]
         for method in args.methods:
             setup(animation=animation, time_scale=scale, frames=args.anim_frames)
-            rows = run_job(bpy, scene, method, out_dir)
+            kept = {}
+            sample = set(range(scene.frame_start + args.converged, scene.frame_end + 1, args.converged)
+                         if args.converged else ()) | ({scene.frame_end} if args.converged else set())
+
+            def keep(scene_, *_):
+                # After each frame of the job: the frame's own passes (engine/final.py last_frame).
+                if scene_.frame_current in sample:
+                    kept[scene_.frame_current] = ft.engine.final.last_frame[2]["info"].copy()
+            bpy.app.handlers.render_post.append(keep)
+            try:
+                rows = run_job(bpy, scene, method, out_dir)
+            finally:
+                bpy.app.handlers.render_post.remove(keep)
             # Frame 0 is cold by definition and pays the shader compile: not summed.
-            report(summarise(name, method, rows, 1, measure.renderer()))
+            row = summarise(name, method, rows, 1, measure.renderer())
+            if kept:
+                row.update(against_converged(kept))
+            report(row)
             for r in rows:
                 per_frame.append(dict(scenario=name, method=method, frame=r["frame"], ms=r["ms_median"],
                                       none_ms=r["reference_ms"], de_per_px=r["de_per_pixel"],

@@ -91,6 +91,31 @@ def apply_candidate(bpy, scene, name):
     scene.fractal_tracer.cone_prepass = cone
 
 
+def converged_info(bpy, ft, scene):
+    """The info pass of the scene's current frame traced with the converged
+    Reference preset and no acceleration, the scene's settings left as
+    they were: what the benches' error measures are taken against."""
+    s = scene.fractal_tracer
+    saved = {k: getattr(s, k) for k in ft.engine.temporal_cache.TRACE_SETTINGS + ("acceleration", "log_performance")}
+    try:
+        s.log_performance = False
+        apply_candidate(bpy, scene, "Reference")
+        s.acceleration = 'NONE'
+        bpy.ops.render.render()
+        return ft.engine.final.last_frame[2]["info"].copy()
+    finally:
+        for k, v in saved.items():
+            setattr(s, k, v)
+
+
+def converged_errors(ft, converged, info, view):
+    """(hit/miss flips, share of both-hit pixels within a footprint) of a
+    frame's info pass against converged_info's."""
+    flips, _off = ft.engine.metrics.error_rates(converged, info, view.footprint(), view.ortho)
+    within, _p99 = ft.engine.metrics.depth_agreement(converged, info, view.footprint(), view.ortho)
+    return flips, within
+
+
 def start(prefix):
     """(bpy, extension package, scene, scratch folder), engine selected."""
     user = tempfile.mkdtemp(prefix=prefix)

@@ -32,7 +32,8 @@ import measure
 
 FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
-          "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
+          "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
+          "none_flips", "none_within", "sdf_flips", "sdf_within", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
           "dense_bytes", "memory_share", "sdf_ms_min", "sdf_ms_max", "none_ms_min", "none_ms_max", "renderer")
 
 
@@ -173,7 +174,12 @@ def main(argv=None):
                                                        *args.resolution)
         # Pixels whose hit/miss or distance SDF changes by more than a footprint.
         artefacts = ft.engine.metrics.artefact_rate(none["info"], sdf["info"], view.footprint(), view.ortho)
-        row = dict(case, artefact_rate=round(artefacts, 6),
+        # Both against the converged Reference render (the accuracy issue's measures).
+        converged = measure.converged_info(bpy, ft, scene)
+        none_flips, none_within = measure.converged_errors(ft, converged, none["info"], view)
+        sdf_flips, sdf_within = measure.converged_errors(ft, converged, sdf["info"], view)
+        row = dict(case, artefact_rate=round(artefacts, 6), none_flips=round(none_flips, 6),
+                   none_within=round(none_within, 5), sdf_flips=round(sdf_flips, 6), sdf_within=round(sdf_within, 5),
                    none_ms=round(none["ms"][1], 4), sdf_ms=round(sdf["ms"][1], 4),
                    speedup=round(none["ms"][1] / sdf["ms"][1], 3), batch=args.batch,
                    none_gpu_ms=round(none["gpu_ms"][1], 4), sdf_gpu_ms=round(sdf["gpu_ms"][1], 4),
@@ -199,12 +205,13 @@ def main(argv=None):
         rows.append(row)
         print("%-30s %-9s it %2d  L%d h%.2f rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
-              "artefacts %.3f%%  bake %.1fs %s  "
-              "vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
+              "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
+              "bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
                   row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
-                  row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], row["bake_s"],
+                  row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], 100 * row["none_flips"],
+                  100 * row["none_within"], 100 * row["sdf_flips"], 100 * row["sdf_within"], row["bake_s"],
                   row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
 
