@@ -7,6 +7,7 @@
     .venv/bin/python -m bench accuracy [...]  each preset against a converged float64 trace
     .venv/bin/python -m bench samples [...]   anti-aliasing noise against a 256-sample render
     .venv/bin/python -m bench terms   [...]   what shadows, occlusion, fog, orbit traps, passes, DOF cost
+    .venv/bin/python -m bench viewport [...]  time to the first image, to Viewport Samples, a moving frame
     .venv/bin/python -m bench report  [...]   the Markdown report from the CSVs
 
 `python -m bench COMMAND --help` lists a command's options; the ones they
@@ -19,7 +20,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 COMMANDS = {"views": "views", "cache": "cache_bench", "sdf": "sdf_bench", "quality": "quality_bench",
-            "accuracy": "accuracy", "samples": "samples_bench", "terms": "terms_bench",
+            "accuracy": "accuracy", "samples": "samples_bench", "terms": "terms_bench", "viewport": "viewport_bench",
             "report": "report"}
 
 

@@ -145,8 +145,8 @@ class FinalRender:
 
     def _more_samples(self, engine, depsgraph, view, rect, lens, count, need_normals, tile, light):
         """{'colour': Combined[, 'light': the light passes]} as the means of
-        `count` samples (engine/samples.py): the
-        first is the core's last trace; the rest are traced by a second core
+        `count` samples (engine/samples.py): the first is the core's last
+        trace; the rest are traced by a second core
         without the temporal cache (their rays are not the frame's, and the
         cache must see each frame once). With Blender's Motion Blur on, each
         sample sees the scene at its own time within the shutter (camera

@@ -3,8 +3,8 @@
 # limit so a slow one leaves the others' results): the views benchmark with
 # the bare reference, the quality sweep in GPU time against the converged
 # Reference render, the same at other sizes, the temporal cache in motion,
-# the Cone Pre-pass against the same presets, and what each picture term
-# costs (issue 18).
+# the Cone Pre-pass against the same presets, what each picture term costs
+# and the viewport's rates (issue 18).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -15,7 +15,7 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-cone terms views quality sizes cache}"
+STEPS="${STEPS:-cone terms viewport views quality sizes cache}"
 for step in $STEPS; do
   case $step in
   cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
@@ -26,6 +26,9 @@ for step in $STEPS; do
   terms) log "picture terms, 1280x720"
     timeout 100 $PY -m bench terms --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 --dof-samples 8 \
       --csv "$OUT/gpu_terms_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  viewport) log "viewport: first image, 16 samples, moving, 1920x1080"
+    timeout 60 $PY -m bench viewport --resolution 1920 1080 --samples 16 --views $REPORT \
+      --csv "$OUT/gpu_viewport_1920x1080.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   views) log "views, bare reference, 1280x720"
     timeout 110 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 \
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
