@@ -162,3 +162,40 @@ def still_camera_frames(scene, ft, frames=3):
     s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
     scene.frame_start, scene.frame_end = 1, frames
     return plain, render_animation_frames(scene, ft)
+
+
+class LayoutRecorder:
+    """A stand-in for UILayout that records what a panel's draw() lays out
+    (the panel's own code runs)."""
+
+    def __init__(self):
+        self.props, self.labels, self.operators, self.templates = [], [], [], []
+        self.use_property_split = False
+
+    def prop(self, _data, name, **_kw):
+        self.props.append(name)
+
+    def row(self, **_kw):
+        return self
+
+    def column(self, **_kw):
+        return self
+
+    def operator(self, idname, **_kw):
+        self.operators.append(idname)
+        return type("Props", (), {})()
+
+    def label(self, text="", **_kw):
+        self.labels.append(text)
+
+    def template_ID(self, data, name, new="", **_kw):
+        self.templates.append(("ID", data, name, new))
+
+    def template_color_ramp(self, data, name, **_kw):
+        self.templates.append(("COLOR_RAMP", data, name))
+
+    def __setattr__(self, name, value):
+        if name == "enabled":
+            self.__dict__.setdefault("enabled_values", []).append(value)
+        object.__setattr__(self, name, value)
+

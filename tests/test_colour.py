@@ -158,3 +158,33 @@ def test_a_flat_trap_plane_is_refused_naming_it(scene):
     _flat(scene, "mandelbulb/default", colour='TRAP_PLANE', trap_plane=(0.0, 0.0, 0.0))
     with pytest.raises(RuntimeError, match=r"Trap Plane \(trap_plane\) needs a non-zero normal"):
         render_passes(scene, "flat")
+
+
+def test_the_shading_panel_shows_the_gradient(scene):
+    """The Shading panel's own draw(): the formula's colouring asks for
+    nothing more; a trap shows the gradient's datablock (New Gradient makes
+    one), its ColorRamp in Blender's widget once there is one, and the
+    trap's own setting."""
+    from bl_ext.user_default.fractal_tracer.ui import panels
+    from helpers import LayoutRecorder
+    s = scene.fractal_tracer
+    s.shading = 'LIT'
+
+    def draw():
+        layout = LayoutRecorder()
+        ctx = type("Ctx", (), {"scene": scene})()
+        panels.RENDER_PT_fractal_tracer_shading.draw(type("P", (), {"layout": layout})(), ctx)
+        return layout
+
+    assert "colour" in draw().props and not draw().templates
+    s.colour = 'TRAP_POINT'
+    layout = draw()
+    assert ("ID", s, "gradient", "fractal_tracer.new_gradient") in layout.templates
+    assert not any(t[0] == "COLOR_RAMP" for t in layout.templates)
+    assert "trap_point" in layout.props and "trap_plane" not in layout.props
+    bpy.ops.fractal_tracer.new_gradient()
+    s.colour = 'TRAP_PLANE'
+    layout = draw()
+    ramps = [t for t in layout.templates if t[0] == "COLOR_RAMP"]
+    assert ramps and ramps[0][1].bl_idname == 'ShaderNodeValToRGB' and ramps[0][2] == "color_ramp"
+    assert "trap_plane" in layout.props and "trap_point" not in layout.props

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import cpu_reference as ref
-from helpers import render_passes
+from helpers import LayoutRecorder, render_passes
 from conftest import FT, needs_openvdb
 
 FT_HAS_OPENVDB = FT.compat.openvdb() is not None
@@ -570,36 +570,6 @@ def test_bake_is_read_when_the_setting_changes_never_while_drawing(scene, tmp_pa
     assert ft.engine.final.last_frame[1].sdf.startswith("unavailable")
 
 
-class _Recorder:
-    """A stand-in for UILayout that records what a panel's draw() lays out
-    (the panel's own code runs)."""
-
-    def __init__(self):
-        self.props, self.labels, self.operators, self.enabled = [], [], [], []
-        self.use_property_split = False
-
-    def prop(self, _data, name, **_kw):
-        self.props.append(name)
-
-    def row(self, **_kw):
-        return self
-
-    def column(self, **_kw):
-        return self
-
-    def operator(self, idname, **_kw):
-        self.operators.append(idname)
-        return type("Props", (), {})()
-
-    def label(self, text="", **_kw):
-        self.labels.append(text)
-
-    def __setattr__(self, name, value):
-        if name == "enabled":
-            self.__dict__.setdefault("enabled_values", []).append(value)
-        object.__setattr__(self, name, value)
-
-
 @pytest.mark.skipif(FT_HAS_OPENVDB, reason="needs a Blender without OpenVDB (the bpy 4.2 wheel): the 4.2 leg of "
                     "the CI matrix runs it")
 def test_sdf_unavailable_is_said_before_trying(scene, ft, tmp_path):
@@ -608,7 +578,7 @@ def test_sdf_unavailable_is_said_before_trying(scene, ft, tmp_path):
     message, and a render traces with the DE, saying why."""
     from bl_ext.user_default.fractal_tracer.ui import panels
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
-    layout = _Recorder()
+    layout = LayoutRecorder()
     ctx = type("Ctx", (), {"scene": scene})()
     panels.RENDER_PT_fractal_tracer_sdf.draw(type("P", (), {"layout": layout})(), ctx)
     assert any("no OpenVDB Python module" in t for t in layout.labels), layout.labels

@@ -221,6 +221,28 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
                 layout.label(text="Not used: " + reason, icon='ERROR')
 
 
+def draw_colour(layout, s):
+    """Colour: the formula's, or a trap through the gradient's ColorRamp."""
+    layout.prop(s, "colour")
+    if s.colour == 'FORMULA':
+        return
+    col = layout.column()
+    col.template_ID(s, "gradient", new="fractal_tracer.new_gradient")
+    node = colour.ramp_node(s.gradient)
+    if node is not None:
+        col.template_color_ramp(node, "color_ramp", expand=True)
+    else:
+        col.label(text="Default gradient (New makes one to edit)", icon='INFO')
+    if s.colour == 'TRAP_POINT':
+        col.prop(s, "trap_point")
+    elif s.colour == 'TRAP_PLANE':
+        col.prop(s, "trap_plane")
+    sub = col.column(align=True)
+    sub.prop(s, "gradient_scale")
+    sub.prop(s, "gradient_offset")
+    col.prop(s, "gradient_repeat")
+
+
 class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Shading"
 
@@ -232,7 +254,7 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
         if s.shading == 'HEATMAP':
             layout.prop(s, "heatmap_scale")
             return
-        self.draw_colour(layout, s)
+        draw_colour(layout, s)
         layout.prop(s, "ao_strength")
         if s.shading == 'LIT':
             col = layout.column()
@@ -251,28 +273,6 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
             col.active = not s.fog_from_mist
             col.prop(s, "fog_density")
             layout.prop(s, "fog_from_mist")
-
-    @staticmethod
-    def draw_colour(layout, s):
-        layout.prop(s, "colour")
-        if s.colour == 'FORMULA':
-            return
-        col = layout.column()
-        col.template_ID(s, "gradient", new="fractal_tracer.new_gradient")
-        node = colour.ramp_node(s.gradient)
-        if node is not None:
-            col.template_color_ramp(node, "color_ramp", expand=True)
-        else:
-            col.label(text="Default gradient (New makes one to edit)", icon='INFO')
-        if s.colour == 'TRAP_POINT':
-            col.prop(s, "trap_point")
-        elif s.colour == 'TRAP_PLANE':
-            col.prop(s, "trap_plane")
-        sub = col.column(align=True)
-        sub.prop(s, "gradient_scale")
-        sub.prop(s, "gradient_offset")
-        col.prop(s, "gradient_repeat")
-
 
 class RENDER_PT_fractal_tracer_log(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Performance Log"
