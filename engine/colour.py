@@ -14,9 +14,9 @@ SOURCE_CODES = {'TRAP_POINT': 0, 'TRAP_PLANE': 1, 'TRAP_ORIGIN': 2, 'ITERATIONS'
 SAMPLES = 64
 GRADIENT_NAME = "Fractal Gradient"
 # A new gradient's stops (and the colours used while the scene has none):
-# deep blue, teal, gold, white, in scene-linear RGBA.
-DEFAULT_STOPS = ((0.0, (0.005, 0.01, 0.05, 1.0)), (0.35, (0.02, 0.25, 0.35, 1.0)),
-                 (0.7, (0.9, 0.55, 0.12, 1.0)), (1.0, (1.0, 0.97, 0.9, 1.0)))
+# deep blue, teal, gold, coral, ivory, in scene-linear RGBA.
+DEFAULT_STOPS = ((0.0, (0.004, 0.008, 0.04, 1.0)), (0.25, (0.01, 0.2, 0.3, 1.0)),
+                 (0.5, (0.85, 0.5, 0.08, 1.0)), (0.75, (0.8, 0.15, 0.08, 1.0)), (1.0, (1.0, 0.95, 0.85, 1.0)))
 
 
 def ramp_node(tree):

@@ -222,7 +222,7 @@ class FractalTracerSceneSettings:
                                     description="Point of the point orbit trap, in the formula's coordinates")
     trap_plane: FloatVectorProperty(name="Trap Plane", default=(0.0, 0.0, 1.0), size=3, subtype='DIRECTION',
                                     description="Normal of the plane orbit trap (through the origin)")
-    gradient_scale: FloatProperty(name="Scale", default=1.0, min=-1000.0, max=1000.0, soft_min=-10.0,
+    gradient_scale: FloatProperty(name="Scale", default=0.5, min=-1000.0, max=1000.0, soft_min=-10.0,
                                   soft_max=10.0, description="The trap's value is multiplied by this before the "
                                   "gradient")
     gradient_offset: FloatProperty(name="Offset", default=0.0, min=-1000.0, max=1000.0, soft_min=-1.0,

@@ -143,6 +143,7 @@ def test_gradient_edits_and_keys_change_the_frame(scene):
     element.color = (0.0, 0.0, 1.0, 1.0)
     element.keyframe_insert("color", frame=2)
     s = scene.fractal_tracer
+    s.gradient_scale = 1.0
     s.keyframe_insert("gradient_scale", frame=1)
     s.gradient_scale = 0.5
     s.keyframe_insert("gradient_scale", frame=2)
