@@ -4,7 +4,6 @@ the full-screen batch. Created on first use inside a GPU context, freed by
 load drawing functions at top level in background mode."""
 
 import dataclasses
-import re
 
 from .. import shaders
 from ..sdf import grid as sdf_grid

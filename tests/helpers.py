@@ -60,6 +60,14 @@ def read_exr_passes(path):
     return {k: np.stack(v, axis=-1) for k, v in out.items()}
 
 
+def apply_preset(name):
+    """A shipped quality preset (presets/quality/NAME.py of the installed
+    extension), applied as the Quality panel's preset menu applies it."""
+    root = os.path.dirname(importlib.import_module(session.MODULE).__file__)
+    return bpy.ops.script.execute_preset(filepath=os.path.join(root, "presets", "quality", name + ".py"),
+                                         menu_idname="FRACTAL_TRACER_MT_quality_presets")
+
+
 def render_passes(scene, name="frame"):
     """Render the scene (F12 path, write_still) to a 32-bit multilayer EXR
     and read every pass back."""

@@ -9,15 +9,9 @@ import pytest
 
 import cpu_reference as ref
 from conftest import ROOT
-from helpers import pixel_footprint, render_passes
+from helpers import apply_preset, pixel_footprint, render_passes
 
 W, H = 48, 27
-
-
-def _preset(name):
-    import os
-    bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", name + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
 
 
 def _converged(view, de, view_distance):
@@ -39,7 +33,7 @@ def test_refine_steps_bring_hits_onto_the_surface(scene, view, de, vd):
     scene.render.resolution_x, scene.render.resolution_y = W, H
     scene.view_layers[0].use_pass_z = True
     bpy.ops.fractal_tracer.gallery_view(view=view)
-    _preset("Final")
+    apply_preset("Final")
     depth_ref, hit_ref = _converged(view, de, vd)
     fp = pixel_footprint(scene)
     within = {}

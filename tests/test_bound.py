@@ -3,15 +3,13 @@ trace lies outside it, for the legal extremes of power, escape radius and
 iterations, near and far cameras, absolute and pixel epsilons; cut to it,
 rays take fewer DE steps and find the same picture."""
 
-import os
 
 import bpy
 import numpy as np
 import pytest
 from mathutils import Vector
 
-from conftest import ROOT
-from helpers import artefact_rate
+from helpers import apply_preset, artefact_rate
 
 W, H = 96, 54
 PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
@@ -53,8 +51,7 @@ CASES = [
 def _setup(scene, power, escape, iterations, preset, far):
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_x, scene.render.resolution_y = W, H
-    bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    apply_preset(preset)
     s = scene.fractal_tracer
     s.mandelbulb_power, s.mandelbulb_escape_radius, s.mandelbulb_iterations = power, escape, iterations
     if far > 1.0:

@@ -7,7 +7,6 @@ cached frame exact. Parametrised from the registry: a new formula with a
 reference DE here is tested without editing this file."""
 
 import math
-import os
 
 import bpy
 import numpy as np
@@ -15,7 +14,8 @@ import pytest
 
 import cpu_reference as ref
 import formula_reference as fref
-from helpers import hit_mask, pixel_footprint, render_animation_frames, render_passes, still_camera_frames
+from helpers import (apply_preset, hit_mask, pixel_footprint, render_animation_frames, render_passes,
+                     still_camera_frames)
 from conftest import needs_openvdb
 
 W, H = 48, 27
@@ -107,9 +107,7 @@ def test_final_preset_against_the_converged_float64_trace(scene, fid, key):
     scene.render.resolution_x, scene.render.resolution_y = W, H
     scene.view_layers[0].use_pass_z = True
     bpy.ops.fractal_tracer.gallery_view(view=key)
-    bpy.ops.script.execute_preset(
-        filepath=os.path.join(os.path.dirname(_registry_module().__file__), "presets", "quality", "Final.py"),
-        menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    apply_preset("Final")
     passes = render_passes(scene)
     gpu_hit, gpu_depth = hit_mask(passes), passes["Depth"][..., 0]
     origins, dirs, f = ref.seed_rays(view["eye"], view["front"], W, H)
@@ -123,11 +121,6 @@ def test_final_preset_against_the_converged_float64_trace(scene, fid, key):
     floor, most = FINAL_FLOORS[fid]
     assert within >= floor and flips <= most, "%s Final: %.1f%% within a footprint (floor %.0f%%), %.2f%% flips " \
         "(at most %.1f%%)" % (key, 100 * within, 100 * floor, 100 * flips, 100 * most)
-
-
-def _registry_module():
-    import importlib
-    return importlib.import_module("bl_ext.user_default.fractal_tracer")
 
 
 def _lattice(formula, values, n=36):

@@ -10,14 +10,12 @@ from the bulb) lands 2.6 % of the depth (two footprints) from its own
 trace from the camera at the 90th percentile. There the floors below are
 what the pre-pass keeps (docs/speed.md)."""
 
-import os
-
 import bpy
 import numpy as np
 import pytest
 
 import cpu_reference as ref
-from helpers import hit_mask, pixel_footprint, render_passes
+from helpers import apply_preset, hit_mask, pixel_footprint, render_passes
 
 W, H = 128, 72
 
@@ -35,10 +33,7 @@ def _view(scene, key, preset=None):
     scene.view_layers[0].use_pass_z = True
     bpy.ops.fractal_tracer.gallery_view(view=key)
     if preset:
-        import importlib
-        root = os.path.dirname(importlib.import_module("bl_ext.user_default.fractal_tracer").__file__)
-        bpy.ops.script.execute_preset(filepath=os.path.join(root, "presets", "quality", preset + ".py"),
-                                      menu_idname="FRACTAL_TRACER_MT_quality_presets")
+        apply_preset(preset)
 
 
 def _compare(a, b, scene):

@@ -2,13 +2,12 @@
 rays still going changes the order of the work on the GPU, never what a ray
 does. Every pass of every pixel equals the one-pass trace's, bit for bit."""
 
-import os
-
 import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT, needs_openvdb
+from conftest import needs_openvdb
+from helpers import apply_preset
 
 
 @pytest.fixture
@@ -24,11 +23,6 @@ def _trace(ft, scene, budgets):
     return stats, {k: v.copy() for k, v in passes.items()}
 
 
-def _preset(name):
-    bpy.ops.script.execute_preset(filepath=os.path.join(ROOT, "presets", "quality", name + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
-
-
 @pytest.mark.parametrize("view, preset, acceleration", [
     ("mandelbulb/default", "MSc Report", 'NONE'),
     ("hall_of_pillars/default", "MSc Report", 'SECANT_LIT'),  # secant finish, normals
@@ -37,7 +31,7 @@ def _preset(name):
 def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
     bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.render.resolution_x, scene.render.resolution_y = 96, 54
-    _preset(preset)
+    apply_preset(preset)
     s = scene.fractal_tracer
     if acceleration == 'SECANT_LIT':
         s.secant_finish = True

@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import artefact_rate, in_gpu_context, render_animation_frames, still_camera_frames
+from helpers import apply_preset, artefact_rate, in_gpu_context, render_animation_frames, still_camera_frames
 
 W, H = 80, 45
 PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
@@ -192,13 +192,10 @@ def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset, secant
     Misses' distances (past the view distance, never drawn) and rays out of
     Max Steps (thousands of float32 steps in the Mandelbox's fuzz, which
     the cached and plain variants round differently) are not compared."""
-    import os
     formula = ft.fractals.registry()[fid]
     bpy.ops.fractal_tracer.gallery_view(view=formula.view_keys()[0])
     scene.render.resolution_x, scene.render.resolution_y = 32, 18
-    bpy.ops.script.execute_preset(filepath=os.path.join(os.path.dirname(ft.__file__), "presets", "quality",
-                                                        preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    apply_preset(preset)
     scene.fractal_tracer.secant_finish = secant  # with an absolute epsilon too: a secant hit is settled where it landed
     plain, frames = still_camera_frames(scene, ft)
     assert frames[-1][1].cache.endswith("warm")
@@ -217,12 +214,9 @@ def test_a_still_lit_frame_reuses_its_normals(scene, ft, view, preset):
     the uncached trace, at about one DE evaluation a pixel instead of five
     on its hits. Shadows and DE occlusion off: they are lighting, traced
     every frame."""
-    import os
     bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.render.resolution_x, scene.render.resolution_y = 48, 27
-    bpy.ops.script.execute_preset(filepath=os.path.join(os.path.dirname(ft.__file__), "presets", "quality",
-                                                        preset + ".py"),
-                                  menu_idname="FRACTAL_TRACER_MT_quality_presets")
+    apply_preset(preset)
     s = scene.fractal_tracer
     s.shading, s.soft_shadows, s.de_ao = 'LIT', False, False
     plain, frames = still_camera_frames(scene, ft)
