@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "rounds", "none_ms", "sdf_ms",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds", "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
           "none_flips", "none_within", "sdf_flips", "sdf_within", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",
@@ -68,6 +68,9 @@ def main(argv=None):
                          "lipschitz 2.4: band 3)")
     ap.add_argument("--handover", type=float, nargs="+", default=None,
                     help="grid-to-DE hand-over distances in voxels to compare (default: the engine's)")
+    ap.add_argument("--vpf", type=float, nargs="+", default=None,
+                    help="Voxels per Footprint values to compare, 0 for the grid not as the surface (only "
+                         "skipping empty space, the DE finds every hit); default: the scene's")
     ap.add_argument("--iterations", type=int, nargs="*", default=[4, 8, 12, 16],
                     help="Mandelbulb DE iterations (none: only the Hall of Pillars views)")
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
@@ -148,7 +151,10 @@ def main(argv=None):
                     floor = None
                     if args.floor:
                         floor = measure.still_cached(bpy, ft, scene, args.frames, user, args.batch)
-                    for handover in handovers:
+                    for handover, vpf in ((h, v) for h in handovers for v in (args.vpf or [None])):
+                        if vpf is not None:
+                            s.sdf_surface = vpf > 0
+                            s.sdf_voxels_per_footprint = max(vpf, 0.25)
                         changes = dict(sdf_handover_voxels=handover)
                         if budgets:
                             changes["round_budgets"] = budgets
@@ -164,6 +170,7 @@ def main(argv=None):
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
                             case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
                                         levels=levels, handover_voxels=handover,
+                                        voxels_per_footprint=s.sdf_voxels_per_footprint if s.sdf_surface else 0,
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
                                         none_agree=_agree(first, last))
                             report(case, none, sdf, result, meta, floor)
@@ -203,11 +210,12 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-9s it %2d  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
               "bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
+                  row["voxels_per_footprint"],
                   row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
                   row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], 100 * row["none_flips"],

@@ -238,6 +238,7 @@ class DrawCore:
         lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
         block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid, lights=lights)
         prepass = plan.shaders[0].prepass
+        surface = plan.shaders[0].sdf_surface
         self._ensure(w, h, light_pass, prepass)
         self._upload(block)
         if not plan.budgets:
@@ -256,12 +257,12 @@ class DrawCore:
             if plan.scatter:
                 self._scatter(groups)
             if plan.budgets:
-                self._trace_rounds(settings, grid, shaders, plan.budgets, groups, light_pass)
+                self._trace_rounds(settings, grid, shaders, plan.budgets, groups, light_pass, surface)
             elif plan.backend == 'COMPUTE':
                 if prepass:
                     self._cone_prepass(pre_shader, groups)
                 for shader in shaders:  # the trace; under motion then the deferred pixels, packed
-                    self._bind_compute(shader, grid, frame, mode, light_pass, prepass)
+                    self._bind_compute(shader, grid, frame, mode, light_pass, prepass, surface)
                     gpu.compute.dispatch(shader, *groups)
             else:
                 shader = shaders[0]
@@ -270,7 +271,7 @@ class DrawCore:
                     gpu.state.blend_set('NONE')
                     gpu.state.depth_test_set('NONE')
                     shader.bind()
-                    self._bind_grid(shader, grid)
+                    self._bind_grid(shader, grid, surface)
                     shader.uniform_block('P', self._ubo)
                     gpu_resources.fullscreen_batch(shader).draw(shader)
         # The fence: a one-pixel read blocks until the GPU has finished.
@@ -319,7 +320,7 @@ class DrawCore:
         shader.image('prepass_out', self._prepass)
         gpu.compute.dispatch(shader, (groups[0] + 7) // 8, (groups[1] + 7) // 8, 1)
 
-    def _trace_rounds(self, settings, grid, shaders, budgets, groups, light):
+    def _trace_rounds(self, settings, grid, shaders, budgets, groups, light, surface):
         """The frame in rounds (engine/rounds.py): each round's budget of DE
         steps, then a last round that runs the rays still going to the end.
         shaders: the first round's and the later rounds' variants."""
@@ -333,7 +334,7 @@ class DrawCore:
         # Max Steps + 1 more steps end every ray (ft_march's loop index).
         for r, budget in enumerate(tuple(budgets) + (settings.max_steps + 1,)):
             shader = shaders[1 if r else 0]
-            self._bind_compute(shader, grid, None, None, light)
+            self._bind_compute(shader, grid, None, None, light, surface=surface)
             shader.image('round_out', lists.lists[r % 2])
             shader.image('round_counts', lists.counts)
             if r:
@@ -343,14 +344,16 @@ class DrawCore:
             gpu.compute.dispatch(shader, *groups)
 
     @staticmethod
-    def _bind_grid(shader, grid):
+    def _bind_grid(shader, grid, surface):
         if grid is not None:
             shader.uniform_sampler('sdf_atlas', grid.atlas)
             shader.uniform_sampler('sdf_index', grid.index)
+            if surface:
+                shader.uniform_sampler('sdf_values', grid.values)
 
-    def _bind_compute(self, shader, grid, frame, mode, light=False, prepass=False):
+    def _bind_compute(self, shader, grid, frame, mode, light=False, prepass=False, surface=False):
         shader.bind()
-        self._bind_grid(shader, grid)
+        self._bind_grid(shader, grid, surface)
         shader.uniform_block('P', self._ubo)
         for name, tex in zip(('out_colour', 'out_geom', 'out_info'), self._textures):
             shader.image(name, tex)

@@ -27,6 +27,7 @@ class ShaderKey:
     fog: bool = False        # Lit: fog (Fog Density, or the World's Mist)
     light_pass: bool = False  # the AO, Shadow and Mist passes' image
     prepass: bool = False    # rays start where the Cone Pre-pass stopped (one pass, no cache, no grid)
+    sdf_surface: bool = False  # the baked grid is the surface where the pixel footprint allows (with sdf)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,7 +90,8 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, li
                 gradient=settings.colour != 'FORMULA' and settings.shading != 'HEATMAP',
                 fog=lit and (settings.fog_density > 0.0 or bool(settings.fog_from_mist)), light_pass=light_pass,
                 prepass=bool(settings.cone_prepass) and backend == 'COMPUTE' and mode is None and not sdf
-                and formula.is_3d and not budgets)
+                and formula.is_3d and not budgets,
+                sdf_surface=bool(sdf) and bool(settings.sdf_surface))
     fid = settings.fractal
     if budgets:
         keys = (ShaderKey(fid, backend, None, sdf, 'FIRST', **loop), ShaderKey(fid, backend, None, sdf, 'LIST', **loop))

@@ -50,16 +50,18 @@ def _params_info():
 
 @_compiled_once
 def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows, de_ao, gradient, fog,
-           light_pass, prepass):
+           light_pass, prepass, sdf_surface):
     import gpu
     assembled = shaders.trace_source(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax, shadows,
-                                     de_ao, gradient, fog, light_pass, prepass)
+                                     de_ao, gradient, fog, light_pass, prepass, sdf_surface)
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
     if sdf:
         info.sampler(2, 'FLOAT_3D', 'sdf_atlas')
         info.sampler(3, 'FLOAT_3D', 'sdf_index')
+    if sdf_surface:
+        info.sampler(4, 'FLOAT_3D', 'sdf_values')
     if stage == 'COMPUTE':
         info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_colour', qualifiers={'WRITE'})
         # A still camera's REPROJECT restart reads back last frame's normal.

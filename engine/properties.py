@@ -291,6 +291,16 @@ class FractalTracerSceneSettings:
         description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
                             description="Half width of the stored band around the surface, in voxels")
+    sdf_surface: BoolProperty(
+        name="Grid as Surface", default=False, options=set(),
+        description="Where a pixel's footprint spans Voxels per Footprint voxels or more, the baked grid's "
+                    "interpolated surface ends the ray and gives its normal: no DE evaluations there, but "
+                    "the surface is the grid's, up to about a voxel off the fractal's. Off, the grid only "
+                    "skips empty space and the DE finds every hit")
+    sdf_voxels_per_footprint: FloatProperty(
+        name="Voxels per Footprint", default=1.0, min=0.25, max=64.0, options=set(),
+        description="How many voxels a pixel's footprint must span before the grid is the surface there: "
+                    "more is more exact (nearer pixels go to the DE), fewer is faster")
     sdf_distance_limit: FloatProperty(
         name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
         description="How far from the camera the Camera View region reaches")

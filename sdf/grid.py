@@ -34,8 +34,13 @@ def stale_reason(meta, settings):
     return None
 
 
-# Largest 3D texture side every GL 4.5 driver must give, in bricks.
-_MAX_SIDE = 2048 // BRICK
+# A brick of the value atlas: its 8^3 voxels and a one-voxel apron on every
+# side, so that trilinear interpolation anywhere inside the brick reads that
+# brick alone (no index fetch for a neighbour at every sample).
+PADDED = BRICK + 2
+# Largest 3D texture side every GL 4.5 driver must give, in bricks (of the
+# larger, padded atlas: both atlases put a brick in the same slot).
+_MAX_SIDE = 2048 // PADDED
 
 
 def atlas_shape(n):
@@ -59,13 +64,49 @@ def atlas_shape(n):
     return best[1]
 
 
+def padded_values(bricks, key):
+    """(10, 10, 10) float32 [z][y][x]: the brick's stored values and a
+    one-voxel apron from its 26 neighbours where they are stored, else the
+    brick's own edge repeated (a constant across the apron adds no zero
+    crossing the bake did not store; a ray that goes on into a brick not
+    stored is handed to the DE there, shaders/sdf_lib.glsl)."""
+    out = np.pad(bricks[key], 1, mode='edge')
+    x, y, z = key
+    for dz in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if not (dx or dy or dz):
+                    continue
+                other = bricks.get((x + dx, y + dy, z + dz))
+                if other is None:
+                    continue
+                # The apron cells this neighbour fills, and its voxels they take.
+                dst = tuple(slice(0, 1) if d < 0 else slice(PADDED - 1, PADDED) if d > 0 else slice(1, PADDED - 1)
+                            for d in (dz, dy, dx))
+                src = tuple(slice(BRICK - 1, BRICK) if d < 0 else slice(0, 1) if d > 0 else slice(None)
+                            for d in (dz, dy, dx))
+                out[dst] = other[src]
+    return out
+
+
+def slope_bound(padded, voxel):
+    """A bound of the trilinear field's gradient anywhere in the brick: each
+    partial derivative is a mix of the differences along its axis, so the
+    gradient is at most sqrt(3) x the largest of them per unit length. A
+    step by value / bound never crosses the field's zero set."""
+    largest = max(float(np.abs(np.diff(padded, axis=a)).max()) for a in range(3))
+    return max(math.sqrt(3.0) * largest / voxel, 1e-6)
+
+
 class GPUGrid:
-    """Atlas (R8, active bricks side by side: distance codes) and index
-    (RGBA32F per brick: xyz its first voxel in the atlas, or x = -1 where it
-    is not stored, w its lower bound) for the tracer. The index holds the
-    atlas position itself, not a slot number: the shader would otherwise
-    split a slot into three coordinates with integer divisions at every
-    brick a ray enters."""
+    """Atlas (R8, active bricks side by side: distance codes), value atlas
+    (R16F, the same bricks with their apron: the level set's values, which
+    the grid's surface trace interpolates) and index (RGBA32F per brick: xyz
+    its first voxel in the atlas, or x = -1 where it is not stored; w its
+    lower bound where it is not stored, its values' slope_bound where it
+    is) for the tracer. The index holds the atlas position itself, not a
+    slot number: the shader would otherwise split a slot into three
+    coordinates with integer divisions at every brick a ray enters."""
 
     def __init__(self, result, meta):
         import gpu
@@ -79,11 +120,13 @@ class GPUGrid:
         index = np.zeros((bz, by, bx, 4), dtype=np.float32)
         index[..., 0] = -1.0
         index[..., 3] = bounds
+        h = region.voxel
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
                 codes_of[key]
-            index[key[2], key[1], key[0], :3] = (sx * BRICK, sy * BRICK, sz * BRICK)
+            index[key[2], key[1], key[0]] = (sx * BRICK, sy * BRICK, sz * BRICK,
+                                             slope_bound(padded_values(result.bricks, key), h))
         # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
         # line with OpenVDB's own quantised codecs. Blender's Python takes
         # float buffers only: the driver's unorm conversion rounds code / 255
@@ -100,12 +143,35 @@ class GPUGrid:
         self.band = band
         self.gpu_bytes = atlas.nbytes + index.nbytes
         self.active_bricks = len(keys)
+        # The values, for the value atlas made at the first trace with the
+        # grid as the surface (off by default: no GPU memory for it until then).
+        self._bricks = result.bricks
+        self._slots = (ax, ay, az)
+        self._values = None
+
+    @property
+    def values(self):
+        """The value atlas (R16F, half floats as the file stores them;
+        sdf/vdb_io.py), made at first use (needs a GPU context)."""
+        if self._values is None:
+            import gpu
+            ax, ay, az = self._slots
+            values = np.zeros((az * PADDED, ay * PADDED, ax * PADDED), dtype=np.float32)
+            for slot, key in enumerate(sorted(self._bricks)):
+                sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
+                values[sz * PADDED:(sz + 1) * PADDED, sy * PADDED:(sy + 1) * PADDED,
+                       sx * PADDED:(sx + 1) * PADDED] = padded_values(self._bricks, key)
+            self._values = gpu.types.GPUTexture((ax * PADDED, ay * PADDED, az * PADDED), format='R16F',
+                                                data=gpu.types.Buffer('FLOAT', values.size, values.ravel()))
+            self.gpu_bytes += values.size * 2
+        return self._values
 
 
 class Stored:
     """A bake read into memory (result and metadata), or why it could not
     be; its GPUGrid is uploaded at the first frame that traces it, and the
-    voxels in memory are dropped then."""
+    rest of the bake in memory is dropped then (the level set's values stay
+    with the GPUGrid, for its value atlas)."""
 
     def __init__(self, result=None, meta=None, error=None):
         self.result = result

@@ -77,7 +77,7 @@ ROUND_DEFINES = {'FIRST': ("FT_ROUNDS",), 'LIST': ("FT_ROUNDS", "FT_ROUND_LIST")
 
 def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=False, eps_pixel=False, refine=False,
                  relax=False, shadows=False, de_ao=False, gradient=False, fog=False, light_pass=False,
-                 prepass=False):
+                 prepass=False, sdf_surface=False):
     """The body of a trace shader: the fractal, the tracer, the entry point.
 
     stage is 'COMPUTE' or 'FRAGMENT'; cache None, 'SEED', 'REPROJECT' or
@@ -89,8 +89,10 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     shading's soft shadows and DE occlusion, gradient (FT_GRADIENT) the
     Colour setting's orbit-trap gradient, fog (FT_FOG) the fog, light_pass
     (FT_LIGHT_PASS) the AO, Shadow and Mist passes' image, prepass
-    (FT_PREPASS) rays that start where the Cone Pre-pass stopped. engine/frame_plan.py ShaderKey holds these. Defines are returned with the source
-    (`defines`)."""
+    (FT_PREPASS) rays that start where the Cone Pre-pass stopped,
+    sdf_surface (FT_SDF_SURFACE, with sdf) the grid as the surface where
+    the pixel footprint allows. engine/frame_plan.py ShaderKey holds these.
+    Defines are returned with the source (`defines`)."""
     formula = fractals.registry()[fractal]
     if stage not in ('COMPUTE', 'FRAGMENT'):
         raise ValueError("unknown stage %r" % (stage,))
@@ -103,6 +105,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
             raise ValueError("compute rounds need the compute stage, no temporal cache and a 3D fractal")
     a = Assembled()
     add_formula(a, formula)
+    if sdf_surface and not sdf:
+        raise ValueError("the grid as the surface needs the baked grid (sdf)")
     if sdf:
         a.add("sdf_lib.glsl")
         a.defines.append("ACCEL_SDF")
@@ -115,7 +119,8 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     # The inner loop's and the shading's compiled switches.
     switches = (("FT_SECANT", secant), ("FT_EPS_PIXEL", eps_pixel), ("FT_REFINE", refine), ("FT_RELAX", relax),
                 ("FT_SHADOWS", shadows), ("FT_DE_AO", de_ao), ("FT_GRADIENT", gradient),
-                ("FT_FOG", fog), ("FT_LIGHT_PASS", light_pass), ("FT_PREPASS", prepass))
+                ("FT_FOG", fog), ("FT_LIGHT_PASS", light_pass), ("FT_PREPASS", prepass),
+                ("FT_SDF_SURFACE", sdf_surface))
     a.defines.extend(name for name, on in switches if on)
     a.add("trace_comp.glsl" if stage == 'COMPUTE' else "trace_frag.glsl")
     return a

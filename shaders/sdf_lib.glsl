@@ -79,7 +79,8 @@ float ft_sdf_cell_exit(FtSdfRay r, vec3 q, vec3 c, float size)
  * brick, and then skip the index fetch that the atlas fetch waits for. */
 struct FtSdfBrick {
   ivec3 b;        /* brick coordinates, or -1 before the first sample */
-  float bound;    /* the index's lower bound for the brick */
+  float bound;    /* the index's w: not stored, a lower bound of the distance from the brick; stored, a bound of
+                   * its values' slope (sdf/grid.py slope_bound) */
   ivec3 origin;   /* its first voxel in the atlas; x < 0: not stored */
 };
 
@@ -145,4 +146,60 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
    * fractal ends each step at its face, where the DE takes over. */
   return (P.sdf_info.z > 0.5) ? g : min(g, r.t_box - t);
 }
+
+#ifdef FT_SDF_SURFACE
+/* The grid as the surface (Voxels per Footprint): the level set's values
+ * (DE at the voxel centres, clamped to the band; -band inside), trilinear
+ * between the centres. Each brick of the value atlas carries a one-voxel
+ * apron (sdf/grid.py padded_values), so a sample anywhere in the brick
+ * reads 8 texels of its own, found from the brick's slot in the distance
+ * atlas (origin / 8 x 10). q: voxel units, inside brick `last` (stored). */
+float ft_sdf_value(vec3 q, FtSdfBrick last, out vec3 gradient)
+{
+  ivec3 base = (last.origin >> 3) * 10;
+  vec3 s = q - vec3(last.b * 8) + 0.5;
+  ivec3 j = clamp(ivec3(floor(s)), ivec3(0), ivec3(8));
+  vec3 f = clamp(s - vec3(j), 0.0, 1.0);
+  ivec3 o = base + j;
+  float c000 = texelFetch(sdf_values, o, 0).r;
+  float c100 = texelFetch(sdf_values, o + ivec3(1, 0, 0), 0).r;
+  float c010 = texelFetch(sdf_values, o + ivec3(0, 1, 0), 0).r;
+  float c110 = texelFetch(sdf_values, o + ivec3(1, 1, 0), 0).r;
+  float c001 = texelFetch(sdf_values, o + ivec3(0, 0, 1), 0).r;
+  float c101 = texelFetch(sdf_values, o + ivec3(1, 0, 1), 0).r;
+  float c011 = texelFetch(sdf_values, o + ivec3(0, 1, 1), 0).r;
+  float c111 = texelFetch(sdf_values, o + ivec3(1, 1, 1), 0).r;
+  /* Along x, then y, then z; the gradient from the same corners. */
+  float x00 = mix(c000, c100, f.x), x10 = mix(c010, c110, f.x);
+  float x01 = mix(c001, c101, f.x), x11 = mix(c011, c111, f.x);
+  float y0 = mix(x00, x10, f.y), y1 = mix(x01, x11, f.y);
+  float dx = mix(mix(c100 - c000, c110 - c010, f.y), mix(c101 - c001, c111 - c011, f.y), f.z);
+  float dy = mix(x10 - x00, x11 - x01, f.z);
+  gradient = vec3(dx, dy, y1 - y0) / P.sdf_origin.w;
+  return mix(y0, y1, f.z);
+}
+
+/* The value at t along the ray, if the brick there is stored (known). */
+float ft_sdf_value_at(FtSdfRay r, float t, inout FtSdfBrick last, out bool known, out vec3 gradient)
+{
+  vec3 q = r.o + r.d * t;
+  known = false;
+  gradient = vec3(0.0);
+  if (!ft_sdf_in_box(q)) {
+    return 0.0;
+  }
+  ivec3 b = ivec3(q) >> 3;
+  if (any(notEqual(b, last.b))) {
+    vec4 cell = texelFetch(sdf_index, b, 0);
+    last.b = b;
+    last.bound = cell.w;
+    last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
+  }
+  if (last.origin.x < 0) {
+    return 0.0;
+  }
+  known = true;
+  return ft_sdf_value(q, last, gradient);
+}
+#endif
 #endif

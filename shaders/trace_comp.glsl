@@ -112,6 +112,7 @@ void main()
     m.grid_steps = uintBitsToFloat(b.z);
     m.t_last = uintBitsToFloat(b.w);
     m.status = 0.0; /* a ray on the list has not hit yet */
+    m.grid_hit = 0.0;
     m.settled = 0.0;
   }
 #else

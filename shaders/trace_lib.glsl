@@ -209,20 +209,135 @@ vec3 ft_shade(vec3 p, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, flo
 }
 
 #ifdef ACCEL_SDF
+#ifdef FT_SDF_SURFACE
+/* The normal of a hit the grid made (the gradient of its values there),
+ * w 1 if it has one; the DE's normal otherwise. */
+vec4 ft_grid_normal = vec4(0.0);
+
+/* A hit test passed at t with value v: on to the interpolated zero
+ * crossing. Where the ray is already past it (v < 0: a step crossed it,
+ * e.g. into a voxel inside the set), false position between the last
+ * sample in front (t_prev, v_prev > 0) and t. Otherwise safe steps (value
+ * / the brick's slope bound: never past the crossing) while the crossing
+ * extrapolated along the gradient lies further on than Refine Epsilon
+ * footprints, then that extrapolation, at most a voxel. The DE's Refine
+ * Steps do the same on the estimate: both report the surface, not where
+ * the hit test first passed, up to a footprint or more in front of it. */
+float ft_sdf_settle(FtRay ray, FtSdfRay r, float t, float v, vec3 gradient, float t_prev, float v_prev,
+                    inout FtSdfBrick last)
+{
+  bool known = true;
+  vec3 g;
+  if (v <= 0.0 && v_prev > 0.0) {
+    for (int j = 0; j < 4; j++) {
+      float tm = t_prev + (t - t_prev) * v_prev / (v_prev - v);
+      float vm = ft_sdf_value_at(r, tm, last, known, g);
+      if (!known) {
+        break;
+      }
+      if (vm > 0.0) {
+        t_prev = tm;
+        v_prev = vm;
+      }
+      else {
+        t = tm;
+        v = vm;
+      }
+    }
+    t = t_prev + (t - t_prev) * v_prev / (v_prev - v);
+  }
+  else {
+    float slope = -dot(gradient, ray.dir);
+    for (int j = 0; j < 4 && v > 0.0; j++) {
+      if (slope > 0.0 && v < slope * P.resolution.w * ft_footprint(t)) {
+        break;
+      }
+      float step = v / last.bound;
+      float vn = ft_sdf_value_at(r, t + step, last, known, g);
+      if (!known) {
+        break;
+      }
+      t += step;
+      v = vn;
+      slope = -dot(g, ray.dir);
+    }
+    if (v > 0.0 && slope > 0.0) {
+      t += min(v / slope, P.sdf_origin.w);
+    }
+  }
+  ft_sdf_value_at(r, t, last, known, gradient);
+  float len = length(gradient);
+  ft_grid_normal = (known && len > 0.0) ? vec4(gradient / len, 1.0) : vec4(0.0);
+  return t;
+}
+#endif
+
 /* From t, where the DE takes over from the baked grid along the ray (the
- * view distance if the grid proves a miss); grid_steps counts its samples. */
-float ft_sdf_march(FtRay ray, float t, inout float grid_steps)
+ * view distance if the grid proves a miss); grid_steps counts its samples.
+ * With the grid as the surface, a ray whose pixel footprint there spans
+ * Voxels per Footprint voxels or more samples the grid's values at every
+ * step in a stored brick: a value under the hit epsilon is a hit of the
+ * grid's (grid_hit 1); otherwise it steps by the further of the distance
+ * bound and value / slope bound, each safe from the surface it knows of
+ * (the distances only know of voxels that may hold the DE's surface, and
+ * step whole across the solid's inside: the values do not). Only a finer
+ * footprint, or a brick the grid did not store, is handed to the DE. */
+float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_hit)
 {
   FtSdfBrick last = ft_sdf_no_brick();
   FtSdfRay r = ft_sdf_ray(ray);
+#ifdef FT_SDF_SURFACE
+  float v = 0.0, t_prev = t, v_prev = -1.0;
+  vec3 gradient = vec3(0.0);
+  int refined = 0;
+#endif
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
     float g = ft_sdf_lower_bound(ray, r, t, last);
+#ifdef FT_SDF_SURFACE
+    vec3 q = r.o + r.d * t;
+    if (last.origin.x >= 0 && ft_sdf_in_box(q) && ft_footprint(t) >= P.sdf_surface.x) {
+      v = ft_sdf_value(q, last, gradient);
+      grid_steps += 1.0;
+      if (v < ft_hit_epsilon(ray.origin + ray.dir * t, t)) {
+#ifdef FT_REFINE
+        /* Refine Steps, as the DE's (ft_refine): the values underestimate
+         * the distance as the DE does (they are the DE's), so in a crevice
+         * the test passes long before the surface. A hit once the crossing
+         * the last two values extrapolate to lies within Refine Epsilon
+         * footprints (or the ray is past it, or out of Refine Steps);
+         * until then safe steps on, and a value back above the epsilon
+         * is a ray passing by. */
+        float ahead = (v_prev > v) ? v * (t - t_prev) / (v_prev - v) : 1e30;
+        if (v > 0.0 && ahead >= P.resolution.w * ft_footprint(t) && refined < P.iparams.y) {
+          refined++;
+          t_prev = t;
+          v_prev = v;
+          t += v * P.trace.z;
+          continue;
+        }
+#endif
+        grid_hit = 1.0;
+        break;
+      }
+      t_prev = t;
+      v_prev = v;
+      t += max(g, v / last.bound);
+      continue;
+    }
+#endif
     if (g <= P.sdf_info.y) {
       break;
     }
     t += g;
     grid_steps += 1.0;
   }
+#ifdef FT_SDF_SURFACE
+  /* Settled after the loop, not in it: a SIMD renderer (llvmpipe) runs
+   * every branch of a loop's body for all its lanes. */
+  if (grid_hit > 0.5) {
+    return ft_sdf_settle(ray, r, t, v, gradient, t_prev, v_prev, last);
+  }
+#endif
   return min(t, ray.t_max);
 }
 #endif
@@ -268,6 +383,7 @@ struct FtMarch {
   float grid_steps; /* baked-grid samples */
   float status;     /* 0 miss (so far), 1 hit */
   int i;            /* loop index: steps before t_start (a cached ray's) + steps */
+  float grid_hit;   /* 1 when the baked grid made the hit (the grid as the surface): no DE step follows */
   float settled;    /* 1 when the hit at t_last is final (Refine Steps or a secant jump ended it): a still
                      * camera's restart there takes it as it is, not one plain step on */
 };
@@ -280,6 +396,7 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
 {
   FtMarch m;
   m.grid_steps = 0.0;
+  m.grid_hit = 0.0;
 #ifdef ACCEL_SDF
   /* The seed's hybrid, in two phases: march the baked field while it is
    * further than the hand-over distance, then trace with the DE from there.
@@ -288,14 +405,14 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
    * together. A ray that leaves the surface's neighbourhood again goes on
    * with the DE, cheap and nearly exact far from the surface (going back to
    * the grid was slower on an H100: docs/engineering.md). */
-  t_start = ft_sdf_march(ray, max(ray.t_min, t_start), m.grid_steps);
+  t_start = ft_sdf_march(ray, max(ray.t_min, t_start), m.grid_steps, m.grid_hit);
 #endif
   m.t = max(ray.t_min, t_start);
   m.t_last = m.t;
   m.d_prev = 1e30;
   m.t_prev = m.t;
   m.steps = 0.0;
-  m.status = 0.0;
+  m.status = m.grid_hit;
   m.i = steps_before;
   m.settled = 0.0;
   return m;
@@ -374,6 +491,11 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
    * below the threshold or the ray has gone past the view distance. */
   int max_steps = P.iparams.x;
   float step_scale = P.trace.z;
+#ifdef FT_SDF_SURFACE
+  if (m.grid_hit > 0.5) {
+    return true;
+  }
+#endif
   /* A start at or past the view distance (the baked grid's miss); after
    * each step the test at the loop's end keeps it so. */
   if (m.t >= ray.t_max && m.i <= max_steps && m.i < i_stop) {
@@ -541,6 +663,12 @@ void ft_march_end(FtRay ray, FtMarch m, int steps_before, out vec4 colour, out v
     vec3 p = ray.origin + ray.dir * t;
     /* Normals cost 4 DE evaluations: only when lit or the Normal pass is on. */
     if (P.imode.y == 1) {
+#ifdef FT_SDF_SURFACE
+      if (m.grid_hit > 0.5 && ft_grid_normal.w > 0.5) {
+        normal = ft_grid_normal.xyz;
+      }
+      else
+#endif
       if (ft_same_hit_as_before(m, status)) {
         normal = ft_known_normal.xyz;
       }

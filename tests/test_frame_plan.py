@@ -10,7 +10,7 @@ def _settings(**kw):
     base = dict(fractal='MANDELBULB', acceleration='NONE', backend='COMPUTE', cache_mode='REPROJECT',
                 compact_rays=False, secant_finish=False, epsilon_mode='ABSOLUTE', refine_steps=0,
                 relaxation=1.0, shading='SEED', soft_shadows=True, de_ao=True, colour='FORMULA',
-                fog_density=0.0, fog_from_mist=False, cone_prepass=False)
+                fog_density=0.0, fog_from_mist=False, cone_prepass=False, sdf_surface=False)
     base.update(kw)
     return SimpleNamespace(**base)
 
@@ -125,3 +125,14 @@ def test_lit_shading_compiles_shadows_and_occlusion_only_when_on(ft):
     assert lit.shadows and lit.de_ao
     off = keys(shading='LIT', soft_shadows=False, de_ao=False)
     assert not off.shadows and not off.de_ao
+
+
+def test_grid_as_surface_only_with_a_grid():
+    """Grid as Surface compiles its variant only where a baked grid is traced."""
+    from conftest import FT
+    options = FT.engine.options.TraceOptions()
+    on = _settings(sdf_surface=True)
+    keys = FT.engine.frame_plan.plan(on, None, None, True, options).shaders
+    assert keys and all(k.sdf and k.sdf_surface for k in keys)
+    assert not any(k.sdf_surface for k in FT.engine.frame_plan.plan(on, None, None, False, options).shaders)
+    assert not any(k.sdf_surface for k in FT.engine.frame_plan.plan(_settings(), None, None, True, options).shaders)

@@ -15,9 +15,13 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-cone terms viewport views quality sizes cache}"
+STEPS="${STEPS:-sdf cone terms viewport views quality sizes cache}"
 for step in $STEPS; do
   case $step in
+  sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, levels 9 and 10"
+    timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 10 --iterations 12 32 \
+      --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 \
+      --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
     timeout 120 $PY bench/quality_bench.py --views hall_of_pillars/default hall_of_pillars/large_hall \
       mandelbox/overview pseudo_kleinian/gallery mandelbulb/default --resolution 1280 720 --batch 8 --frames 3 \

@@ -1,0 +1,152 @@
+"""The baked grid as the surface (Grid as Surface, Voxels per Footprint):
+where a pixel's footprint spans enough voxels the grid's interpolated values
+end the ray without the DE, against a float64 trace of the DE and a float64
+trilinear interpolation of the stored values; where it does not, the image
+is the hand-over's, exactly."""
+
+import json
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+from conftest import ROOT, needs_openvdb
+from helpers import apply_preset, pixel_footprint, render_passes
+
+W, H = 64, 36
+
+
+def _seed_view():
+    with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
+        return next(x for x in json.load(f)["views"]["mandelbulb"] if x["name"] == "default")
+
+
+def _bake(scene, tmp_path, levels=6):
+    """The Mandelbulb's seed view (4 iterations) at W x H, seed shading, its
+    Bounds baked at `levels`; returns the bake as read back from the file."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    s = scene.fractal_tracer
+    s.shading = 'SEED'
+    s.sdf_levels = levels
+    s.sdf_filepath = str(tmp_path / "bulb.vdb")
+    assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
+    from conftest import FT
+    return FT.sdf.vdb_io.read(s.sdf_filepath)[0]
+
+
+def _render(scene, name, surface, vpf=1.0):
+    s = scene.fractal_tracer
+    s.acceleration = 'SDF'
+    s.sdf_surface = surface
+    s.sdf_voxels_per_footprint = vpf
+    p = render_passes(scene, name)
+    return p["Depth"][..., 0], p["Steps"][..., 0]
+
+
+def _float64_depth(width, height):
+    v = _seed_view()
+    o, d, front = ref.seed_rays(v["eye"], v["front"], width, height)
+    t, hit, steps = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
+    return (t * (d @ front)).reshape(height, width), (hit & (steps <= 5000)).reshape(height, width)
+
+
+@needs_openvdb
+def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_path):
+    """Final's rules. Voxels per Footprint 0.5 lets the grid end every ray
+    here (a level 6 voxel is about a footprint): against the converged float64
+    trace it keeps the hit/miss of 98 % of the pixels and the depth of most
+    within a voxel, with almost no DE evaluations; it is less exact than
+    the DE trace (the thresholds are the measured values, with a margin). At 64 Voxels per Footprint no footprint here qualifies:
+    the image is the hand-over's, bit for bit."""
+    result = _bake(scene, tmp_path)
+    apply_preset("Final")
+    h = result.region.voxel
+    depth_ref, hit_ref = _float64_depth(W, H)
+    plain, plain_de = _render(scene, "handover", False)
+    grid, grid_de = _render(scene, "grid", True, 0.5)
+    never, _ = _render(scene, "never", True, 64.0)
+    np.testing.assert_array_equal(never, plain)
+    fp = pixel_footprint(scene)
+    # Flips: silhouettes a footprint thin, where the grid's voxel-sized
+    # reconstruction and the DE's epsilon shell part (measured 1.2 %, the
+    # DE trace 0.3 %).
+    for name, depth, most in (("DE", plain, 0.01), ("grid", grid, 0.02)):
+        hit = depth < 1e9
+        assert (hit != hit_ref).mean() <= most, "%s: %.2f%% hit/miss flips" % (name, 100 * (hit != hit_ref).mean())
+    both = (grid < 1e9) & hit_ref
+    err = np.abs(grid - depth_ref)[both]
+    err_de = np.abs(plain - depth_ref)[(plain < 1e9) & hit_ref]
+    within = (err <= depth_ref[both] * fp).mean()
+    within_de = (err_de <= depth_ref[(plain < 1e9) & hit_ref] * fp).mean()
+    # Measured: 70 % within a voxel, median 0.71 voxels, 82 % within a
+    # footprint against the DE trace's 97 % (docs/sdf.md says why).
+    assert (err <= h).mean() >= 0.6, "%.1f%% of the grid's hits within a voxel" % (100 * (err <= h).mean())
+    assert np.median(err) <= 0.85 * h
+    # Within a footprint: not far below the DE trace's own share.
+    assert within >= within_de - 0.2, (within, within_de)
+    hits = grid < 1e9
+    assert grid_de[hits].mean() < 0.1 * plain_de[hits].mean(), (grid_de[hits].mean(), plain_de[hits].mean())
+
+
+def _trilinear(result):
+    """p (n, 3) -> (values, known): a float64 trilinear interpolation of the
+    stored values between the voxel centres; known where all 8 centres lie
+    in stored bricks."""
+    r = result.region
+    dx, dy, dz = r.dims
+    dense = np.full((dz, dy, dx), np.nan)
+    for (bx, by, bz), v in result.bricks.items():
+        dense[bz * 8:(bz + 1) * 8, by * 8:(by + 1) * 8, bx * 8:(bx + 1) * 8] = v
+    dense = np.pad(dense, 1, constant_values=np.nan)
+
+    def sample(p):
+        q = (p - r.lo) / r.voxel - 0.5 + 1.0  # +1: the padding
+        base = np.floor(q).astype(int)
+        f = q - base
+        base = np.clip(base, 0, np.array([dx, dy, dz]))
+        out = np.zeros(len(p))
+        for cx in (0, 1):
+            for cy in (0, 1):
+                for cz in (0, 1):
+                    w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
+                        (f[:, 2] if cz else 1 - f[:, 2])
+                    out += w * dense[base[:, 2] + cz, base[:, 1] + cy, base[:, 0] + cx]
+        return out, np.isfinite(out)
+    return sample
+
+
+@needs_openvdb
+@pytest.mark.parametrize("size", [(W, H), (57, 31)])
+def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size):
+    """The MSc report's rules (no Refine Steps), the grid ending every ray
+    (a quarter voxel a footprint): along each pixel's ray (two lattices of
+    rays), no point before the hit, less a voxel (where the hit is settled
+    onto the crossing), and no point of a missing ray, has a negative
+    interpolated value in the stored bricks."""
+    result = _bake(scene, tmp_path)
+    scene.render.resolution_x, scene.render.resolution_y = size
+    depth, _de = _render(scene, "grid", True, 0.25)
+    w, hgt = size
+    v = _seed_view()
+    o, d, front = ref.seed_rays(v["eye"], v["front"], w, hgt)
+    t_hit = depth.reshape(-1) / (d @ front)
+    hit = depth.reshape(-1) < 1e9
+    assert 0.2 < hit.mean() < 0.9
+    h = result.region.voxel
+    sample = _trilinear(result)
+    end = np.where(hit, t_hit - h, 4.0)
+    ts = np.arange(0.0, 4.0, h / 8)
+    crossed = np.zeros(len(o), dtype=bool)
+    for t in ts:
+        live = t < end
+        values, known = sample(o[live] + d[live] * t)
+        idx = np.nonzero(live)[0]
+        crossed[idx[known & (values < 0.0)]] = True
+    assert crossed.sum() == 0, "%d rays passed through the grid's surface" % crossed.sum()
+    # Not vacuous: the hits lie on the grid's surface, within a voxel of a crossing.
+    values, known = sample(o[hit] + d[hit] * (t_hit[hit] + h)[:, None])
+    assert (known & (values < 0.0)).mean() > 0.5
