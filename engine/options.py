@@ -20,6 +20,11 @@ class TraceOptions:
     # its steps no longer shrink geometrically towards the shell; on an H100
     # that beat half a voxel on every view (docs/results/gpu_h100_sdf_exit_*.csv).
     sdf_handover_voxels: float = 0.0
+    # The grid as the surface ends rays where the interpolated DE values
+    # fall to this many voxels (shaders/sdf_lib.glsl ft_sdf_value): a little
+    # above 0, where the DE trace ends, not where the DE changes sign
+    # (docs/engineering.md: 0.06-0.1 measured best at 4 and 12 iterations).
+    sdf_surface_level: float = 0.08
     # DE steps per ray in each round but the last when Compact Rays is on
     # (engine/rounds.py says why these).
     round_budgets: tuple = (16, 16, 32, 64)

@@ -188,7 +188,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             'sdf_origin': tuple(r.lo) + (r.voxel,),
             'sdf_info': (sdf.lipschitz, options.current.sdf_handover_voxels * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
             'sdf_dims': tuple(r.bricks) + (0,),
-            'sdf_surface': (settings.sdf_voxels_per_footprint * r.voxel, 0.0, 0.0, 0.0),
+            'sdf_surface': (settings.sdf_voxels_per_footprint * r.voxel, options.current.sdf_surface_level * r.voxel,
+                            0.0, 0.0),
         })
     else:
         values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 0),

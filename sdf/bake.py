@@ -41,6 +41,12 @@ class BakeResult:
         # Bricks whose centre's DE exceeded reach x the brick half diagonal
         # + the band were not filled (1.5 in files from before it was kept).
         self.reach = reach
+        # {brick key: (8, 8, 8) float32}: the DE itself at the voxel centres,
+        # clamped to the band, where `bricks` holds -band wherever the orbit
+        # never escaped (the Mandelbulb's stays bounded well outside the
+        # DE's surface at few iterations): the grid as the surface
+        # interpolates these. None: a file from before them.
+        self.de_values = None
         # {brick key: lipschitz} near each stored brick (local_lipschitz),
         # for the sub-voxel test; None: the bake's (a loaded file).
         self.brick_lipschitz = None
@@ -89,6 +95,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     reach = 1.5
     filled = np.zeros(len(idx), dtype=bool)
     bricks = {}
+    de_values = {}
     slopes = {}
     lipschitz = 1.0
     yield 0.0
@@ -102,6 +109,8 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         for start in range(0, len(active), chunk):
             part = active[start:start + chunk]
             d, inside = evaluate_points(np.concatenate([region.voxel_centres(b) for b in part]))
+            raw = np.clip(np.nan_to_num(np.asarray(d, dtype=np.float64)), -band * h, band * h)
+            raw = raw.astype(np.float32).reshape(len(part), BRICK, BRICK, BRICK)
             d = np.where(inside, -band * h, d)
             vals = d.reshape(len(part), BRICK, BRICK, BRICK)  # [brick][z][y][x]
             outside = ~np.asarray(inside, dtype=bool).reshape(vals.shape)
@@ -114,9 +123,10 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
                 step = np.where(both, np.abs(np.diff(vals, axis=axis)), 0.0)
                 slope = np.maximum(slope, step.reshape(len(part), -1).max(axis=1) / h)
             lipschitz = max(lipschitz, float(slope.max()))
-            for b, v, s in zip(part, vals, slope):
+            for b, v, s, r in zip(part, vals, slope, raw):
                 key = tuple(int(x) for x in b)
                 bricks[key] = np.clip(v, -band * h, band * h).astype(np.float32)
+                de_values[key] = r
                 slopes[key] = float(s)
             yield _FILL_SHARE * min(1.0, (before + start + len(part)) / total)
         filled |= todo
@@ -143,6 +153,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
+    result.de_values = {k: de_values[k] for k in bricks}
     result.brick_lipschitz = local_lipschitz(bricks, slopes, h, band)
     result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
                                         _FILL_SHARE, _REFINE_SHARE)

@@ -121,12 +121,15 @@ class GPUGrid:
         index[..., 0] = -1.0
         index[..., 3] = bounds
         h = region.voxel
+        # What the grid as the surface interpolates: the DE's own values
+        # (sdf/bake.py de_values), or the level set's in a file from before them.
+        surface_values = result.de_values if result.de_values is not None else result.bricks
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
                 codes_of[key]
             index[key[2], key[1], key[0]] = (sx * BRICK, sy * BRICK, sz * BRICK,
-                                             slope_bound(padded_values(result.bricks, key), h))
+                                             slope_bound(padded_values(surface_values, key), h))
         # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
         # line with OpenVDB's own quantised codecs. Blender's Python takes
         # float buffers only: the driver's unorm conversion rounds code / 255
@@ -145,7 +148,7 @@ class GPUGrid:
         self.active_bricks = len(keys)
         # The values, for the value atlas made at the first trace with the
         # grid as the surface (off by default: no GPU memory for it until then).
-        self._bricks = result.bricks
+        self._bricks = surface_values
         self._slots = (ax, ay, az)
         self._values = None
 

@@ -127,6 +127,14 @@ def write(path, result, fractal_meta, overwrite=False):
         d.transform = _transform(vdb, region)
         d["ft_units"] = "voxels to the nearest voxel that may hold surface, from each voxel centre"
         grids.append(d)
+    if result.de_values is not None:
+        e = vdb.FloatGrid(background=float(result.background))
+        _copy_bricks(e, result.de_values, tolerance=0.0)
+        e.saveFloatAsHalf = True
+        e.name = "sdf_de"
+        e.transform = _transform(vdb, region)
+        e["ft_units"] = "the DE at each voxel centre, clamped to the band (the grid as the surface interpolates it)"
+        grids.append(e)
     if result.surface is not None:
         m = vdb.BoolGrid(background=False)
         _copy_bricks(m, result.surface)
@@ -185,4 +193,8 @@ def read(path):
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
                         surface, meta.get("ft_fill_reach", 1.5), stored_distance)
+    de_grid = by_name.get("sdf_de")
+    if de_grid is not None:
+        blocks = _blocks(de_grid, region, de_grid.background, np.float32)
+        result.de_values = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
     return result, meta

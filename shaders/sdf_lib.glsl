@@ -176,7 +176,7 @@ float ft_sdf_value(vec3 q, FtSdfBrick last, out vec3 gradient)
   float dx = mix(mix(c100 - c000, c110 - c010, f.y), mix(c101 - c001, c111 - c011, f.y), f.z);
   float dy = mix(x10 - x00, x11 - x01, f.z);
   gradient = vec3(dx, dy, y1 - y0) / P.sdf_origin.w;
-  return mix(y0, y1, f.z);
+  return mix(y0, y1, f.z) - P.sdf_surface.y;
 }
 
 /* The value at t along the ray, if the brick there is stored (known). */

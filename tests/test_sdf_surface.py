@@ -58,9 +58,9 @@ def _float64_depth(width, height):
 def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_path):
     """Final's rules. Voxels per Footprint 0.5 lets the grid end every ray
     here (a level 6 voxel is about a footprint): against the converged float64
-    trace it keeps the hit/miss of 98 % of the pixels and the depth of most
-    within a voxel, with almost no DE evaluations; it is less exact than
-    the DE trace (the thresholds are the measured values, with a margin). At 64 Voxels per Footprint no footprint here qualifies:
+    trace it keeps the hit/miss of 99 % of the pixels and the depth of most
+    within a voxel, with no DE evaluations; it is less exact than the DE
+    trace (the thresholds are the measured values, with a margin). At 64 Voxels per Footprint no footprint here qualifies:
     the image is the hand-over's, bit for bit."""
     result = _bake(scene, tmp_path)
     apply_preset("Final")
@@ -72,9 +72,9 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     np.testing.assert_array_equal(never, plain)
     fp = pixel_footprint(scene)
     # Flips: silhouettes a footprint thin, where the grid's voxel-sized
-    # reconstruction and the DE's epsilon shell part (measured 1.2 %, the
-    # DE trace 0.3 %).
-    for name, depth, most in (("DE", plain, 0.01), ("grid", grid, 0.02)):
+    # reconstruction and the DE's epsilon shell part (measured 0.65 %, the
+    # DE trace 0.48 %).
+    for name, depth, most in (("DE", plain, 0.01), ("grid", grid, 0.012)):
         hit = depth < 1e9
         assert (hit != hit_ref).mean() <= most, "%s: %.2f%% hit/miss flips" % (name, 100 * (hit != hit_ref).mean())
     both = (grid < 1e9) & hit_ref
@@ -82,24 +82,25 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     err_de = np.abs(plain - depth_ref)[(plain < 1e9) & hit_ref]
     within = (err <= depth_ref[both] * fp).mean()
     within_de = (err_de <= depth_ref[(plain < 1e9) & hit_ref] * fp).mean()
-    # Measured: 70 % within a voxel, median 0.71 voxels, 82 % within a
-    # footprint against the DE trace's 97 % (docs/sdf.md says why).
-    assert (err <= h).mean() >= 0.6, "%.1f%% of the grid's hits within a voxel" % (100 * (err <= h).mean())
-    assert np.median(err) <= 0.85 * h
+    # Measured: 83 % within a voxel, median 0.42 voxels, 92 % within a
+    # footprint against the DE trace's 97 % (docs/engineering.md says why).
+    assert (err <= h).mean() >= 0.75, "%.1f%% of the grid's hits within a voxel" % (100 * (err <= h).mean())
+    assert np.median(err) <= 0.6 * h
     # Within a footprint: not far below the DE trace's own share.
-    assert within >= within_de - 0.2, (within, within_de)
+    assert within >= within_de - 0.1, (within, within_de)
     hits = grid < 1e9
     assert grid_de[hits].mean() < 0.1 * plain_de[hits].mean(), (grid_de[hits].mean(), plain_de[hits].mean())
 
 
-def _trilinear(result):
+def _trilinear(result, level):
     """p (n, 3) -> (values, known): a float64 trilinear interpolation of the
-    stored values between the voxel centres; known where all 8 centres lie
-    in stored bricks."""
+    stored DE values between the voxel centres, less the level the surface
+    is at; known where all 8 centres lie in stored bricks."""
     r = result.region
     dx, dy, dz = r.dims
     dense = np.full((dz, dy, dx), np.nan)
-    for (bx, by, bz), v in result.bricks.items():
+    assert result.de_values is not None  # the bake stores them
+    for (bx, by, bz), v in result.de_values.items():
         dense[bz * 8:(bz + 1) * 8, by * 8:(by + 1) * 8, bx * 8:(bx + 1) * 8] = v
     dense = np.pad(dense, 1, constant_values=np.nan)
 
@@ -115,7 +116,7 @@ def _trilinear(result):
                     w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
                         (f[:, 2] if cz else 1 - f[:, 2])
                     out += w * dense[base[:, 2] + cz, base[:, 1] + cy, base[:, 0] + cx]
-        return out, np.isfinite(out)
+        return out - level * r.voxel, np.isfinite(out)
     return sample
 
 
@@ -125,8 +126,8 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     """The MSc report's rules (no Refine Steps), the grid ending every ray
     (a quarter voxel a footprint): along each pixel's ray (two lattices of
     rays), no point before the hit, less a voxel (where the hit is settled
-    onto the crossing), and no point of a missing ray, has a negative
-    interpolated value in the stored bricks."""
+    onto the crossing), and no point of a missing ray, has an interpolated
+    DE value in the stored bricks under the level the surface is at."""
     result = _bake(scene, tmp_path)
     scene.render.resolution_x, scene.render.resolution_y = size
     depth, _de = _render(scene, "grid", True, 0.25)
@@ -137,7 +138,8 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     hit = depth.reshape(-1) < 1e9
     assert 0.2 < hit.mean() < 0.9
     h = result.region.voxel
-    sample = _trilinear(result)
+    from conftest import FT
+    sample = _trilinear(result, FT.engine.options.current.sdf_surface_level)
     end = np.where(hit, t_hit - h, 4.0)
     ts = np.arange(0.0, 4.0, h / 8)
     crossed = np.zeros(len(o), dtype=bool)

@@ -23,12 +23,19 @@ def main():
     ap.add_argument("--resolution", type=int, nargs=2, default=[320, 180])
     ap.add_argument("--vpf", type=float, nargs="+", default=[1.0])
     ap.add_argument("--iterations", type=int, default=12)
+    ap.add_argument("--band", type=float, default=None, help="narrow band in voxels (level 9 needs 3)")
+    ap.add_argument("--surface-level", type=float, nargs="+", default=[0.0],
+                    help="the value, in voxels, the grid's surface is at (engine/options.py sdf_surface_level)")
+    ap.add_argument("--crossings", action="store_true",
+                    help="also find, in float64, the first zero crossing of the stored values' trilinear "
+                         "interpolation along each grid-hit pixel's ray: how far the shader's hit lies from "
+                         "it, and it from the converged surface")
     args = ap.parse_args()
     bpy, ft, scene, user = measure.start("ft-sdf-probe-")
     measure.init_gpu(bpy, scene)
     import numpy as np
     for levels in args.levels:
-        s = measure.sdf_view(bpy, scene, "mandelbulb/default", "Final", args.resolution, levels)
+        s = measure.sdf_view(bpy, scene, "mandelbulb/default", "Final", args.resolution, levels, band=args.band)
         s.mandelbulb_iterations = args.iterations
         s.sdf_filepath = os.path.join(user, "probe.vdb")
         bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
@@ -36,24 +43,80 @@ def main():
         view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                        *args.resolution)
         ref = measure.converged_info(bpy, ft, scene)
-        for vpf in args.vpf:
+        for vpf, level in ((a, b) for a in args.vpf for b in args.surface_level):
             s.acceleration = 'SDF'
             s.sdf_surface = True
             s.sdf_voxels_per_footprint = vpf
-            bpy.ops.render.render()
+            with ft.engine.options.using(sdf_surface_level=level):
+                bpy.ops.render.render()
             info = ft.engine.final.last_frame[2]["info"].copy()
+            if ft.engine.final.last_frame[1].sdf != "on":
+                print("SDF not used: %s" % ft.engine.final.last_frame[1].sdf)
             hit_r, hit = ref[..., 2] > 0, info[..., 2] > 0
             grid = hit & hit_r & (info[..., 0] == 0)
             signed = (info[..., 1] - ref[..., 1])[grid] / voxel
             err = np.abs(signed) * voxel
             fp = view.footprint() * ref[..., 1][grid]
             q = np.quantile(err / voxel, [0.5, 0.9, 0.99]) if grid.any() else [0, 0, 0]
-            print("level %d voxel %.5f vpf %g: grid hits %.1f %% of hits, within a footprint %.1f %%, "
+            print("surface at %g voxels, level %d voxel %.5f vpf %g: grid hits %.1f %% of hits, within a footprint %.1f %%, "
                   "error in voxels p50 %.3f p90 %.3f p99 %.3f, in front by > 1 voxel %.1f %%, behind by > 1 %.1f %%, "
                   "flips %.3f %%" % (
-                      levels, voxel, vpf, 100 * grid.sum() / max(hit_r.sum(), 1),
+                      level, levels, voxel, vpf, 100 * grid.sum() / max(hit_r.sum(), 1),
                       100 * (err <= fp).mean() if grid.any() else 0, q[0], q[1], q[2], 100 * (signed < -1).mean(), 100 * (signed > 1).mean(),
                       100 * (hit != hit_r).mean()), flush=True)
+            if args.crossings:
+                crossing_report(ft, s, voxel, view, info, ref, grid, args.resolution, level)
+
+
+def crossing_report(ft, s, voxel, view, info, ref, grid, resolution, level):
+    """Split the grid's error: shader hit against the field's own first
+    crossing (float64), and that crossing against the converged surface."""
+    import numpy as np
+    result = ft.sdf.vdb_io.read(s.sdf_filepath)[0]
+    r = result.region
+    dx, dy, dz = r.dims
+    dense = np.full((dz + 2, dy + 2, dx + 2), np.nan)
+    values = result.de_values if result.de_values is not None else result.bricks
+    for (bx, by, bz), v in values.items():
+        dense[1 + bz * 8:1 + (bz + 1) * 8, 1 + by * 8:1 + (by + 1) * 8, 1 + bx * 8:1 + (bx + 1) * 8] = v
+
+    def sample(p):
+        q = (p - r.lo) / r.voxel + 0.5
+        base = np.clip(np.floor(q).astype(int), 0, np.array([dx, dy, dz]))
+        f = q - base
+        out = np.zeros(len(p))
+        for cx in (0, 1):
+            for cy in (0, 1):
+                for cz in (0, 1):
+                    w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
+                        (f[:, 2] if cz else 1 - f[:, 2])
+                    out += w * dense[base[:, 2] + cz, base[:, 1] + cy, base[:, 0] + cx]
+        return out - level * voxel
+
+    w, h = resolution
+    # The pixels' rays as the engine makes them (engine/params.py View), float64.
+    ys, xs = np.nonzero(grid)
+    # shaders/camera_lib.glsl ft_ray (perspective); rows bottom first, as GL's.
+    sx, sy, ox, oy = view.frustum
+    px = ((xs + 0.5) / w * 2 - 1) * sx + ox
+    py = ((ys + 0.5) / h * 2 - 1) * sy + oy
+    d = view.forward + px[:, None] * view.right + py[:, None] * view.up
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    o = np.broadcast_to(view.eye, d.shape)
+    t_shader, t_ref = info[ys, xs, 1], ref[ys, xs, 1]
+    t_cross = np.full(len(xs), np.nan)
+    prev = sample(o + d * 0.0)
+    for t in np.arange(voxel / 8, 6.0, voxel / 8):
+        v = sample(o + d * t)
+        new = np.isnan(t_cross) & (v < 0) & np.isfinite(v)
+        t_cross[new] = t
+        prev = v
+    ok = np.isfinite(t_cross)
+    a = (t_shader - t_cross)[ok] / voxel
+    b = (t_cross - t_ref)[ok] / voxel
+    print("  crossing found on %.1f %% of grid hits; shader - crossing p10/p50/p90 %.2f %.2f %.2f voxels; "
+          "crossing - converged p10/p50/p90 %.2f %.2f %.2f voxels" % (
+              100 * ok.mean(), *np.quantile(a, [0.1, 0.5, 0.9]), *np.quantile(b, [0.1, 0.5, 0.9])), flush=True)
 
 
 if __name__ == "__main__":
