@@ -71,6 +71,13 @@ def _blocks(grid, region, fill, dtype):
     return dense.transpose(2, 1, 0).reshape(bz, BRICK, by, BRICK, bx, BRICK).transpose(4, 2, 0, 1, 3, 5)
 
 
+def _brick(grid, key, fill, dtype):
+    """One brick of the grid as an (8, 8, 8) [z][y][x] array."""
+    a = np.full((BRICK, BRICK, BRICK), fill, dtype=dtype)
+    grid.copyToArray(a, ijk=(key[0] * BRICK, key[1] * BRICK, key[2] * BRICK))
+    return np.ascontiguousarray(a.transpose(2, 1, 0))
+
+
 def check_target(path, overwrite=False):
     """The absolute path a bake may be written to, or VDBError saying why
     not (checked before a bake starts, and again at the write)."""
@@ -116,7 +123,18 @@ def write(path, result, fractal_meta, overwrite=False):
     c.copyFromArray(np.ascontiguousarray(result.coarse.transpose(2, 1, 0)), ijk=(0, 0, 0), tolerance=0.0)
     c.name = "sdf_coarse"
     c.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
-    grids = [g, c]
+    # Which bricks are stored, one value a brick: read() then copies those
+    # bricks alone, never an array over the whole region (at level 10 one
+    # float grid over it is 4 GB).
+    stored = vdb.BoolGrid(background=False)
+    mask = np.zeros(region.bricks, dtype=bool)
+    for key in result.bricks:
+        mask[key] = True
+    stored.copyFromArray(mask, ijk=(0, 0, 0))
+    stored.name = "sdf_bricks"
+    stored.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
+    stored["ft_units"] = "true where a brick of 8^3 voxels is stored (index: brick coordinates)"
+    grids = [g, c, stored]
     if result.distance is not None:
         from . import distance
         d = vdb.FloatGrid(background=float(distance.CAP_VOXELS))
@@ -168,12 +186,26 @@ def read(path):
         raise VDBError("%s was not baked by Fractal Tracer (no %s metadata)" % (path, FORMAT))
     region = Region(meta["ft_origin"], meta["ft_voxel_size"], meta["ft_dims"], bool(meta["ft_contains_fractal"]))
     background = g.background
-    bricks = {}
     bx, by, bz = region.bricks
-    blocks = _blocks(g, region, background, np.float32)
-    band_hit = (np.abs(blocks) < background).any(axis=(3, 4, 5))
-    for b in zip(*np.nonzero(band_hit)):
-        bricks[tuple(int(x) for x in b)] = np.ascontiguousarray(blocks[b])
+    stored_grid = by_name.get("sdf_bricks")
+    if stored_grid is not None:
+        mask = np.zeros((bx, by, bz), dtype=bool)
+        stored_grid.copyToArray(mask, ijk=(0, 0, 0))
+        keys = [tuple(int(x) for x in b) for b in zip(*np.nonzero(mask))]
+        bricks = {key: _brick(g, key, background, np.float32) for key in keys}
+    else:
+        # A file from before the brick list: through one array over the region.
+        blocks = _blocks(g, region, background, np.float32)
+        band_hit = (np.abs(blocks) < background).any(axis=(3, 4, 5))
+        bricks = {tuple(int(x) for x in b): np.ascontiguousarray(blocks[b]) for b in zip(*np.nonzero(band_hit))}
+        keys = None
+
+    def per_brick(grid, fill, dtype, convert=lambda a: a):
+        """{stored brick: its (8, 8, 8) [z][y][x] values} of another grid."""
+        if keys is not None:
+            return {key: convert(_brick(grid, key, fill, dtype)) for key in bricks}
+        blocks = _blocks(grid, region, fill, dtype)
+        return {key: convert(np.ascontiguousarray(blocks[key])) for key in bricks}
     coarse_grid = by_name.get("sdf_coarse")
     if coarse_grid is None:
         raise VDBError("%s has no 'sdf_coarse' grid" % path)
@@ -183,18 +215,16 @@ def read(path):
     stored_distance = None
     if distance_grid is not None:
         from . import distance
-        blocks = _blocks(distance_grid, region, distance_grid.background, np.float32)
-        stored_distance = {key: np.rint(blocks[key] * distance.CODES_PER_VOXEL).astype(np.uint8) for key in bricks}
+        stored_distance = per_brick(distance_grid, distance_grid.background, np.float32,
+                                    lambda a: np.rint(a * distance.CODES_PER_VOXEL).astype(np.uint8))
     surface = None
     surface_grid = by_name.get("sdf_surface")
     if surface_grid is not None:
-        blocks = _blocks(surface_grid, region, False, bool)
-        surface = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
+        surface = per_brick(surface_grid, False, bool)
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
                         surface, meta.get("ft_fill_reach", 1.5), stored_distance)
     de_grid = by_name.get("sdf_de")
     if de_grid is not None:
-        blocks = _blocks(de_grid, region, de_grid.background, np.float32)
-        result.de_values = {key: np.ascontiguousarray(blocks[key]) for key in bricks}
+        result.de_values = per_brick(de_grid, de_grid.background, np.float32)
     return result, meta

@@ -602,3 +602,30 @@ def test_relative_path_with_an_unsaved_blend_is_refused(scene, tmp_path, monkeyp
     with pytest.raises(RuntimeError, match="relative to the .blend file, which is not saved yet"):
         bpy.ops.fractal_tracer.bake_sdf(backend='CPU')
     assert os.listdir(tmp_path) == []
+
+
+@needs_openvdb
+def test_read_copies_the_stored_bricks_alone_and_exactly(scene, tmp_path, ft):
+    """The file lists its stored bricks (grid 'sdf_bricks'), so a read copies
+    those and never an array over the whole region: every grid's bricks as
+    a whole-region copy through OpenVDB itself gives them."""
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    vdb = _openvdb()
+    grids = {g.name: g for g in vdb.readAll(path)[0]}
+    assert "sdf_bricks" in grids
+    dims = result.region.dims
+
+    def whole(name, fill, dtype):
+        a = np.full(dims, fill, dtype=dtype)
+        grids[name].copyToArray(a, ijk=(0, 0, 0))
+        return a.transpose(2, 1, 0)  # [z][y][x]
+
+    sdf, de = whole("sdf", grids["sdf"].background, np.float32), whole("sdf_de", grids["sdf_de"].background, np.float32)
+    band = (np.abs(sdf) < grids["sdf"].background).reshape(
+        dims[2] // 8, 8, dims[1] // 8, 8, dims[0] // 8, 8).any(axis=(1, 3, 5))
+    assert set(result.bricks) == {(int(x), int(y), int(z)) for z, y, x in zip(*np.nonzero(band))}
+    for (x, y, z), values in result.bricks.items():
+        box = (slice(z * 8, z * 8 + 8), slice(y * 8, y * 8 + 8), slice(x * 8, x * 8 + 8))
+        np.testing.assert_array_equal(values, sdf[box])
+        np.testing.assert_array_equal(result.de_values[(x, y, z)], de[box])
