@@ -63,8 +63,9 @@ def narrowest_band(result):
 
 
 def may_hold_surface(result, padding):
-    """(Z, Y, X) bools over the region, `padding` voxels added on each side:
-    where the surface may be."""
+    """(Z, Y, X) bools over the whole region, `padding` voxels added on each
+    side: where the surface may be. distance_steps builds it a slab at a
+    time; this is the whole of it (tests/test_sdf.py compares the two)."""
     r = result.region
     dx, dy, dz = r.dims
     shape = (dz + 2 * padding, dy + 2 * padding, dx + 2 * padding)
@@ -133,29 +134,71 @@ def encode(voxels):
     return np.floor(np.minimum(voxels, CAP_VOXELS) * CODES_PER_VOXEL).astype(np.uint8)
 
 
+# Brick layers (along z) transformed at a time: the transform's arrays
+# span the region's x and y, this many bricks and a window on each side in
+# z, never the whole region (a level-10 region's int16 distances alone
+# would be 2 GB).
+SLAB_BRICKS = 4
+
+
+def _slab_occupancy(result, z0, z1, pad, unknown_bricks, stored_in):
+    """may_hold_surface over voxel layers [z0, z1) of the region (which may
+    reach past it: False there), with `pad` False voxels around x and y."""
+    r = result.region
+    dx, dy, _dz = r.dims
+    occ = np.zeros((z1 - z0, dy + 2 * pad, dx + 2 * pad), dtype=bool)
+    nz = result.coarse.shape[0]
+    for bz in range(max(z0 // BRICK, 0), min(-(-z1 // BRICK), nz)):
+        lo, hi = max(bz * BRICK, z0), min((bz + 1) * BRICK, z1)
+        layer = np.repeat(np.repeat(unknown_bricks[bz], BRICK, 0), BRICK, 1)  # (dy, dx)
+        occ[lo - z0:hi - z0, pad:pad + dy, pad:pad + dx] = layer[None]
+        for (bx, by), holds in stored_in.get(bz, {}).items():
+            occ[lo - z0:hi - z0, pad + by * BRICK:pad + (by + 1) * BRICK, pad + bx * BRICK:pad + (bx + 1) * BRICK] = \
+                holds[lo - bz * BRICK:hi - bz * BRICK]
+    return occ
+
+
 def distance_steps(result):
     """A generator yielding the fraction done and returning ({brick key:
     (8, 8, 8) uint8 codes [z][y][x]}, (bz, by, bx) float32 bounds for the
     bricks not stored, in world units, 0 where the surface may be). Seconds
     at level 8, half a minute at level 9 (numpy): the bake does it once and
-    stores it (sdf/vdb_io.py), a load only for files from before that."""
+    stores it (sdf/vdb_io.py), a load only for files from before that. In
+    slabs of SLAB_BRICKS brick layers, each with the window's layers on
+    either side: the transform is separable and exact within its window, so
+    each slab's own layers come out as the whole region's would."""
     r = result.region
     pad = WINDOW
-    occ = may_hold_surface(result, pad)
-    yield 0.1
-    sq = yield from scaled(squared_box_distance_steps(occ), 0.1, 0.9)
-    dx, dy, dz = r.dims
-    inner = sq[pad:pad + dz, pad:pad + dy, pad:pad + dx]
+    nz, ny, nx = result.coarse.shape
+    empty = (result.coarse > 0.0) if gaps_hold(result) else np.zeros(result.coarse.shape, dtype=bool)
+    unknown = ~empty
+    stored_in = {}
+    for (bx, by, bz), values in result.bricks.items():
+        if result.surface is not None:
+            holds = result.surface[(bx, by, bz)]
+        else:
+            holds = refine.centre_rule(values, result.lipschitz, r.voxel, _margin(result))
+        unknown[bz, by, bx] = False
+        stored_in.setdefault(bz, {})[(bx, by)] = holds
     bricks = {}
-    for key in result.bricks:
-        bx, by, bz = key
-        block = inner[bz * BRICK:(bz + 1) * BRICK, by * BRICK:(by + 1) * BRICK, bx * BRICK:(bx + 1) * BRICK]
-        bricks[key] = encode(_voxels(block, WINDOW))
+    per_brick = np.empty((nz, ny, nx))
+    yield 0.05
+    for first in range(0, nz, SLAB_BRICKS):
+        last = min(first + SLAB_BRICKS, nz)
+        z0, z1 = first * BRICK - pad, last * BRICK + pad
+        occ = _slab_occupancy(result, z0, z1, pad, unknown, stored_in)
+        sq = run(squared_box_distance_steps(occ))
+        inner = sq[pad:pad + (last - first) * BRICK, pad:pad + ny * BRICK, pad:pad + nx * BRICK]
+        for bz in range(first, last):
+            for (bx, by) in stored_in.get(bz, {}):
+                block = inner[(bz - first) * BRICK:(bz - first + 1) * BRICK, by * BRICK:(by + 1) * BRICK,
+                              bx * BRICK:(bx + 1) * BRICK]
+                bricks[(bx, by, bz)] = encode(_voxels(block, WINDOW))
+        per_brick[first:last] = inner.reshape(last - first, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5))
+        yield 0.05 + 0.95 * last / nz
     # A brick not stored: any of its points is within a voxel's half
     # diagonal of one of its centres.
-    nz, ny, nx = result.coarse.shape
-    per_brick = np.minimum(_voxels(inner.reshape(nz, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5)), WINDOW),
-                           CAP_VOXELS)
+    per_brick = np.minimum(_voxels(per_brick, WINDOW), CAP_VOXELS)
     bounds = np.maximum(per_brick - HALF_DIAGONAL, 0.0) * r.voxel
     bounds = np.where(result.coarse > 0.0, np.maximum(result.coarse, bounds), 0.0).astype(np.float32)
     return bricks, bounds

@@ -629,3 +629,28 @@ def test_read_copies_the_stored_bricks_alone_and_exactly(scene, tmp_path, ft):
         box = (slice(z * 8, z * 8 + 8), slice(y * 8, y * 8 + 8), slice(x * 8, x * 8 + 8))
         np.testing.assert_array_equal(values, sdf[box])
         np.testing.assert_array_equal(result.de_values[(x, y, z)], de[box])
+
+
+@needs_openvdb
+@pytest.mark.parametrize("slab", [1, 4])
+def test_distances_in_slabs_equal_the_whole_region_transform(scene, tmp_path, ft, monkeypatch, slab):
+    """The bake's distance transform runs a few brick layers at a time; its
+    codes and bounds are those of one transform over the whole region."""
+    distance = _sdf_module(ft, "distance")
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    monkeypatch.setattr(distance, "SLAB_BRICKS", slab)
+    codes, bounds = ft.sdf.region.run(distance.distance_steps(result))
+    pad = distance.WINDOW
+    whole = distance.box_distance(distance.may_hold_surface(result, pad))
+    dx, dy, dz = result.region.dims
+    inner = whole[pad:pad + dz, pad:pad + dy, pad:pad + dx]
+    assert set(codes) == set(result.bricks)
+    for (x, y, z), c in codes.items():
+        expected = distance.encode(inner[z * 8:z * 8 + 8, y * 8:y * 8 + 8, x * 8:x * 8 + 8])
+        np.testing.assert_array_equal(c, expected)
+    nz, ny, nx = result.coarse.shape
+    per_brick = np.minimum(inner.reshape(nz, 8, ny, 8, nx, 8).min(axis=(1, 3, 5)), distance.CAP_VOXELS)
+    expected = np.where(result.coarse > 0.0, np.maximum(
+        result.coarse, np.maximum(per_brick - distance.HALF_DIAGONAL, 0.0) * result.region.voxel), 0.0)
+    np.testing.assert_allclose(bounds, expected, rtol=1e-6)
