@@ -148,9 +148,10 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
 }
 
 #ifdef FT_SDF_SURFACE
-/* The grid as the surface (Voxels per Footprint): the level set's values
- * (DE at the voxel centres, clamped to the band; -band inside), trilinear
- * between the centres. Each brick of the value atlas carries a one-voxel
+/* The grid as the surface (Voxels per Footprint): the DE at the voxel
+ * centres, clamped to the band (sdf/bake.py de_values; the level set's
+ * values in a file from before them), trilinear between the centres, less
+ * the value the surface is at (engine/options.py sdf_surface_level). Each brick of the value atlas carries a one-voxel
  * apron (sdf/grid.py padded_values), so a sample anywhere in the brick
  * reads 8 texels of its own, found from the brick's slot in the distance
  * atlas (origin / 8 x 10). q: voxel units, inside brick `last` (stored). */

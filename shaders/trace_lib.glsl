@@ -305,8 +305,9 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
          * the test passes long before the surface. A hit once the crossing
          * the last two values extrapolate to lies within Refine Epsilon
          * footprints (or the ray is past it, or out of Refine Steps);
-         * until then safe steps on, and a value back above the epsilon
-         * is a ray passing by. */
+         * until then steps of the value x Step Scale, as the DE's refine
+         * steps by the estimate, and a value back above the epsilon is a
+         * ray passing by. */
         float ahead = (v_prev > v) ? v * (t - t_prev) / (v_prev - v) : 1e30;
         if (v > 0.0 && ahead >= P.resolution.w * ft_footprint(t) && refined < P.iparams.y) {
           refined++;
