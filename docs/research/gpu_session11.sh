@@ -18,8 +18,8 @@ NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/ove
 STEPS="${STEPS:-sdf cone terms viewport views quality sizes cache}"
 for step in $STEPS; do
   case $step in
-  sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, levels 9 and 10"
-    timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 10 --band 3 --iterations 12 32 \
+  sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
+    timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 3 --iterations 12 32 \
       --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 \
       --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
