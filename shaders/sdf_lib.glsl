@@ -180,6 +180,21 @@ float ft_sdf_value(vec3 q, FtSdfBrick last, out vec3 gradient)
   return mix(y0, y1, f.z) - P.sdf_surface.y;
 }
 
+/* The same value from one filtered fetch, for the march: Blender binds the
+ * atlas with linear filtering, so the texture unit interpolates (the apron
+ * keeps it inside the brick's slot). Its weights are fixed point on GPUs
+ * (8 bits of fraction on NVIDIA), off by up to 1/512 of each difference
+ * between neighbours: the bound of that, 1/256 of the slope bound's
+ * voxel, comes off, so a step by it stays safe. Hits are settled with the
+ * exact eight-fetch interpolation above. */
+float ft_sdf_value_fast(vec3 q, FtSdfBrick last)
+{
+  vec3 s = q - vec3(last.b * 8) + 0.5;
+  vec3 texel = vec3((last.origin >> 3) * 10) + clamp(s, 0.5, 8.5) + 0.5;
+  return texture(sdf_values, texel / vec3(textureSize(sdf_values, 0))).r - P.sdf_surface.y -
+         last.bound * P.sdf_origin.w * (1.0 / 256.0);
+}
+
 /* The value at t along the ray, if the brick there is stored (known). */
 float ft_sdf_value_at(FtSdfRay r, float t, inout FtSdfBrick last, out bool known, out vec3 gradient)
 {

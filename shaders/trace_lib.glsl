@@ -288,7 +288,7 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
   FtSdfRay r = ft_sdf_ray(ray);
 #ifdef FT_SDF_SURFACE
   float v = 0.0, t_prev = t, v_prev = -1.0;
-  vec3 gradient = vec3(0.0);
+  vec3 gradient;
   int refined = 0;
 #endif
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
@@ -296,7 +296,7 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
 #ifdef FT_SDF_SURFACE
     vec3 q = r.o + r.d * t;
     if (last.origin.x >= 0 && ft_sdf_in_box(q) && ft_footprint(t) >= P.sdf_surface.x) {
-      v = ft_sdf_value(q, last, gradient);
+      v = ft_sdf_value_fast(q, last);
       grid_steps += 1.0;
       if (v < ft_hit_epsilon(ray.origin + ray.dir * t, t)) {
 #ifdef FT_REFINE
@@ -336,6 +336,8 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
   /* Settled after the loop, not in it: a SIMD renderer (llvmpipe) runs
    * every branch of a loop's body for all its lanes. */
   if (grid_hit > 0.5) {
+    bool known;
+    v = ft_sdf_value_at(r, t, last, known, gradient);
     return ft_sdf_settle(ray, r, t, v, gradient, t_prev, v_prev, last);
   }
 #endif
