@@ -289,6 +289,15 @@ class FractalTracerSceneSettings:
     sdf_levels: IntProperty(
         name="Octree Levels", default=8, min=4, max=10, options=set(),
         description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3)")
+    sdf_levels_from_camera: BoolProperty(
+        name="Levels from Camera", default=False, options=set(),
+        description="Choose the Octree Levels from the scene camera: voxels no larger than a pixel's footprint "
+                    "at the camera's nearest approach to the fractal over the frame range, divided by Voxels per "
+                    "Footprint, or the finest level whose bricks fit the GPU Memory Budget")
+    sdf_memory_budget: FloatProperty(
+        name="GPU Memory Budget", default=2048.0, min=16.0, max=65536.0, options=set(),
+        description="Most GPU memory, in MB, that Levels from Camera may give the baked grid (estimated from "
+                    "the bricks near the surface at a coarse level)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
                             description="Half width of the stored band around the surface, in voxels")
     sdf_surface: BoolProperty(

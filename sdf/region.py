@@ -25,6 +25,8 @@ class Region:
         # seen(centres, radius) -> mask of the bricks a camera can see (None:
         # all). The others are not baked; they stay "surface may be here".
         self.seen = seen
+        # How the resolution was chosen, for the bake's report (None: as set).
+        self.note = None
 
     @classmethod
     def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False, seen=None):

@@ -1,9 +1,20 @@
-"""The region a bake models, chosen from the scene: only what it needs."""
+"""The region a bake models, chosen from the scene: only what it needs,
+at the resolution its camera needs."""
+
+import math
 
 import numpy as np
 
 from .. import fractals
-from .region import Region
+from .region import BRICK, HALF_DIAGONAL, Region
+
+# GPU bytes a stored brick costs the tracer (sdf/grid.py): 8^3 distance
+# codes, 10^3 half-float values, its index entry.
+BRICK_GPU_BYTES = BRICK ** 3 + 2 * (BRICK + 2) ** 3 + 16
+# The level whose bricks are counted to estimate finer ones: a surface's
+# bricks grow about 4x a level.
+_PROBE_LEVEL = 6
+LEVELS_RANGE = (4, 10)
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64
@@ -12,13 +23,23 @@ MAX_CAMERA_SAMPLES = 64
 def region_for_scene(scene):
     s = scene.fractal_tracer
     mode = s.sdf_region
+    region = _region(scene, s, mode, s.sdf_levels)
+    if s.sdf_levels_from_camera:
+        # The box's longest side, from the voxel at the levels it was made with.
+        levels, why = camera_levels(scene, region, region.voxel * 2 ** s.sdf_levels)
+        region = _region(scene, s, mode, levels)
+        region.note = "%d levels: %s" % (levels, why)
+    return region
+
+
+def _region(scene, s, mode, levels):
     if mode == 'BOUNDS':
         formula = fractals.registry().of(s)
         r = formula.bound(formula.values(s)) if formula.is_3d else None
         if r is None:
             raise ValueError("Fractal Bounds needs a bounded fractal; %s goes on for ever: bake the Camera "
                              "View or an object's bounds" % formula.label)
-        return Region.from_box((-r, -r, -r), (r, r, r), levels=s.sdf_levels, contains_fractal=True)
+        return Region.from_box((-r, -r, -r), (r, r, r), levels=levels, contains_fractal=True)
     if mode == 'OBJECT':
         ob = s.sdf_object
         if ob is None:
@@ -29,9 +50,9 @@ def region_for_scene(scene):
         else:
             local = [tuple(c) for c in ob.bound_box]
         pts = np.array([tuple(ob.matrix_world @ _vec(c)) for c in local])
-        return Region.from_box(pts.min(0), pts.max(0), levels=s.sdf_levels)
+        return Region.from_box(pts.min(0), pts.max(0), levels=levels)
     lo, hi, frusta = camera_bounds(scene, s.sdf_distance_limit)
-    return Region.from_box(lo, hi, levels=s.sdf_levels, seen=frusta_test(frusta) if frusta else None)
+    return Region.from_box(lo, hi, levels=levels, seen=frusta_test(frusta) if frusta else None)
 
 
 def _vec(c):
@@ -108,3 +129,76 @@ def frusta_test(frusta, sag=1.0):
         return out
 
     return seen
+
+
+def pixel_angle(scene):
+    """One pixel's size per unit of distance of the scene camera (its frame
+    as Blender computes it, sensor fit and shift included)."""
+    cam = scene.camera
+    if cam is None or cam.type != 'CAMERA':
+        raise ValueError("Levels from Camera needs a scene camera")
+    if cam.data.type != 'PERSP':
+        raise ValueError("Levels from Camera needs a perspective camera (the footprint of an orthographic one "
+                         "does not shrink with distance: set Octree Levels)")
+    frame = cam.data.view_frame(scene=scene)
+    ys = [c.y for c in frame]
+    height = scene.render.resolution_y * scene.render.resolution_percentage / 100.0
+    return (max(ys) - min(ys)) / abs(frame[0].z) / height
+
+
+def camera_levels(scene, region, side):
+    """(levels, why): the octree levels for `region` whose voxel is no
+    larger than the pixel footprint at the camera's nearest approach to the
+    fractal over the frame range (the DE at the sampled eyes, a lower bound
+    of that distance) divided by Voxels per Footprint, or the finest level
+    whose estimated bricks fit the GPU Memory Budget, if that is coarser.
+    side: the region's box's longest side."""
+    s = scene.fractal_tracer
+    de_inside = fractals.cpu_de_inside(s)
+    if de_inside is None:
+        raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+    angle = pixel_angle(scene)
+    cam = scene.camera
+    frames = np.unique(np.linspace(scene.frame_start, scene.frame_end,
+                                   min(MAX_CAMERA_SAMPLES, scene.frame_end - scene.frame_start + 1)).round())
+    current = scene.frame_current
+    eyes = []
+    try:
+        for f in frames:
+            scene.frame_set(int(f))
+            eyes.append(tuple(cam.matrix_world.translation))
+    finally:
+        scene.frame_set(current)
+    d, _inside = de_inside(np.array(eyes))
+    nearest = float(np.min(np.maximum(d, 0.0)))
+    if nearest <= 0.0:
+        raise ValueError("the camera reaches the fractal's surface in the frame range: no footprint to size "
+                         "voxels by; set Octree Levels")
+    voxel = angle * nearest / s.sdf_voxels_per_footprint
+    wanted = int(math.ceil(math.log2(side / voxel)))
+    lo, hi = LEVELS_RANGE
+    levels = min(max(wanted, lo), hi)
+    why = "voxels of a footprint / %g at %.4g (the camera's nearest approach)" % (s.sdf_voxels_per_footprint,
+                                                                                 nearest)
+    if wanted > hi:
+        why += ", capped at %d levels" % hi
+    budget = s.sdf_memory_budget * 2 ** 20
+    while levels > lo and estimated_bricks(de_inside, region, levels) * BRICK_GPU_BYTES > budget:
+        levels -= 1
+        why = "the finest whose bricks fit the GPU Memory Budget (%g MB)" % s.sdf_memory_budget
+    return levels, why
+
+
+def estimated_bricks(de_inside, region, levels):
+    """Stored bricks a bake of the region at `levels` is estimated to hold:
+    the bricks near the surface at a coarse level (their centre's DE within
+    1.5 brick half diagonals, the bake's first reach), x 4 a level finer."""
+    probe = Region.from_box(region.lo, region.hi, levels=min(_PROBE_LEVEL, levels))
+    bx, by, bz = probe.bricks
+    idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
+    centres = probe.lo + (idx + 0.5) * BRICK * probe.voxel
+    d, inside = de_inside(centres)
+    near = (np.abs(np.where(inside, 0.0, d)) <= 1.5 * HALF_DIAGONAL * BRICK * probe.voxel)
+    if region.seen is not None:
+        near &= region.seen(centres, HALF_DIAGONAL * BRICK * probe.voxel)
+    return int(near.sum()) * 4 ** max(levels - _PROBE_LEVEL, 0)

@@ -152,3 +152,87 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     # Not vacuous: the hits lie on the grid's surface, within a voxel of a crossing.
     values, known = sample(o[hit] + d[hit] * (t_hit[hit] + h)[:, None])
     assert (known & (values < 0.0)).mean() > 0.5
+
+
+def _scene_region():
+    import importlib
+    from conftest import FT
+    return importlib.import_module(FT.__name__ + ".sdf.scene_region")
+
+
+def test_levels_from_camera_size_voxels_to_the_nearest_footprint(scene):
+    """Levels from Camera over a known camera path: the camera flies in
+    towards the Mandelbulb over frames 1-10; the voxel is the coarsest
+    power-of-two division of the box no larger than the pixel footprint at
+    the path's nearest point (its float64 DE) / Voxels per Footprint; a
+    small GPU Memory Budget makes it coarser, within the budget."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    # Small enough that both sizes lie within the levels offered (4-10).
+    scene.render.resolution_x, scene.render.resolution_y = 80, 45
+    s = scene.fractal_tracer
+    assert s.mandelbulb_iterations == 4  # the float64 DE's
+    s.sdf_region = 'BOUNDS'
+    s.sdf_levels_from_camera = True
+    s.sdf_memory_budget = 65536.0
+    cam = scene.camera
+    start = np.array(cam.location)
+    scene.frame_start, scene.frame_end = 1, 10
+    cam.keyframe_insert("location", frame=1)
+    cam.location = tuple(0.8 * start)
+    cam.keyframe_insert("location", frame=10)
+    scene.frame_set(1)
+    try:
+        nearest = float(ref.mandelbulb_de(np.array([0.8 * start]))[0])
+        assert nearest < float(ref.mandelbulb_de(np.array([start]))[0])
+        voxels = {}
+        for vpf in (1.0, 2.0):
+            s.sdf_voxels_per_footprint = vpf
+            region = _scene_region().region_for_scene(scene)
+            target = pixel_footprint(scene) * nearest / vpf
+            assert region.voxel <= target * (1 + 1e-9) and 2 * region.voxel > target, (region.voxel, target)
+            assert "nearest approach" in region.note
+            voxels[vpf] = region.voxel
+        assert voxels[2.0] == pytest.approx(voxels[1.0] / 2)
+        s.sdf_memory_budget = 16.0
+        mod = _scene_region()
+        small = mod.region_for_scene(scene)
+        assert small.voxel > voxels[2.0] and "Memory Budget" in small.note
+        # The finest level whose estimated bricks fit: the next finer does not.
+        levels = int(round(np.log2((small.hi - small.lo).max() / small.voxel)))
+        from conftest import FT
+        de = FT.fractals.cpu_de_inside(s)
+        budget = 16.0 * 2 ** 20
+        assert mod.estimated_bricks(de, small, levels) * mod.BRICK_GPU_BYTES <= budget
+        assert mod.estimated_bricks(de, small, levels + 1) * mod.BRICK_GPU_BYTES > budget
+    finally:
+        cam.animation_data_clear()
+        cam.location = tuple(start)
+        s.sdf_levels_from_camera = False
+
+
+def test_levels_from_an_orthographic_camera_are_refused(scene):
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.sdf_levels_from_camera = True
+    scene.camera.data.type = 'ORTHO'
+    try:
+        with pytest.raises(ValueError, match="Octree Levels"):
+            _scene_region().region_for_scene(scene)
+    finally:
+        scene.camera.data.type = 'PERSP'
+        s.sdf_levels_from_camera = False
+
+
+@needs_openvdb
+def test_bake_with_levels_from_camera_says_what_it_chose(scene, tmp_path, capfd):
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    s = scene.fractal_tracer
+    s.sdf_levels_from_camera = True
+    s.sdf_filepath = str(tmp_path / "camera.vdb")
+    try:
+        assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
+    finally:
+        s.sdf_levels_from_camera = False
+    out = capfd.readouterr().out
+    assert "levels: voxels of a footprint / 1 at" in out, out

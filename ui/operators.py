@@ -230,6 +230,7 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
             raise ValueError("SDF File %s is relative to the .blend file, which is not saved yet: save the .blend "
                              "first or choose an absolute SDF File" % s.sdf_filepath)
         region = scene_region.region_for_scene(scene)
+        self._levels_note = region.note
         path = bpy.path.abspath(s.sdf_filepath)
         if not path:
             raise ValueError("set an SDF file path")
@@ -253,9 +254,9 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         core.sync_bakes(bpy.data.scenes, reload=[self._path])
         _sdf_volume_object(context, self._path, self.iso_mesh)
         dense = bake.dense_bytes(result.region)
-        self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)" % (
+        self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
             len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
-            self._path, nbytes, dense))
+            self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else ""))
         if not distance.gaps_hold(result):
             self.report({'WARNING'}, "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz "
                         "%.2f): the tracer cannot cross the bricks left out; bake with a band over %.2f voxels"
