@@ -58,6 +58,12 @@ def _pair(a, b):
     return out
 
 
+def _iterations_prop(ft, s):
+    """The scene property of the formula's 'iterations' parameter, or None."""
+    formula = ft.fractals.registry().of(s)
+    return next((formula.prop(p) for p in formula.params if p.name == "iterations"), None)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     measure.add_common(ap, "sdf.csv", frames=5, batch=16)
@@ -74,6 +80,10 @@ def main(argv=None):
     ap.add_argument("--iterations", type=int, nargs="*", default=[4, 8, 12, 16],
                     help="Mandelbulb DE iterations (none: only the Hall of Pillars views)")
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
+    ap.add_argument("--formula-views", nargs="*", default=[], metavar="VIEW[:ITERATIONS]",
+                    help="gallery views of other formulas, e.g. mandelbox/overview:30 hybrid/bulb_box (their "
+                         "Bounds when bounded, else the Camera View up to --pillars-limit); ITERATIONS sets "
+                         "the formula's 'iterations' parameter")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
     ap.add_argument("--rounds", nargs="+", default=None,
                     help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
@@ -134,10 +144,8 @@ def main(argv=None):
                         filepath=os.path.join(measure.session.ROOT, "presets", "quality", preset + ".py"),
                         menu_idname="FRACTAL_TRACER_MT_quality_presets")
                     # The presets leave the DE iterations alone; set the row's.
-                    if s.fractal == 'MANDELBULB':
-                        s.mandelbulb_iterations = iterations
-                    else:
-                        s.pillars_iterations = iterations
+                    if iterations is not None:
+                        setattr(s, _iterations_prop(ft, s), iterations)
                 for budgets in schedules:
                     s.compact_rays = bool(budgets)
                     # Warm up after the bake (measure.warm_frames), then
@@ -210,7 +218,7 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-9s it %2d  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-9s it %2s  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
               "bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
@@ -238,6 +246,21 @@ def main(argv=None):
         s.sdf_distance_limit = args.pillars_limit
         scene.frame_start = scene.frame_end = scene.frame_current
         run_case(view, s.pillars_iterations)
+
+    for item in args.formula_views:
+        view, _, count = item.partition(":")
+        bpy.ops.fractal_tracer.gallery_view(view=view)
+        s = scene.fractal_tracer
+        prop = _iterations_prop(ft, s)
+        if count:
+            if prop is None:
+                ap.error("%s has no 'iterations' parameter" % view)
+            setattr(s, prop, int(count))
+        formula = ft.fractals.registry().of(s)
+        s.sdf_region = 'BOUNDS' if formula.bound(formula.values(s)) is not None else 'CAMERA'
+        s.sdf_distance_limit = args.pillars_limit
+        scene.frame_start = scene.frame_end = scene.frame_current
+        run_case(view, getattr(s, prop) if prop else None)
 
     measure.write_csv(args.csv, rows, FIELDS)
     print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
