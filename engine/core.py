@@ -346,10 +346,11 @@ class DrawCore:
     @staticmethod
     def _bind_grid(shader, grid, surface):
         if grid is not None:
-            shader.uniform_sampler('sdf_atlas', grid.atlas)
-            shader.uniform_sampler('sdf_index', grid.index)
+            # The value atlas first: making it makes the index again (sdf/grid.py).
             if surface:
                 shader.uniform_sampler('sdf_values', grid.values)
+            shader.uniform_sampler('sdf_atlas', grid.atlas)
+            shader.uniform_sampler('sdf_index', grid.index)
 
     def _bind_compute(self, shader, grid, frame, mode, light=False, prepass=False, surface=False):
         shader.bind()

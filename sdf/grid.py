@@ -100,11 +100,11 @@ def slope_bound(padded, voxel):
 
 class GPUGrid:
     """Atlas (R8, active bricks side by side: distance codes), value atlas
-    (R16F, the same bricks with their apron: the level set's values, which
-    the grid's surface trace interpolates) and index (RGBA32F per brick: xyz
-    its first voxel in the atlas, or x = -1 where it is not stored; w its
-    lower bound where it is not stored, its values' slope_bound where it
-    is) for the tracer. The index holds the atlas position itself, not a
+    (R16F, the same bricks with their apron: the DE values the grid's
+    surface trace interpolates) and index (RGBA32F per brick: xyz its first
+    voxel in the atlas, or x = -1 where it is not stored; w its lower bound
+    where it is not stored, its values' slope_bound where it is, once the
+    value atlas is made) for the tracer. The index holds the atlas position itself, not a
     slot number: the shader would otherwise split a slot into three
     coordinates with integer divisions at every brick a ray enters."""
 
@@ -120,16 +120,11 @@ class GPUGrid:
         index = np.zeros((bz, by, bx, 4), dtype=np.float32)
         index[..., 0] = -1.0
         index[..., 3] = bounds
-        h = region.voxel
-        # What the grid as the surface interpolates: the DE's own values
-        # (sdf/bake.py de_values), or the level set's in a file from before them.
-        surface_values = result.de_values if result.de_values is not None else result.bricks
         for slot, key in enumerate(keys):
             sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
             atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
                 codes_of[key]
-            index[key[2], key[1], key[0]] = (sx * BRICK, sy * BRICK, sz * BRICK,
-                                             slope_bound(padded_values(surface_values, key), h))
+            index[key[2], key[1], key[0], :3] = (sx * BRICK, sy * BRICK, sz * BRICK)
         # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
         # line with OpenVDB's own quantised codecs. Blender's Python takes
         # float buffers only: the driver's unorm conversion rounds code / 255
@@ -146,26 +141,36 @@ class GPUGrid:
         self.band = band
         self.gpu_bytes = atlas.nbytes + index.nbytes
         self.active_bricks = len(keys)
-        # The values, for the value atlas made at the first trace with the
-        # grid as the surface (off by default: no GPU memory for it until then).
-        self._bricks = surface_values
+        # What the grid as the surface interpolates, for the value atlas made
+        # at its first trace (off by default: no GPU memory or seconds for it
+        # until then): the DE's own values (sdf/bake.py de_values), or the
+        # level set's in a file from before them.
+        self._bricks = result.de_values if result.de_values is not None else result.bricks
         self._slots = (ax, ay, az)
+        self._index = index
         self._values = None
 
     @property
     def values(self):
         """The value atlas (R16F, half floats as the file stores them;
-        sdf/vdb_io.py), made at first use (needs a GPU context)."""
+        sdf/vdb_io.py), made at first use (needs a GPU context); the index
+        is made again then, each stored brick's w its values' slope_bound.
+        Read it before the index when binding both."""
         if self._values is None:
             import gpu
             ax, ay, az = self._slots
             values = np.zeros((az * PADDED, ay * PADDED, ax * PADDED), dtype=np.float32)
+            index = self._index
             for slot, key in enumerate(sorted(self._bricks)):
                 sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
+                padded = padded_values(self._bricks, key)
                 values[sz * PADDED:(sz + 1) * PADDED, sy * PADDED:(sy + 1) * PADDED,
-                       sx * PADDED:(sx + 1) * PADDED] = padded_values(self._bricks, key)
+                       sx * PADDED:(sx + 1) * PADDED] = padded
+                index[key[2], key[1], key[0], 3] = slope_bound(padded, self.region.voxel)
             self._values = gpu.types.GPUTexture((ax * PADDED, ay * PADDED, az * PADDED), format='R16F',
                                                 data=gpu.types.Buffer('FLOAT', values.size, values.ravel()))
+            self.index = gpu.types.GPUTexture(index.shape[2::-1], format='RGBA32F',
+                                              data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
             self.gpu_bytes += values.size * 2
         return self._values
 
