@@ -21,7 +21,10 @@ for step in $STEPS; do
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
     timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 3 --iterations 12 32 \
       --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 \
-      --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+      --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
+    timeout 120 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 8 --iterations --pillars-views \
+      --pillars-limit 40 --formula-views mandelbox/overview:30 --frames 3 --batch 8 --presets Final --vpf 0 1 \
+      --csv "$OUT/gpu_sdf_mandelbox_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
     timeout 120 $PY bench/quality_bench.py --views hall_of_pillars/default hall_of_pillars/large_hall \
       mandelbox/overview pseudo_kleinian/gallery mandelbulb/default --resolution 1280 720 --batch 8 --frames 3 \
