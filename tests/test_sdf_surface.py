@@ -72,7 +72,7 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     np.testing.assert_array_equal(never, plain)
     fp = pixel_footprint(scene)
     # Flips: silhouettes a footprint thin, where the grid's voxel-sized
-    # reconstruction and the DE's epsilon shell part (measured 0.65 %, the
+    # reconstruction and the DE's epsilon shell part (measured 0.78 %, the
     # DE trace 0.48 %).
     for name, depth, most in (("DE", plain, 0.01), ("grid", grid, 0.012)):
         hit = depth < 1e9
@@ -82,7 +82,7 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     err_de = np.abs(plain - depth_ref)[(plain < 1e9) & hit_ref]
     within = (err <= depth_ref[both] * fp).mean()
     within_de = (err_de <= depth_ref[(plain < 1e9) & hit_ref] * fp).mean()
-    # Measured: 83 % within a voxel, median 0.42 voxels, 92 % within a
+    # Measured: 83 % within a voxel, median 0.41 voxels, 91 % within a
     # footprint against the DE trace's 97 % (docs/engineering.md says why).
     assert (err <= h).mean() >= 0.75, "%.1f%% of the grid's hits within a voxel" % (100 * (err <= h).mean())
     assert np.median(err) <= 0.6 * h
