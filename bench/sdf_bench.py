@@ -30,7 +30,8 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds", "none_ms", "sdf_ms",
+FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds",
+          "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
           "none_flips", "none_within", "sdf_flips", "sdf_within", "attempts", "none_agree", "bake_s", "bake_backend", "active_bricks", "total_bricks", "vdb_bytes", "gpu_bytes",

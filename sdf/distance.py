@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from . import refine
-from .region import BRICK, HALF_DIAGONAL, run, scaled
+from .region import BRICK, HALF_DIAGONAL, run
 from .refine import HIT_VOXELS
 
 CODES_PER_VOXEL = 16

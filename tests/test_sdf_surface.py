@@ -60,8 +60,9 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     here (a level 6 voxel is about a footprint): against the converged float64
     trace it keeps the hit/miss of 99 % of the pixels and the depth of most
     within a voxel, with no DE evaluations; it is less exact than the DE
-    trace (the thresholds are the measured values, with a margin). At 64 Voxels per Footprint no footprint here qualifies:
-    the image is the hand-over's, bit for bit."""
+    trace (the thresholds are the measured values, with a margin). At 64
+    Voxels per Footprint no footprint here qualifies: the image is the
+    hand-over's, bit for bit."""
     result = _bake(scene, tmp_path)
     apply_preset("Final")
     h = result.region.voxel

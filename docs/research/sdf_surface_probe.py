@@ -105,12 +105,10 @@ def crossing_report(ft, s, voxel, view, info, ref, grid, resolution, level):
     o = np.broadcast_to(view.eye, d.shape)
     t_shader, t_ref = info[ys, xs, 1], ref[ys, xs, 1]
     t_cross = np.full(len(xs), np.nan)
-    prev = sample(o + d * 0.0)
     for t in np.arange(voxel / 8, 6.0, voxel / 8):
         v = sample(o + d * t)
         new = np.isnan(t_cross) & (v < 0) & np.isfinite(v)
         t_cross[new] = t
-        prev = v
     ok = np.isfinite(t_cross)
     a = (t_shader - t_cross)[ok] / voxel
     b = (t_cross - t_ref)[ok] / voxel
