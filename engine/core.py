@@ -346,11 +346,8 @@ class DrawCore:
     @staticmethod
     def _bind_grid(shader, grid, surface):
         if grid is not None:
-            # The value atlas first: making it makes the index again (sdf/grid.py).
-            if surface:
-                shader.uniform_sampler('sdf_values', grid.values)
-            shader.uniform_sampler('sdf_atlas', grid.atlas)
-            shader.uniform_sampler('sdf_index', grid.index)
+            for name, texture in grid.textures(surface).items():
+                shader.uniform_sampler(name, texture)
 
     def _bind_compute(self, shader, grid, frame, mode, light=False, prepass=False, surface=False):
         shader.bind()

@@ -104,9 +104,10 @@ class GPUGrid:
     surface trace interpolates) and index (RGBA32F per brick: xyz its first
     voxel in the atlas, or x = -1 where it is not stored; w its lower bound
     where it is not stored, its values' slope_bound where it is, once the
-    value atlas is made) for the tracer. The index holds the atlas position itself, not a
-    slot number: the shader would otherwise split a slot into three
-    coordinates with integer divisions at every brick a ray enters."""
+    value atlas is made) for the tracer: textures() hands them out. The
+    index holds the atlas position itself, not a slot number: the shader
+    would otherwise split a slot into three coordinates with integer
+    divisions at every brick a ray enters."""
 
     def __init__(self, result, meta):
         import gpu
@@ -150,12 +151,20 @@ class GPUGrid:
         self._index = index
         self._values = None
 
-    @property
-    def values(self):
+    def textures(self, surface=False):
+        """{sampler name: texture} for the tracer; with surface (the grid as
+        the surface) also the value atlas, made at first use (needs a GPU
+        context), and the index made again then with each stored brick's
+        slope_bound."""
+        out = {}
+        if surface:
+            out['sdf_values'] = self._value_atlas()
+        out.update(sdf_atlas=self.atlas, sdf_index=self.index)
+        return out
+
+    def _value_atlas(self):
         """The value atlas (R16F, half floats as the file stores them;
-        sdf/vdb_io.py), made at first use (needs a GPU context); the index
-        is made again then, each stored brick's w its values' slope_bound.
-        Read it before the index when binding both."""
+        sdf/vdb_io.py)."""
         if self._values is None:
             import gpu
             ax, ay, az = self._slots
@@ -178,8 +187,8 @@ class GPUGrid:
 class Stored:
     """A bake read into memory (result and metadata), or why it could not
     be; its GPUGrid is uploaded at the first frame that traces it, and the
-    rest of the bake in memory is dropped then (the level set's values stay
-    with the GPUGrid, for its value atlas)."""
+    rest of the bake in memory is dropped then (the values the grid as the
+    surface interpolates stay with the GPUGrid, for its value atlas)."""
 
     def __init__(self, result=None, meta=None, error=None):
         self.result = result

@@ -22,24 +22,27 @@ MAX_CAMERA_SAMPLES = 64
 
 def region_for_scene(scene):
     s = scene.fractal_tracer
-    mode = s.sdf_region
-    region = _region(scene, s, mode, s.sdf_levels)
+    lo, hi, contains_fractal, seen = _box(scene, s)
+    levels, note = s.sdf_levels, None
     if s.sdf_levels_from_camera:
-        # The box's longest side, from the voxel at the levels it was made with.
-        levels, why = camera_levels(scene, region, region.voxel * 2 ** s.sdf_levels)
-        region = _region(scene, s, mode, levels)
-        region.note = "%d levels: %s" % (levels, why)
+        levels, why = camera_levels(scene, lo, hi, seen)
+        note = "%d levels: %s" % (levels, why)
+    region = Region.from_box(lo, hi, levels=levels, contains_fractal=contains_fractal, seen=seen)
+    region.note = note
     return region
 
 
-def _region(scene, s, mode, levels):
+def _box(scene, s):
+    """(lo, hi, whether it holds the whole fractal, seen test or None) of
+    the Region setting."""
+    mode = s.sdf_region
     if mode == 'BOUNDS':
         formula = fractals.registry().of(s)
         r = formula.bound(formula.values(s)) if formula.is_3d else None
         if r is None:
             raise ValueError("Fractal Bounds needs a bounded fractal; %s goes on for ever: bake the Camera "
                              "View or an object's bounds" % formula.label)
-        return Region.from_box((-r, -r, -r), (r, r, r), levels=levels, contains_fractal=True)
+        return (-r, -r, -r), (r, r, r), True, None
     if mode == 'OBJECT':
         ob = s.sdf_object
         if ob is None:
@@ -50,9 +53,24 @@ def _region(scene, s, mode, levels):
         else:
             local = [tuple(c) for c in ob.bound_box]
         pts = np.array([tuple(ob.matrix_world @ _vec(c)) for c in local])
-        return Region.from_box(pts.min(0), pts.max(0), levels=levels)
+        return pts.min(0), pts.max(0), False, None
     lo, hi, frusta = camera_bounds(scene, s.sdf_distance_limit)
-    return Region.from_box(lo, hi, levels=levels, seen=frusta_test(frusta) if frusta else None)
+    return lo, hi, False, frusta_test(frusta) if frusta else None
+
+
+def sampled_frames(scene):
+    """Each of up to MAX_CAMERA_SAMPLES frames across the frame range, made
+    current in turn (a generator of frame numbers); the current frame is
+    restored after."""
+    frames = np.unique(np.linspace(scene.frame_start, scene.frame_end,
+                                   min(MAX_CAMERA_SAMPLES, scene.frame_end - scene.frame_start + 1)).round())
+    current = scene.frame_current
+    try:
+        for f in frames:
+            scene.frame_set(int(f))
+            yield int(f)
+    finally:
+        scene.frame_set(current)
 
 
 def _vec(c):
@@ -67,25 +85,18 @@ def camera_bounds(scene, limit):
     cam = scene.camera
     if cam is None:
         raise ValueError("Camera View needs a scene camera")
-    frames = np.unique(np.linspace(scene.frame_start, scene.frame_end,
-                                   min(MAX_CAMERA_SAMPLES, scene.frame_end - scene.frame_start + 1)).round())
-    current = scene.frame_current
     pts = []
     frusta = []
-    try:
-        for f in frames:
-            scene.frame_set(int(f))
-            m = cam.matrix_world
-            pts.append(tuple(m.translation))
-            corners = []
-            for c in cam.data.view_frame(scene=scene):
-                # view_frame corners lie on a plane in front of the camera: scale to the limit.
-                scale = limit / max(abs(c.z), 1e-9)
-                corners.append(tuple(m @ (c * scale)))
-            pts.extend(corners)
-            frusta.append((np.array(m.translation), np.array(corners)))
-    finally:
-        scene.frame_set(current)
+    for _frame in sampled_frames(scene):
+        m = cam.matrix_world
+        pts.append(tuple(m.translation))
+        corners = []
+        for c in cam.data.view_frame(scene=scene):
+            # view_frame corners lie on a plane in front of the camera: scale to the limit.
+            scale = limit / max(abs(c.z), 1e-9)
+            corners.append(tuple(m @ (c * scale)))
+        pts.extend(corners)
+        frusta.append((np.array(m.translation), np.array(corners)))
     pts = np.array(pts)
     if cam.data.type != 'PERSP':
         frusta = []
@@ -146,59 +157,52 @@ def pixel_angle(scene):
     return (max(ys) - min(ys)) / abs(frame[0].z) / height
 
 
-def camera_levels(scene, region, side):
-    """(levels, why): the octree levels for `region` whose voxel is no
-    larger than the pixel footprint at the camera's nearest approach to the
-    fractal over the frame range (the DE at the sampled eyes, a lower bound
-    of that distance) divided by Voxels per Footprint, or the finest level
-    whose estimated bricks fit the GPU Memory Budget, if that is coarser.
-    side: the region's box's longest side."""
+def camera_levels(scene, lo, hi, seen=None):
+    """(levels, why): the octree levels for the box [lo, hi] whose voxel is
+    no larger than the pixel footprint at the camera's nearest approach to
+    the fractal over the frame range (the DE at the sampled eyes, a lower
+    bound of that distance) divided by Voxels per Footprint, or the finest
+    level whose estimated bricks fit the GPU Memory Budget, if that is
+    coarser. seen: the Camera View's test of what the camera sees."""
     s = scene.fractal_tracer
     de_inside = fractals.cpu_de_inside(s)
     if de_inside is None:
         raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
     angle = pixel_angle(scene)
     cam = scene.camera
-    frames = np.unique(np.linspace(scene.frame_start, scene.frame_end,
-                                   min(MAX_CAMERA_SAMPLES, scene.frame_end - scene.frame_start + 1)).round())
-    current = scene.frame_current
-    eyes = []
-    try:
-        for f in frames:
-            scene.frame_set(int(f))
-            eyes.append(tuple(cam.matrix_world.translation))
-    finally:
-        scene.frame_set(current)
+    eyes = [tuple(cam.matrix_world.translation) for _frame in sampled_frames(scene)]
     d, _inside = de_inside(np.array(eyes))
     nearest = float(np.min(np.maximum(d, 0.0)))
     if nearest <= 0.0:
         raise ValueError("the camera reaches the fractal's surface in the frame range: no footprint to size "
                          "voxels by; set Octree Levels")
+    side = float(np.max(np.asarray(hi, dtype=np.float64) - np.asarray(lo, dtype=np.float64)))
     voxel = angle * nearest / s.sdf_voxels_per_footprint
     wanted = int(math.ceil(math.log2(side / voxel)))
-    lo, hi = LEVELS_RANGE
-    levels = min(max(wanted, lo), hi)
+    low, high = LEVELS_RANGE
+    levels = min(max(wanted, low), high)
     why = "voxels of a footprint / %g at %.4g (the camera's nearest approach)" % (s.sdf_voxels_per_footprint,
                                                                                  nearest)
-    if wanted > hi:
-        why += ", capped at %d levels" % hi
+    if wanted > high:
+        why += ", capped at %d levels" % high
     budget = s.sdf_memory_budget * 2 ** 20
-    while levels > lo and estimated_bricks(de_inside, region, levels) * BRICK_GPU_BYTES > budget:
+    while levels > low and estimated_bricks(de_inside, lo, hi, seen, levels) * BRICK_GPU_BYTES > budget:
         levels -= 1
         why = "the finest whose bricks fit the GPU Memory Budget (%g MB)" % s.sdf_memory_budget
     return levels, why
 
 
-def estimated_bricks(de_inside, region, levels):
-    """Stored bricks a bake of the region at `levels` is estimated to hold:
-    the bricks near the surface at a coarse level (their centre's DE within
-    1.5 brick half diagonals, the bake's first reach), x 4 a level finer."""
-    probe = Region.from_box(region.lo, region.hi, levels=min(_PROBE_LEVEL, levels))
+def estimated_bricks(de_inside, lo, hi, seen, levels):
+    """Stored bricks a bake of the box [lo, hi] at `levels` is estimated to
+    hold: the bricks near the surface at a coarse level (their centre's DE
+    within 1.5 brick half diagonals, the bake's first reach; seen by the
+    camera where `seen` says), x 4 a level finer."""
+    probe = Region.from_box(lo, hi, levels=min(_PROBE_LEVEL, levels))
     bx, by, bz = probe.bricks
     idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
     centres = probe.lo + (idx + 0.5) * BRICK * probe.voxel
     d, inside = de_inside(centres)
     near = (np.abs(np.where(inside, 0.0, d)) <= 1.5 * HALF_DIAGONAL * BRICK * probe.voxel)
-    if region.seen is not None:
-        near &= region.seen(centres, HALF_DIAGONAL * BRICK * probe.voxel)
+    if seen is not None:
+        near &= seen(centres, HALF_DIAGONAL * BRICK * probe.voxel)
     return int(near.sum()) * 4 ** max(levels - _PROBE_LEVEL, 0)

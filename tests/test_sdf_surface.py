@@ -4,6 +4,7 @@ end the ray without the DE, against a float64 trace of the DE and a float64
 trilinear interpolation of the stored values; where it does not, the image
 is the hand-over's, exactly."""
 
+import importlib
 import json
 import os
 
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 import cpu_reference as ref
-from conftest import ROOT, needs_openvdb
+from conftest import FT, ROOT, needs_openvdb
 from helpers import apply_preset, pixel_footprint, render_passes
 
 W, H = 64, 36
@@ -34,7 +35,6 @@ def _bake(scene, tmp_path, levels=6):
     s.sdf_levels = levels
     s.sdf_filepath = str(tmp_path / "bulb.vdb")
     assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
-    from conftest import FT
     return FT.sdf.vdb_io.read(s.sdf_filepath)[0]
 
 
@@ -139,7 +139,6 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     hit = depth.reshape(-1) < 1e9
     assert 0.2 < hit.mean() < 0.9
     h = result.region.voxel
-    from conftest import FT
     sample = _trilinear(result, FT.engine.options.current.sdf_surface_level)
     end = np.where(hit, t_hit - h, 4.0)
     ts = np.arange(0.0, 4.0, h / 8)
@@ -156,8 +155,7 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
 
 
 def _scene_region():
-    import importlib
-    from conftest import FT
+    """The installed extension's sdf.scene_region (its __init__ does not import it)."""
     return importlib.import_module(FT.__name__ + ".sdf.scene_region")
 
 
@@ -200,11 +198,11 @@ def test_levels_from_camera_size_voxels_to_the_nearest_footprint(scene):
         assert small.voxel > voxels[2.0] and "Memory Budget" in small.note
         # The finest level whose estimated bricks fit: the next finer does not.
         levels = int(round(np.log2((small.hi - small.lo).max() / small.voxel)))
-        from conftest import FT
         de = FT.fractals.cpu_de_inside(s)
         budget = 16.0 * 2 ** 20
-        assert mod.estimated_bricks(de, small, levels) * mod.BRICK_GPU_BYTES <= budget
-        assert mod.estimated_bricks(de, small, levels + 1) * mod.BRICK_GPU_BYTES > budget
+        box = (small.lo, small.hi, small.seen)
+        assert mod.estimated_bricks(de, *box, levels) * mod.BRICK_GPU_BYTES <= budget
+        assert mod.estimated_bricks(de, *box, levels + 1) * mod.BRICK_GPU_BYTES > budget
     finally:
         cam.animation_data_clear()
         cam.location = tuple(start)
