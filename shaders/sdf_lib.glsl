@@ -93,6 +93,18 @@ FtSdfBrick ft_sdf_no_brick()
   return c;
 }
 
+/* Brick b's index entry into `last`, fetched only when the march has moved
+ * to another brick. */
+void ft_sdf_visit(ivec3 b, inout FtSdfBrick last)
+{
+  if (any(notEqual(b, last.b))) {
+    vec4 cell = texelFetch(sdf_index, b, 0);
+    last.b = b;
+    last.bound = cell.w;
+    last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
+  }
+}
+
 /* How far the ray may safely step from t: the grid's lower bound, or, in a
  * brick whose bound is positive (no surface anywhere in it), to the brick's
  * far side, whichever is further. Returns < 0 where the grid knows nothing
@@ -113,12 +125,7 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
   }
   ivec3 v = ivec3(q);
   ivec3 b = v >> 3;
-  if (any(notEqual(b, last.b))) {
-    vec4 cell = texelFetch(sdf_index, b, 0);
-    last.b = b;
-    last.bound = cell.w;
-    last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
-  }
+  ft_sdf_visit(b, last);
   float g;
   if (last.origin.x < 0) {
     if (last.bound <= 0.0) {
@@ -204,13 +211,7 @@ float ft_sdf_value_at(FtSdfRay r, float t, inout FtSdfBrick last, out bool known
   if (!ft_sdf_in_box(q)) {
     return 0.0;
   }
-  ivec3 b = ivec3(q) >> 3;
-  if (any(notEqual(b, last.b))) {
-    vec4 cell = texelFetch(sdf_index, b, 0);
-    last.b = b;
-    last.bound = cell.w;
-    last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
-  }
+  ft_sdf_visit(ivec3(q) >> 3, last);
   if (last.origin.x < 0) {
     return 0.0;
   }
