@@ -322,7 +322,12 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
       }
       t_prev = t;
       v_prev = v;
-      t += max(g, v / last.bound);
+      /* value / slope bound is safe within this brick's field alone: it
+       * ends at the brick's far side, where the next brick's field may
+       * fall faster or the brick may not be stored (a brick whose values
+       * all sit at the band has a slope bound near 0, and its step would
+       * otherwise leap the rest of the grid). */
+      t += max(g, min(v / last.bound, ft_sdf_cell_exit(r, q, vec3(last.b * 8), 8.0) + 0.01 * P.sdf_origin.w));
       continue;
     }
 #endif
