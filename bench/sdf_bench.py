@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds",
+FIELDS = ("view", "region", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds",
           "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
@@ -86,6 +86,9 @@ def main(argv=None):
                          "Bounds when bounded, else the Camera View up to --pillars-limit); ITERATIONS sets "
                          "the formula's 'iterations' parameter")
     ap.add_argument("--pillars-limit", type=float, default=200.0, help="camera region distance limit")
+    ap.add_argument("--region", choices=("auto", "camera", "visible"), default="auto",
+                    help="auto: the Mandelbulb's and bounded formulas' Bounds, else the Camera View; camera: "
+                         "the Camera View for every view; visible: the Camera View with Visible Surface Only")
     ap.add_argument("--rounds", nargs="+", default=None,
                     help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
                          "as 16,16,32,64 (Compact Rays, engine/rounds.py; default: off, as a new scene); "
@@ -177,7 +180,8 @@ def main(argv=None):
                             none = _pair(first, last)
                             if sdf["sdf"] != "on":
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
-                            case = dict(view=view, rules=preset or "seed view", de_iterations=iterations,
+                            case = dict(view=view, region=region_name(s), rules=preset or "seed view",
+                                        de_iterations=iterations,
                                         levels=levels, handover_voxels=handover,
                                         voxels_per_footprint=s.sdf_voxels_per_footprint if s.sdf_surface else 0,
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
@@ -219,23 +223,34 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-9s it %2s  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-7s %-9s it %2s  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
-              "bake %.1fs %s  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
-                  row["view"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
+              "bake %.1fs %s %d bricks  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
+                  row["view"], row["region"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
                   row["voxels_per_footprint"],
                   row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
                   row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], 100 * row["none_flips"],
                   100 * row["none_within"], 100 * row["sdf_flips"], 100 * row["sdf_within"], row["bake_s"],
-                  row["bake_backend"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
+                  row["bake_backend"], row["active_bricks"], row["vdb_bytes"] / 1e6, row["gpu_bytes"] / 1e6, 100 * row["memory_share"]),
               flush=True)
+
+    def region_name(s):
+        return "visible" if s.sdf_region == 'CAMERA' and s.sdf_visible_only else s.sdf_region.lower()
+
+    def set_region(s, bounded):
+        """The Region for a view: Bounds where bounded, unless --region asks
+        for the Camera View (over the current frame alone)."""
+        s.sdf_region = 'BOUNDS' if bounded and args.region == "auto" else 'CAMERA'
+        s.sdf_visible_only = args.region == "visible"
+        s.sdf_distance_limit = args.pillars_limit
+        scene.frame_start = scene.frame_end = scene.frame_current
 
     for it in args.iterations:
         bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
         scene.fractal_tracer.mandelbulb_iterations = it
-        scene.fractal_tracer.sdf_region = 'BOUNDS'
+        set_region(scene.fractal_tracer, True)
         run_case("mandelbulb/default", it)
     views = args.pillars_views if args.pillars_views is not None else args.views
     if views is None:
@@ -243,9 +258,7 @@ def main(argv=None):
     for view in views:
         bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer
-        s.sdf_region = 'CAMERA'
-        s.sdf_distance_limit = args.pillars_limit
-        scene.frame_start = scene.frame_end = scene.frame_current
+        set_region(s, False)
         run_case(view, s.pillars_iterations)
 
     for item in args.formula_views:
@@ -258,9 +271,7 @@ def main(argv=None):
                 ap.error("%s has no 'iterations' parameter" % view)
             setattr(s, prop, int(count))
         formula = ft.fractals.registry().of(s)
-        s.sdf_region = 'BOUNDS' if formula.bound(formula.values(s)) is not None else 'CAMERA'
-        s.sdf_distance_limit = args.pillars_limit
-        scene.frame_start = scene.frame_end = scene.frame_current
+        set_region(s, formula.bound(formula.values(s)) is not None)
         run_case(view, getattr(s, prop) if prop else None)
 
     measure.write_csv(args.csv, rows, FIELDS)

@@ -313,6 +313,12 @@ class FractalTracerSceneSettings:
     sdf_distance_limit: FloatProperty(
         name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
         description="How far from the camera the Camera View region reaches")
+    sdf_visible_only: BoolProperty(
+        name="Visible Surface Only", default=False, options=set(),
+        description="Camera View: bake only the bricks near the surface that the camera's rays reach over the "
+                    "frame range (a ray every 4 pixels at sampled frames), not the back of the fractal or what "
+                    "lies behind it. Fewer bricks, a faster bake and finer voxels for the same memory; a ray "
+                    "that reaches a brick left out asks the DE there (slower, never wrong)")
 
     cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT')
     cache_history: IntProperty(

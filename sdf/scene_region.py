@@ -18,18 +18,89 @@ LEVELS_RANGE = (4, 10)
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64
+# Bricks of margin around the box of what Visible Surface Only's rays reach.
+VISIBLE_MARGIN = 3
 
 
-def region_for_scene(scene):
+def region_for_scene(scene, evaluate=None):
+    """The Region the scene's SDF settings ask for. evaluate(points) -> (DE,
+    inside): the bake's own evaluator, for Visible Surface Only's rays
+    (default: the CPU's float64 DE, with fewer rays)."""
     s = scene.fractal_tracer
     lo, hi, contains_fractal, seen = _box(scene, s)
+    visible = None
+    if s.sdf_region == 'CAMERA' and s.sdf_visible_only:
+        visible = _VisibleRays(scene, evaluate)
+        # The box around what the rays reached, not the frusta's: the same
+        # levels then give finer voxels.
+        lo = np.maximum(lo, visible.ends.min(0))
+        hi = np.maximum(np.minimum(hi, visible.ends.max(0)), lo + 1e-6)
     levels, note = s.sdf_levels, None
     if s.sdf_levels_from_camera:
+        # Estimated over the frusta: the bricks the rays reach are known
+        # only once the level is (a finer level's bricks are fewer of them).
         levels, why = camera_levels(scene, lo, hi, seen)
         note = "%d levels: %s" % (levels, why)
-    region = Region.from_box(lo, hi, levels=levels, contains_fractal=contains_fractal, seen=seen)
+    if visible is None:
+        region = Region.from_box(lo, hi, levels=levels, contains_fractal=contains_fractal, seen=seen)
+    else:
+        # A margin of VISIBLE_MARGIN bricks around the reached points: the
+        # shell in front of them and the bricks a sampled ray's neighbours reach.
+        voxel = float(np.max(hi - lo)) / 2 ** levels
+        lo = lo - VISIBLE_MARGIN * BRICK * voxel
+        reached = visible.reached(lo, voxel, s.sdf_band)
+        frusta = seen
+        seen = reached.seen if frusta is None else (lambda c, r: frusta(c, r) & reached.seen(c, r))
+        region = Region.from_box(lo, hi + VISIBLE_MARGIN * BRICK * voxel, voxel=voxel,
+                                 contains_fractal=contains_fractal, seen=seen)
+        line = "visible surface: %d rays over %d frames, %d bricks reached" % (
+            len(visible.dirs), visible.frames, len(reached.keys))
+        note = line if note is None else note + "; " + line
     region.note = note
     return region
+
+
+# How near the surface, in voxels, a point of a Visible Surface Only ray
+# marks its brick reached: the bake fills bricks whose centre's DE is within
+# the band + its reach (up to about 4 half diagonals of a brick, 28 voxels).
+_REACHED_VOXELS = 4 * HALF_DIAGONAL * BRICK
+
+
+class _VisibleRays:
+    """Visible Surface Only's rays (sdf/visibility.py) of the scene camera
+    over the frame range, marched once for the box they reach (where they
+    end) and again, once the voxel is known, for the bricks they cross."""
+
+    def __init__(self, scene, evaluate=None):
+        from . import visibility
+        self.visibility = visibility
+        s = scene.fractal_tracer
+        cam = scene.camera
+        if cam is None or cam.type != 'CAMERA' or cam.data.type != 'PERSP':
+            raise ValueError("Visible Surface Only needs a perspective scene camera (an orthographic one's rays "
+                             "do not meet at an eye): turn it off to bake the whole Camera View")
+        de_inside = fractals.cpu_de_inside(s)
+        if de_inside is None:
+            raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+        formula = fractals.registry().of(s)
+        self.bound = formula.bound(formula.values(s))
+        self.evaluate = evaluate or de_inside
+        self.limit = s.sdf_distance_limit
+        self.angle = pixel_angle(scene)
+        max_rays = visibility.MAX_RAYS if evaluate is not None else visibility.MAX_RAYS_CPU
+        self.eyes, self.dirs, self.frames = visibility.camera_rays(scene, sampled_frames(scene), max_rays)
+        self.ends, _ = visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound)
+        if not len(self.ends):
+            raise ValueError("Visible Surface Only: no ray of the camera reaches the fractal within the Distance "
+                             "Limit over the frame range: nothing to bake")
+
+    def reached(self, lo, voxel, band):
+        """visibility.Reached on the bake's bricks (from lo, voxel)."""
+        cell = BRICK * voxel
+        near = (_REACHED_VOXELS + band) * voxel
+        _ends, keys = self.visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound,
+                                            record=(lo, cell, near))
+        return self.visibility.Reached(keys, lo, cell, len(self.dirs), self.frames)
 
 
 def _box(scene, s):

@@ -229,8 +229,6 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
             # resolve it against the process's working folder.
             raise ValueError("SDF File %s is relative to the .blend file, which is not saved yet: save the .blend "
                              "first or choose an absolute SDF File" % s.sdf_filepath)
-        region = scene_region.region_for_scene(scene)
-        self._levels_note = region.note
         path = bpy.path.abspath(s.sdf_filepath)
         if not path:
             raise ValueError("set an SDF file path")
@@ -242,6 +240,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         if self.backend == 'GPU' and not gpu_bake.gpu_available():
             raise ValueError("no GPU context here (background mode): bake on the CPU")
         evaluate_points = gpu_bake.gpu_point_evaluator(s) if use_gpu else None
+        region = scene_region.region_for_scene(scene, evaluate_points)
+        self._levels_note = region.note
         self._path = path
         self._meta = grid.fractal_meta(s)
         self._steps = bake.bake_steps(de, region, s.sdf_band, evaluate_points=evaluate_points,

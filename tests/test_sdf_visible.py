@@ -1,0 +1,165 @@
+"""Visible Surface Only (the Camera View bakes the bricks the camera's rays
+reach, not the whole shell): against a float64 trace of every pixel of the
+camera, the bake keeps the bricks its hits lie in and leaves most of the
+rest out, and the frame it gives is the DE's."""
+
+import importlib
+import json
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+import cpu_reference as ref
+from conftest import FT, ROOT, needs_openvdb
+from helpers import apply_preset, pixel_footprint, render_passes
+
+W, H = 64, 36
+
+
+def _seed_view():
+    with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
+        return next(x for x in json.load(f)["views"]["mandelbulb"] if x["name"] == "default")
+
+
+def _camera_view(scene, tmp_path, visible, levels=6):
+    """The Mandelbulb's seed view (4 iterations, the float64 DE's) at W x H,
+    its Camera View out to 40 baked at `levels`; the bake read back."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = W, H
+    scene.view_layers[0].use_pass_z = True
+    scene.frame_start = scene.frame_end = scene.frame_current
+    s = scene.fractal_tracer
+    assert s.mandelbulb_iterations == 4
+    s.shading = 'SEED'
+    s.sdf_region = 'CAMERA'
+    s.sdf_distance_limit = 40.0
+    s.sdf_visible_only = visible
+    s.sdf_levels = levels
+    s.sdf_band = 3.0
+    s.sdf_filepath = str(tmp_path / ("visible.vdb" if visible else "camera.vdb"))
+    assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
+    return FT.sdf.vdb_io.read(s.sdf_filepath)[0]
+
+
+def _float64_hits():
+    """World points where the converged float64 trace of each pixel hits
+    (the seed's camera is the gallery's), and the hit mask (H, W)."""
+    v = _seed_view()
+    o, d, _front = ref.seed_rays(v["eye"], v["front"], W, H)
+    t, hit, steps = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
+    hit &= steps <= 5000
+    return (o + d * t[:, None])[hit], hit.reshape(H, W)
+
+
+def _bricks_of(result, points):
+    r = result.region
+    cells = np.floor((points - r.lo) / (8 * r.voxel)).astype(int)
+    inside = np.all((cells >= 0) & (cells < np.array(r.bricks)), axis=1)
+    return [tuple(c) for c in cells[inside]], inside
+
+
+@needs_openvdb
+def test_visible_surface_only_keeps_the_bricks_the_camera_hits(scene, tmp_path):
+    """Every converged hit of the camera's pixels lies in the baked box and
+    in a stored brick (the bake's rays sample every 4th pixel: the margin
+    covers the rest), while the bake stores far fewer bricks than the
+    whole Camera View's shell at the same voxel: the back of the Mandelbulb
+    and the inside of its folds are left out."""
+    visible = _camera_view(scene, tmp_path, True)
+    points, _hit = _float64_hits()
+    assert len(points) > 200
+    keys, inside = _bricks_of(visible, points)
+    assert inside.mean() >= 0.99, "%.1f%% of the hits inside the baked box" % (100 * inside.mean())
+    stored = np.mean([k in visible.bricks for k in keys])
+    assert stored >= 0.99, "%.1f%% of the hits in stored bricks" % (100 * stored)
+    # The whole shell at the same voxel: the Object Bounds of an Empty
+    # around the visible bake's box, 128 of its voxels a side (7 levels),
+    # counted over the visible bake's box.
+    r = visible.region
+    empty = bpy.data.objects.new("visible_box", None)
+    scene.collection.objects.link(empty)
+    s = scene.fractal_tracer
+    try:
+        empty.location = tuple((r.lo + r.hi) / 2)
+        empty.empty_display_size = 1.0
+        empty.scale = (64 * r.voxel,) * 3
+        bpy.context.view_layer.update()
+        s.sdf_region, s.sdf_object, s.sdf_levels = 'OBJECT', empty, 7
+        s.sdf_filepath = str(tmp_path / "whole.vdb")
+        assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
+        whole = FT.sdf.vdb_io.read(s.sdf_filepath)[0]
+    finally:
+        bpy.data.objects.remove(empty)
+    w = whole.region
+    assert w.voxel == pytest.approx(r.voxel, rel=1e-6)
+    assert np.all(w.lo <= r.lo) and np.all(w.hi >= r.hi)
+    centres = w.lo + (np.array(sorted(whole.bricks)) + 0.5) * 8 * w.voxel
+    in_box = np.all((centres >= r.lo) & (centres <= r.hi), axis=1).sum()
+    # Measured: 379 of 958 bricks (0.40); 99.9 % of the hits in stored bricks.
+    assert len(visible.bricks) <= 0.6 * in_box, (len(visible.bricks), int(in_box))
+
+
+def _render(scene, name, acceleration, surface=False, vpf=1.0):
+    s = scene.fractal_tracer
+    s.acceleration = acceleration
+    s.sdf_surface = surface
+    s.sdf_voxels_per_footprint = vpf
+    return render_passes(scene, name)["Depth"][..., 0]
+
+
+@needs_openvdb
+def test_visible_surface_only_renders_as_the_de_does(scene, tmp_path):
+    """Final's rules. Handing over to the DE, the culled grid gives the
+    DE's own frame (a ray that reaches a brick left out asks the DE); as
+    the surface it keeps the hit/miss and the depth of the converged float64
+    trace as the whole shell's grid does (tests/test_sdf_surface.py)."""
+    result = _camera_view(scene, tmp_path, True)
+    apply_preset("Final")
+    none = _render(scene, "none", 'NONE')
+    handover = _render(scene, "handover", 'SDF')
+    grid = _render(scene, "grid", 'SDF', True, 0.5)
+    fp = pixel_footprint(scene)
+    hit_none, hit_handover = none < 1e9, handover < 1e9
+    assert (hit_none != hit_handover).mean() <= 0.002
+    both = hit_none & hit_handover
+    assert (np.abs(handover - none)[both] <= none[both] * fp).mean() >= 0.995
+    _points, hit_ref = _float64_hits()
+    v = _seed_view()
+    o, d, front = ref.seed_rays(v["eye"], v["front"], W, H)
+    t, _h, _s = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
+    depth_ref = (t * (d @ front)).reshape(H, W)
+    hit = grid < 1e9
+    # Measured 0.65 % flips, median 0.44 voxels (the whole shell's grid at level 6: 0.78 %, 0.41).
+    assert (hit != hit_ref).mean() <= 0.012, "%.2f%% flips" % (100 * (hit != hit_ref).mean())
+    err = np.abs(grid - depth_ref)[hit & hit_ref]
+    assert np.median(err) <= 0.6 * result.region.voxel
+
+
+def _region(scene):
+    return importlib.import_module(FT.__name__ + ".sdf.scene_region").region_for_scene(scene)
+
+
+def test_visible_surface_only_refuses_an_orthographic_camera_and_an_empty_view(scene):
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    scene.frame_start = scene.frame_end = scene.frame_current
+    s = scene.fractal_tracer
+    s.sdf_region = 'CAMERA'
+    s.sdf_visible_only = True
+    cam = scene.camera
+    rotation = tuple(cam.rotation_euler)
+    try:
+        cam.data.type = 'ORTHO'
+        with pytest.raises(ValueError, match="Visible Surface Only needs a perspective"):
+            _region(scene)
+        cam.data.type = 'PERSP'
+        # Turned away from the Mandelbulb: no ray reaches it.
+        cam.rotation_euler = (rotation[0] + np.pi, rotation[1], rotation[2])
+        with pytest.raises(ValueError, match="no ray of the camera reaches the fractal"):
+            _region(scene)
+    finally:
+        cam.data.type = 'PERSP'
+        cam.rotation_euler = rotation
+        s.sdf_visible_only = False
