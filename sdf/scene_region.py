@@ -31,10 +31,14 @@ def region_for_scene(scene, evaluate=None):
     visible = None
     if s.sdf_region == 'CAMERA' and s.sdf_visible_only:
         visible = _VisibleRays(scene, evaluate)
-        # The box around what the rays reached, not the frusta's: the same
-        # levels then give finer voxels.
-        lo = np.maximum(lo, visible.ends.min(0))
-        hi = np.maximum(np.minimum(hi, visible.ends.max(0)), lo + 1e-6)
+        # The box around where the rays start and what they reached, not the
+        # frusta's: the same levels then give finer voxels. The starts are
+        # in it because a ray takes the grid only from inside its box
+        # (outside a box that does not hold the fractal the DE takes it from
+        # the start, shaders/sdf_lib.glsl).
+        reach = np.concatenate([visible.ends, visible.starts()])
+        lo = np.maximum(lo, reach.min(0))
+        hi = np.maximum(np.minimum(hi, reach.max(0)), lo + 1e-6)
     levels, note = s.sdf_levels, None
     if s.sdf_levels_from_camera:
         # Estimated over the frusta: the bricks the rays reach are known
@@ -93,6 +97,18 @@ class _VisibleRays:
         if not len(self.ends):
             raise ValueError("Visible Surface Only: no ray of the camera reaches the fractal within the Distance "
                              "Limit over the frame range: nothing to bake")
+
+    def starts(self):
+        """Where the rays start: the eyes, or where a ray enters the
+        fractal's bounding ball (the tracer cuts it there, shaders/trace_lib.glsl
+        ft_trace_ray); rays that miss the ball are left out."""
+        if self.bound is None:
+            return np.unique(self.eyes, axis=0)
+        b = np.einsum("ij,ij->i", self.eyes, self.dirs)
+        h2 = self.bound ** 2 - (np.einsum("ij,ij->i", self.eyes, self.eyes) - b * b)
+        meets = h2 >= 0.0
+        t0 = np.maximum(-b[meets] - np.sqrt(h2[meets]), 0.0)
+        return self.eyes[meets] + self.dirs[meets] * t0[:, None]
 
     def reached(self, lo, voxel, band):
         """visibility.Reached on the bake's bricks (from lo, voxel)."""
