@@ -55,6 +55,12 @@ class BakeResult:
     def background(self):
         return self.band * self.region.voxel
 
+    def release(self):
+        """Drop the per-brick arrays (once written: the scalars and the
+        region stay for a report)."""
+        self.bricks, self.surface, self.distance, self.de_values, self.brick_lipschitz = {}, None, None, None, None
+        self.coarse = np.zeros((0, 0, 0), dtype=np.float32)
+
 
 # Shares of a bake's progress bar: the bricks, the sub-voxel test (about ten
 # times as many points) and the distance transform.
@@ -125,17 +131,22 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
             lipschitz = max(lipschitz, float(slope.max()))
             for b, v, s, r in zip(part, vals, slope, raw):
                 key = tuple(int(x) for x in b)
-                bricks[key] = np.clip(v, -band * h, band * h).astype(np.float32)
-                de_values[key] = r
                 slopes[key] = float(s)
+                v = np.clip(v, -band * h, band * h).astype(np.float32)
+                # Bricks whose narrow band is empty are not stored: dropped
+                # here, not after the fill (at level 9 more than half the
+                # bricks filled; kept until the end they cost 200 MB there).
+                if np.abs(v).min() < band * h:
+                    bricks[key] = v
+                    # A copy, not a view of the chunk: a view would keep the
+                    # whole chunk's array alive for one brick kept of it.
+                    de_values[key] = r.copy()
             yield _FILL_SHARE * min(1.0, (before + start + len(part)) / total)
         filled |= todo
         if lipschitz * LIPSCHITZ_SAFETY <= reach:
             break
         reach = lipschitz * LIPSCHITZ_SAFETY
     lipschitz *= LIPSCHITZ_SAFETY
-    # Bricks whose narrow band turned out empty need not be stored.
-    bricks = {k: v for k, v in bricks.items() if np.abs(v).min() < band * h}
     # Coarse lower bounds: the distance from any point of a brick to the surface.
     coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
     if lipschitz * HALF_DIAGONAL < band and lipschitz <= reach:
@@ -153,7 +164,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
-    result.de_values = {k: de_values[k] for k in bricks}
+    result.de_values = de_values
     result.brick_lipschitz = local_lipschitz(bricks, slopes, h, band)
     result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
                                         _FILL_SHARE, _REFINE_SHARE)

@@ -109,7 +109,10 @@ def squared_box_distance_steps(occ, window=WINDOW):
     3 (2 window + 1)^2. Separable: the squared distance is a sum over the
     axes."""
     big = 3 * (2 * window + 1) ** 2
-    sq = np.where(occ, 0, big).astype(np.int16)  # big + the largest weight < 2^15
+    # big + the largest weight < 2^15. Filled in place: np.where would make
+    # an int64 array of the slab first (600 MB at level 10).
+    sq = np.full(occ.shape, big, dtype=np.int16)
+    sq[occ] = 0
     for i, axis in enumerate((2, 1, 0)):
         sq = _min_plus_pass(sq, axis, window, big)
         yield (i + 1) / 3

@@ -88,28 +88,35 @@ def refine_cells(centres, size, lipschitz, evaluate, levels=LEVELS):
     return holds
 
 
-def refine_steps(result, evaluate, chunk=65536):
+def refine_steps(result, evaluate, chunk=8192, group=4096):
     """Sub-voxel test of a bake's stored bricks: a generator yielding the
     fraction done and returning {brick key: (8, 8, 8) bool [z][y][x]}, True
-    where the voxel may hold surface."""
+    where the voxel may hold surface. A `group` of bricks at a time: one
+    index array over every open voxel of a level-10 bake was about 1 GB
+    (the cells tested, and so the result, are the same for any group). At
+    most `chunk` voxels go to refine_cells at once: its second halving
+    tests up to 64 points a voxel, and at 65536 voxels that step alone took
+    about 500 MB."""
     r = result.region
     h = r.voxel
     keys = sorted(result.bricks)
-    if not keys:
-        return {}
-    values = np.stack([result.bricks[k] for k in keys])  # [brick][z][y][x]
+    out = {}
     # The lipschitz near each brick where the bake measured it, else the bake's.
     local = result.brick_lipschitz or {}
-    lip = np.array([local.get(key, result.lipschitz) for key in keys])
-    # A hit at the centre, or inside the set (stored as -band): surface.
-    surface = values <= HIT_VOXELS * h
-    k, z, y, x = np.nonzero(centre_rule(values, lip[:, None, None, None], h) & ~surface)
-    corners = np.array(keys, dtype=np.float64) * BRICK
     yield 0.0
-    for start in range(0, len(k), chunk):
-        part = slice(start, start + chunk)
-        centres = r.lo + (corners[k[part]] + np.stack([x[part], y[part], z[part]], 1) + 0.5) * h
-        holds = refine_cells(centres, h, lip[k[part]], evaluate)
-        surface[k[part][holds], z[part][holds], y[part][holds], x[part][holds]] = True
-        yield min(1.0, (start + chunk) / len(k))
-    return {key: surface[i] for i, key in enumerate(keys)}
+    for first in range(0, len(keys), group):
+        part = keys[first:first + group]
+        values = np.stack([result.bricks[k] for k in part])  # [brick][z][y][x]
+        lip = np.array([local.get(key, result.lipschitz) for key in part])
+        # A hit at the centre, or inside the set (stored as -band): surface.
+        surface = values <= HIT_VOXELS * h
+        k, z, y, x = np.nonzero(centre_rule(values, lip[:, None, None, None], h) & ~surface)
+        corners = np.array(part, dtype=np.float64) * BRICK
+        for start in range(0, len(k), chunk):
+            cut = slice(start, start + chunk)
+            centres = r.lo + (corners[k[cut]] + np.stack([x[cut], y[cut], z[cut]], 1) + 0.5) * h
+            holds = refine_cells(centres, h, lip[k[cut]], evaluate)
+            surface[k[cut][holds], z[cut][holds], y[cut][holds], x[cut][holds]] = True
+        out.update((key, surface[i]) for i, key in enumerate(part))
+        yield min(1.0, (first + len(part)) / len(keys))
+    return out

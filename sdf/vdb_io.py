@@ -54,10 +54,14 @@ def _transform(vdb, region):
     return vdb.createLinearTransform(m)
 
 
-def _copy_bricks(grid, bricks, **kwargs):
+def _copy_bricks(grid, bricks, convert=None, **kwargs):
     """Each (8, 8, 8) [z][y][x] array of {brick key: array} into the grid at
-    its brick (OpenVDB arrays are [x][y][z])."""
+    its brick (OpenVDB arrays are [x][y][z]), through convert(array) if
+    given: a brick at a time, never a converted copy of them all (at level
+    10 the distance codes as floats would be 430 MB)."""
     for (bx, by, bz), v in bricks.items():
+        if convert is not None:
+            v = convert(v)
         grid.copyFromArray(np.ascontiguousarray(v.transpose(2, 1, 0)), ijk=(bx * BRICK, by * BRICK, bz * BRICK),
                            **kwargs)
 
@@ -138,8 +142,8 @@ def write(path, result, fractal_meta, overwrite=False):
     if result.distance is not None:
         from . import distance
         d = vdb.FloatGrid(background=float(distance.CAP_VOXELS))
-        _copy_bricks(d, {k: c.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL)
-                         for k, c in result.distance.items()}, tolerance=0.0)
+        _copy_bricks(d, result.distance, lambda c: c.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL),
+                     tolerance=0.0)
         d.saveFloatAsHalf = True
         d.name = "sdf_distance"
         d.transform = _transform(vdb, region)

@@ -654,3 +654,21 @@ def test_distances_in_slabs_equal_the_whole_region_transform(scene, tmp_path, ft
     expected = np.where(result.coarse > 0.0, np.maximum(
         result.coarse, np.maximum(per_brick - distance.HALF_DIAGONAL, 0.0) * result.region.voxel), 0.0)
     np.testing.assert_allclose(bounds, expected, rtol=1e-6)
+
+
+@needs_openvdb
+def test_sub_voxel_test_in_groups_of_bricks_equals_one_pass(scene, tmp_path, ft):
+    """The sub-voxel test takes a group of bricks at a time (one index
+    array over every open voxel of a level-10 bake was about 1 GB): any
+    group size tests the same cells and keeps the same voxels."""
+    refine = _sdf_module(ft, "refine")
+    path = _bake(scene, tmp_path)
+    result, _meta = ft.sdf.vdb_io.read(path)
+    de = ft.fractals.cpu_de_inside(scene.fractal_tracer)
+    whole = ft.sdf.region.run(refine.refine_steps(result, de, group=10 ** 9))
+    grouped = ft.sdf.region.run(refine.refine_steps(result, de, chunk=1000, group=3))
+    assert set(whole) == set(grouped) == set(result.bricks)
+    for key in whole:
+        np.testing.assert_array_equal(grouped[key], whole[key])
+    kept = sum(int(v.sum()) for v in whole.values())
+    assert 0 < kept < 512 * len(whole)

@@ -64,9 +64,9 @@ def _bricks_of(result, points):
 def test_visible_surface_only_keeps_the_bricks_the_camera_hits(scene, tmp_path):
     """Every converged hit of the camera's pixels lies in the baked box and
     in a stored brick (the bake's rays sample every 4th pixel: the margin
-    covers the rest), while the bake stores far fewer bricks than the
-    whole Camera View's shell at the same voxel: the back of the Mandelbulb
-    and the inside of its folds are left out."""
+    covers the rest), while the bake stores fewer bricks than a bake of
+    the whole box at the same voxel: the back of the Mandelbulb and the
+    inside of its folds are left out."""
     visible = _camera_view(scene, tmp_path, True)
     points, _hit = _float64_hits()
     assert len(points) > 200
@@ -74,31 +74,23 @@ def test_visible_surface_only_keeps_the_bricks_the_camera_hits(scene, tmp_path):
     assert inside.mean() >= 0.99, "%.1f%% of the hits inside the baked box" % (100 * inside.mean())
     stored = np.mean([k in visible.bricks for k in keys])
     assert stored >= 0.99, "%.1f%% of the hits in stored bricks" % (100 * stored)
-    # The whole shell at the same voxel: the Object Bounds of an Empty
-    # around the visible bake's box, 128 of its voxels a side (7 levels),
-    # counted over the visible bake's box.
+    # What a bake of the whole box at the same voxel stores, from the
+    # float64 DE: the bricks near the surface with a voxel centre whose DE
+    # is under the band (the bake's own rule; bricks all inside or all
+    # further out have an empty band).
     r = visible.region
-    empty = bpy.data.objects.new("visible_box", None)
-    scene.collection.objects.link(empty)
-    s = scene.fractal_tracer
-    try:
-        empty.location = tuple((r.lo + r.hi) / 2)
-        empty.empty_display_size = 1.0
-        empty.scale = (64 * r.voxel,) * 3
-        bpy.context.view_layer.update()
-        s.sdf_region, s.sdf_object, s.sdf_levels = 'OBJECT', empty, 7
-        s.sdf_filepath = str(tmp_path / "whole.vdb")
-        assert bpy.ops.fractal_tracer.bake_sdf(overwrite=True) == {'FINISHED'}
-        whole = FT.sdf.vdb_io.read(s.sdf_filepath)[0]
-    finally:
-        bpy.data.objects.remove(empty)
-    w = whole.region
-    assert w.voxel == pytest.approx(r.voxel, rel=1e-6)
-    assert np.all(w.lo <= r.lo) and np.all(w.hi >= r.hi)
-    centres = w.lo + (np.array(sorted(whole.bricks)) + 0.5) * 8 * w.voxel
-    in_box = np.all((centres >= r.lo) & (centres <= r.hi), axis=1).sum()
-    # Measured: 379 of 958 bricks (0.40); 99.9 % of the hits in stored bricks.
-    assert len(visible.bricks) <= 0.6 * in_box, (len(visible.bricks), int(in_box))
+    h, band = r.voxel, visible.band
+    bx, by, bz = r.bricks
+    idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
+    near = idx[np.abs(ref.mandelbulb_de(r.lo + (idx + 0.5) * 8 * h)) <= 4 * 8 * h]
+    k = (np.arange(8) + 0.5) * h
+    offsets = np.stack(np.meshgrid(k, k, k, indexing="ij"), -1).reshape(-1, 3)
+    d = ref.mandelbulb_de((r.lo + near[:, None, :] * 8 * h + offsets[None]).reshape(-1, 3)).reshape(len(near), -1)
+    whole = int(((d > 0) & (d < band * h)).any(axis=1).sum())
+    # Measured: 344 of the 486 bricks the whole box would store (0.71: the
+    # seed view sees most of the Mandelbulb; the pillars keep 0.44,
+    # docs/engineering.md).
+    assert len(visible.bricks) <= 0.8 * whole, (len(visible.bricks), whole)
 
 
 def _render(scene, name, acceleration, surface=False, vpf=1.0):

@@ -250,17 +250,23 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
     def _finish(self, context, result):
         from ..sdf import bake, distance, vdb_io
         nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
+        dense = bake.dense_bytes(result.region)
+        info = "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
+            len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
+            self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
+        narrow = None if distance.gaps_hold(result) else (
+            "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f): the tracer cannot "
+            "cross the bricks left out; bake with a band over %.2f voxels"
+            % (result.band, result.lipschitz, distance.narrowest_band(result)))
+        # The tracer reads the file back: the bake's own arrays go first, or
+        # a level-10 bake would be in memory twice (about 1.5 GB each).
+        result.release()
         from ..engine import core
         core.sync_bakes(bpy.data.scenes, reload=[self._path])
         _sdf_volume_object(context, self._path, self.iso_mesh)
-        dense = bake.dense_bytes(result.region)
-        self.report({'INFO'}, "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
-            len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
-            self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else ""))
-        if not distance.gaps_hold(result):
-            self.report({'WARNING'}, "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz "
-                        "%.2f): the tracer cannot cross the bricks left out; bake with a band over %.2f voxels"
-                        % (result.band, result.lipschitz, distance.narrowest_band(result)))
+        self.report({'INFO'}, info)
+        if narrow:
+            self.report({'WARNING'}, narrow)
 
     def execute(self, context):
         wm = context.window_manager

@@ -56,7 +56,10 @@ def rss_mb():
 
 
 def phases(bpy, ft, scene, cpu):
-    """The bake's generator step by step, sampling memory at every yield."""
+    """The bake's generator step by step, memory sampled every 0.1 s by a
+    thread and put down to the phase the last yield was in (sampling at the
+    yields alone missed the peaks inside a step: 1083 against 1572 MB at
+    level 9)."""
     s = scene.fractal_tracer
     de = ft.fractals.cpu_de_inside(s)
     import importlib
@@ -66,15 +69,27 @@ def phases(bpy, ft, scene, cpu):
         evaluate = None if cpu else importlib.import_module(ft.__name__ + ".engine.gpu_bake").gpu_point_evaluator(s)
         steps = importlib.import_module(ft.__name__ + ".sdf.bake").bake_steps(de, region, s.sdf_band, evaluate_points=evaluate,
                                                                             backend="CPU" if cpu else "GPU")
+        import threading
         top = {}
+        now = ["start"]
+        running = [True]
+
+        def sample():
+            while running[0]:
+                top[now[0]] = max(top.get(now[0], 0.0), rss_mb())
+                time.sleep(0.1)
+
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
         t0 = time.perf_counter()
         try:
             while True:
                 f = next(steps)
-                phase = "fill" if f < 0.2 else "sub-voxel test" if f < 0.7 else "distances"
-                top[phase] = max(top.get(phase, 0.0), rss_mb())
+                now[0] = "fill" if f < 0.2 else "sub-voxel test" if f < 0.7 else "distances"
         except StopIteration as done:
             result = done.value
+        running[0] = False
+        sampler.join()
         print("bake %.1f s; resident memory at most, by phase: %s; after: %.0f MB" % (
             time.perf_counter() - t0, ", ".join("%s %.0f MB" % kv for kv in top.items()), rss_mb()), flush=True)
         return result
