@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from .. import fractals
+from . import visibility
 from .region import BRICK, HALF_DIAGONAL, Region
 
 # GPU bytes a stored brick costs the tracer (sdf/grid.py): 8^3 distance
@@ -76,8 +77,6 @@ class _VisibleRays:
     end) and again, once the voxel is known, for the bricks they cross."""
 
     def __init__(self, scene, evaluate=None):
-        from . import visibility
-        self.visibility = visibility
         s = scene.fractal_tracer
         cam = scene.camera
         if cam is None or cam.type != 'CAMERA' or cam.data.type != 'PERSP':
@@ -114,9 +113,9 @@ class _VisibleRays:
         """visibility.Reached on the bake's bricks (from lo, voxel)."""
         cell = BRICK * voxel
         near = (_REACHED_VOXELS + band) * voxel
-        _ends, keys = self.visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound,
-                                            record=(lo, cell, near))
-        return self.visibility.Reached(keys, lo, cell, len(self.dirs), self.frames)
+        _ends, keys = visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound,
+                                       record=(lo, cell, near))
+        return visibility.Reached(keys, lo, cell, len(self.dirs), self.frames)
 
 
 def _box(scene, s):

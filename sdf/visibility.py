@@ -1,17 +1,13 @@
 """What the camera's rays reach (the Camera View's *Visible Surface Only*):
 the sampled frames' rays marched with the bake's own DE, a ray every few
-pixels, and where each ended. A bake keeps the bricks near those points and
+pixels: where they end, for the box, and the bricks they cross near the
+surface on their way in. A bake keeps those bricks and their neighbours and
 leaves the rest of the shell out: the back of a Mandelbulb, the inside of
 its folds, the pillars behind the pillars. A brick left out is "surface may
 be here" to the tracer, so a ray that reaches one after all (between the
 sampled rays or frames, or past an edge it grazed) asks the DE there: a
 miss costs speed, never correctness, as with the frusta
-(sdf/scene_region.py frusta_test).
-
-What the grid as the surface needs grows with the screen, not with the
-surface: voxels of half a footprint over a Mandelbulb's front at 1280x720
-are about 150 000 bricks, where its whole shell at that level is several
-times more."""
+(sdf/scene_region.py frusta_test)."""
 
 import numpy as np
 
@@ -24,7 +20,11 @@ MAX_RAYS_CPU = 1 << 15
 # A ray every SPACING pixels each way: at Voxels per Footprint 1 a brick
 # spans 8 pixels where the camera comes nearest.
 SPACING = 4
+# Steps a ray marches at most (one that is still going then creeps along a
+# surface: it counts as ended there).
 MAX_STEPS = 256
+# A ray that leaves counts where it came within this many footprints of the
+# surface.
 GRAZE = 2.0
 
 
