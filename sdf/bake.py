@@ -100,6 +100,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     # `reach`, the bricks within the new reach are filled too, until it holds.
     reach = 1.5
     filled = np.zeros(len(idx), dtype=bool)
+    background32 = np.float32(band * h)
     bricks = {}
     de_values = {}
     slopes = {}
@@ -135,8 +136,11 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
                 v = np.clip(v, -band * h, band * h).astype(np.float32)
                 # Bricks whose narrow band is empty are not stored: dropped
                 # here, not after the fill (at level 9 more than half the
-                # bricks filled; kept until the end they cost 200 MB there).
-                if np.abs(v).min() < band * h:
+                # bricks filled). Against the band as stored, in float32:
+                # against the float64 band a brick all inside the set (all
+                # -band) passed or failed by how band x voxel rounded (one
+                # region stored 1048 bricks, one 0.004 % coarser 495).
+                if np.abs(v).min() < background32:
                     bricks[key] = v
                     # A copy, not a view of the chunk: a view would keep the
                     # whole chunk's array alive for one brick kept of it.

@@ -672,3 +672,19 @@ def test_sub_voxel_test_in_groups_of_bricks_equals_one_pass(scene, tmp_path, ft)
         np.testing.assert_array_equal(grouped[key], whole[key])
     kept = sum(int(v.sum()) for v in whole.values())
     assert 0 < kept < 512 * len(whole)
+
+
+@pytest.mark.parametrize("voxel", [0.03370271250605583, 0.033704])
+def test_no_stored_brick_has_an_empty_band(scene, ft, voxel):
+    """A brick is stored only if one of its values lies inside the band, as
+    stored (float32): compared with the float64 band, bricks all inside the
+    set (all -band) were stored or not by how band x voxel rounded (this
+    region: 1048 bricks at the first voxel, 495 at the second)."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    de = ft.fractals.cpu_de_inside(scene.fractal_tracer)
+    region = _sdf_module(ft, "region").Region((-2.402151584625244, -2.331251621246338, -1.6279199123382568),
+                                               voxel, (128, 128, 128), False)
+    result = _sdf_module(ft, "bake").bake(de, region, 3.0)
+    band = np.float32(3.0 * voxel)
+    assert 400 < len(result.bricks) < 600
+    assert all(np.abs(v).min() < band for v in result.bricks.values())
