@@ -148,6 +148,13 @@ def in_gpu_context(scene, fn):
     return _CoreProbe.result
 
 
+def seed_view(fractal, name):
+    """A view of the MSc report's scenes (data/seed-scenes.json)."""
+    import json
+    with open(os.path.join(session.ROOT, "data", "seed-scenes.json")) as f:
+        return next(x for x in json.load(f)["views"][fractal] if x["name"] == name)
+
+
 def pixel_footprint(scene):
     """One pixel's angle (radians per unit of distance) of the scene camera,
     from Blender's own camera data (perspective, vertical sensor fit as the

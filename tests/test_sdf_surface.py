@@ -5,23 +5,16 @@ trilinear interpolation of the stored values; where it does not, the image
 is the hand-over's, exactly."""
 
 import importlib
-import json
-import os
 
 import bpy
 import numpy as np
 import pytest
 
 import cpu_reference as ref
-from conftest import FT, ROOT, needs_openvdb
-from helpers import apply_preset, pixel_footprint, render_passes
+from conftest import FT, needs_openvdb
+from helpers import apply_preset, pixel_footprint, render_passes, seed_view
 
 W, H = 64, 36
-
-
-def _seed_view():
-    with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
-        return next(x for x in json.load(f)["views"]["mandelbulb"] if x["name"] == "default")
 
 
 def _bake(scene, tmp_path, levels=6):
@@ -48,7 +41,7 @@ def _render(scene, name, surface, vpf=1.0):
 
 
 def _float64_depth(width, height):
-    v = _seed_view()
+    v = seed_view("mandelbulb", "default")
     o, d, front = ref.seed_rays(v["eye"], v["front"], width, height)
     t, hit, steps = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
     return (t * (d @ front)).reshape(height, width), (hit & (steps <= 5000)).reshape(height, width)
@@ -133,7 +126,7 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     scene.render.resolution_x, scene.render.resolution_y = size
     depth, _de = _render(scene, "grid", True, 0.25)
     w, hgt = size
-    v = _seed_view()
+    v = seed_view("mandelbulb", "default")
     o, d, front = ref.seed_rays(v["eye"], v["front"], w, hgt)
     t_hit = depth.reshape(-1) / (d @ front)
     hit = depth.reshape(-1) < 1e9

@@ -4,23 +4,16 @@ camera, the bake keeps the bricks its hits lie in and leaves most of the
 rest out, and the frame it gives is the DE's."""
 
 import importlib
-import json
-import os
 
 import bpy
 import numpy as np
 import pytest
 
 import cpu_reference as ref
-from conftest import FT, ROOT, needs_openvdb
-from helpers import apply_preset, pixel_footprint, render_passes
+from conftest import FT, needs_openvdb
+from helpers import apply_preset, pixel_footprint, render_passes, seed_view
 
 W, H = 64, 36
-
-
-def _seed_view():
-    with open(os.path.join(ROOT, "data", "seed-scenes.json")) as f:
-        return next(x for x in json.load(f)["views"]["mandelbulb"] if x["name"] == "default")
 
 
 def _camera_view(scene, tmp_path, visible, levels=6):
@@ -43,14 +36,14 @@ def _camera_view(scene, tmp_path, visible, levels=6):
     return FT.sdf.vdb_io.read(s.sdf_filepath)[0]
 
 
-def _float64_hits():
-    """World points where the converged float64 trace of each pixel hits
-    (the seed's camera is the gallery's), and the hit mask (H, W)."""
-    v = _seed_view()
-    o, d, _front = ref.seed_rays(v["eye"], v["front"], W, H)
+def _float64_trace():
+    """The converged float64 trace of each pixel (the seed's camera is the
+    gallery's): world hit points, the hit mask and the depth (H, W)."""
+    v = seed_view("mandelbulb", "default")
+    o, d, front = ref.seed_rays(v["eye"], v["front"], W, H)
     t, hit, steps = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
     hit &= steps <= 5000
-    return (o + d * t[:, None])[hit], hit.reshape(H, W)
+    return (o + d * t[:, None])[hit], hit.reshape(H, W), (t * (d @ front)).reshape(H, W)
 
 
 def _bricks_of(result, points):
@@ -68,7 +61,7 @@ def test_visible_surface_only_keeps_the_bricks_the_camera_hits(scene, tmp_path):
     the whole box at the same voxel: the back of the Mandelbulb and the
     inside of its folds are left out."""
     visible = _camera_view(scene, tmp_path, True)
-    points, _hit = _float64_hits()
+    points, _hit, _depth = _float64_trace()
     assert len(points) > 200
     keys, inside = _bricks_of(visible, points)
     assert inside.mean() >= 0.99, "%.1f%% of the hits inside the baked box" % (100 * inside.mean())
@@ -117,11 +110,7 @@ def test_visible_surface_only_renders_as_the_de_does(scene, tmp_path):
     assert (hit_none != hit_handover).mean() <= 0.002
     both = hit_none & hit_handover
     assert (np.abs(handover - none)[both] <= none[both] * fp).mean() >= 0.995
-    _points, hit_ref = _float64_hits()
-    v = _seed_view()
-    o, d, front = ref.seed_rays(v["eye"], v["front"], W, H)
-    t, _h, _s = ref.sphere_trace(ref.mandelbulb_de, o, d, max_steps=5000, epsilon=1e-6)
-    depth_ref = (t * (d @ front)).reshape(H, W)
+    _points, hit_ref, depth_ref = _float64_trace()
     hit = grid < 1e9
     # Measured 0.65 % flips, median 0.44 voxels (the whole shell's grid at level 6: 0.78 %, 0.41).
     assert (hit != hit_ref).mean() <= 0.012, "%.2f%% flips" % (100 * (hit != hit_ref).mean())
