@@ -231,6 +231,12 @@ class DrawCore:
             clearance = eye_clearance(settings, view) if mode == 'REPROJECT' else 0.0
             frame = self.cache.begin(settings, view, clearance)
         grid, sdf_note = sdf_grid(settings)
+        if grid is not None and eye_inside(settings, view):
+            # The grid knows the surface's shell, not the solid's inside:
+            # from a camera inside, its distances step to the shell's inner
+            # side, where the DE trace hits at once (the seed's flythrough
+            # passes through a pillar at frames 1740-1800).
+            grid = None
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,
                                rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True,

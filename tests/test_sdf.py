@@ -688,3 +688,29 @@ def test_no_stored_brick_has_an_empty_band(scene, ft, voxel):
     band = np.float32(3.0 * voxel)
     assert 400 < len(result.bricks) < 600
     assert all(np.abs(v).min() < band for v in result.bricks.values())
+
+
+@needs_openvdb
+def test_camera_inside_the_solid_hits_at_once_as_without_the_grid(scene, tmp_path):
+    """The seed's flythrough passes through a pillar (frames 1740-1800): from
+    a camera inside the solid every ray of the DE trace hits at once. The
+    grid knows the surface's shell, not the inside, and used to step from
+    the camera to the shell's inner side (hits 26 units on at level 9, every
+    pixel an artefact): such a frame is traced without it."""
+    scene.view_layers[0].use_pass_z = True
+    bpy.ops.fractal_tracer.seed_animation(animation='FLYTHROUGH', time_scale=1.0)
+    scene.render.resolution_x, scene.render.resolution_y = 32, 18
+    scene.frame_set(1760)
+    scene.frame_start = scene.frame_end = 1760
+    s = scene.fractal_tracer
+    s.sdf_region = 'CAMERA'
+    s.sdf_distance_limit = 50.0
+    s.sdf_levels = 7
+    _bake_current(scene, tmp_path)
+    assert ref.pillars_de(np.array([tuple(scene.camera.matrix_world.translation)]))[0] < 0  # inside
+    s.acceleration = 'NONE'
+    a = render_passes(scene, "none")["Depth"][..., 0]
+    s.acceleration = 'SDF'
+    b = render_passes(scene, "sdf")["Depth"][..., 0]
+    assert (a < 1e-3).all()
+    np.testing.assert_array_equal(b, a)
