@@ -9,7 +9,11 @@ in the same render call, without acceleration (NONE), so the pair is always
 measured side by side and the artefact rate is per frame against NONE.
 Scenarios: every seed view held still (after warm-up), the seed's Hall of
 Pillars flythrough (its first frames at the seed's speed and at 10x), and
-its artefact slide. With --converged N, every Nth frame of each animation
+its artefact slide. Method SDF is the baked SDF instead of a cache: before
+each animation it bakes the Camera View over the job's frame range
+(--sdf-levels, --sdf-band, --sdf-limit; --sdf-vpf > 0 takes the grid as the
+surface, --sdf-visible bakes the Visible Surface Only) and every frame is
+traced with it and, in the same render call, without (NONE). With --converged N, every Nth frame of each animation
 (and its last) is also rendered with the converged Reference preset and
 no cache, and both the cached frame and NONE's are measured against it:
 hit/miss flips and the share of hits within a footprint (the accuracy
@@ -27,15 +31,15 @@ import measure
 
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
-          "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "width", "height",
-          "renderer")
+          "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "bake_s", "active_bricks",
+          "sdf_levels", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
 
 
 def run_job(bpy, scene, method, out_dir):
     s = scene.fractal_tracer
     # NONE: no cache, only what else is set (the secant finish) against the plain reference.
-    s.acceleration = 'NONE' if method == 'NONE' else 'TEMPORAL_CACHE'
-    if method != 'NONE':
+    s.acceleration = {'NONE': 'NONE', 'SDF': 'SDF'}.get(method, 'TEMPORAL_CACHE')
+    if s.acceleration == 'TEMPORAL_CACHE':
         s.cache_mode = method
     s.log_performance = True
     s.log_reference = True
@@ -73,8 +77,8 @@ def main(argv=None):
     ap.add_argument("--static-warmup", type=int, default=5, help="still frames before measuring")
     ap.add_argument("--static-frames", type=int, default=10, help="measured still frames")
     ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
-    ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("NONE", "SEED", "REPROJECT"),
-                    help="NONE: no cache (with --secant: the secant finish alone)")
+    ap.add_argument("--methods", nargs="+", default=["SEED", "REPROJECT"], choices=("NONE", "SEED", "REPROJECT", "SDF"),
+                    help="NONE: no cache (with --secant: the secant finish alone); SDF: the baked SDF, no cache")
     ap.add_argument("--scenarios", nargs="+", default=["static", "flythrough", "flythrough_10x", "slide"])
     ap.add_argument("--margin", type=float, default=None, help="REPROJECT margin in footprints (default: the setting's)")
     ap.add_argument("--dilation", type=int, default=None, help="REPROJECT dilation in pixels")
@@ -85,6 +89,12 @@ def main(argv=None):
     ap.add_argument("--secant-reach", type=float, default=None, help="secant reach in footprints")
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
+    ap.add_argument("--sdf-levels", type=int, default=9, help="SDF: octree levels of the Camera View bake")
+    ap.add_argument("--sdf-band", type=float, default=3.0, help="SDF: narrow band in voxels")
+    ap.add_argument("--sdf-limit", type=float, default=200.0, help="SDF: the Camera View's distance limit")
+    ap.add_argument("--sdf-vpf", type=float, default=0.0,
+                    help="SDF: Voxels per Footprint of the grid as the surface; 0: the grid hands over to the DE")
+    ap.add_argument("--sdf-visible", action="store_true", help="SDF: bake the Visible Surface Only")
     ap.add_argument("--converged", type=int, default=0, metavar="N",
                     help="every Nth frame of the animations (and the last): the cached frame and NONE's against the "
                          "converged Reference render of that frame; 0: off")
@@ -96,6 +106,8 @@ def main(argv=None):
     measure.check_common(ap, args)
 
     bpy, ft, scene, user = measure.start("ft-cache-bench-")
+    if "SDF" in args.methods:
+        measure.init_gpu(bpy, scene)  # the bake's DE on the GPU
     out_dir = os.path.join(user, "frames")
     os.makedirs(out_dir)
     results = []
@@ -126,6 +138,20 @@ def main(argv=None):
             scene.fractal_tracer.reproject_dilation = args.dilation
         scene.frame_start = 0 if animation else 1
         scene.frame_end = scene.frame_start + frames - 1
+
+    def bake(row_extra):
+        """The SDF method's bake over the job's frame range; its cost goes into the row."""
+        s = scene.fractal_tracer
+        s.sdf_region, s.sdf_visible_only = 'CAMERA', args.sdf_visible
+        s.sdf_levels, s.sdf_band, s.sdf_distance_limit = args.sdf_levels, args.sdf_band, args.sdf_limit
+        s.sdf_surface = args.sdf_vpf > 0
+        s.sdf_voxels_per_footprint = max(args.sdf_vpf, 0.25)
+        s.sdf_filepath = os.path.join(user, "flight.vdb")
+        if bpy.ops.fractal_tracer.bake_sdf(overwrite=True) != {'FINISHED'}:
+            raise RuntimeError("SDF bake failed")
+        result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
+        row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2), active_bricks=len(result.bricks),
+                         sdf_levels=args.sdf_levels, sdf_vpf=args.sdf_vpf, sdf_visible=args.sdf_visible)
 
     def against_converged(kept):
         """Flips and within-a-footprint of each kept cached frame and of
@@ -179,6 +205,9 @@ def main(argv=None):
         animation, scale = anims[name]
         for method in args.methods:
             setup(animation=animation, time_scale=scale, frames=args.anim_frames)
+            extra = {}
+            if method == 'SDF':
+                bake(extra)
             kept = {}
             sample = set(range(scene.frame_start + args.converged, scene.frame_end + 1, args.converged)
                          if args.converged else ()) | ({scene.frame_end} if args.converged else set())
@@ -196,7 +225,11 @@ def main(argv=None):
             row = summarise(name, method, rows, 1, measure.renderer())
             if kept:
                 row.update(against_converged(kept))
+            row.update(extra)
             report(row)
+            if extra:
+                print("%-44s %-9s bake %.1f s, %d bricks at level %d" % (
+                    name, method, extra["bake_s"], extra["active_bricks"], extra["sdf_levels"]), flush=True)
             for r in rows:
                 per_frame.append(dict(scenario=name, method=method, frame=r["frame"], ms=r["ms_median"],
                                       none_ms=r["reference_ms"], de_per_px=r["de_per_pixel"],

@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "region", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "rounds",
+FIELDS = ("view", "region", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "de_finish", "rounds",
           "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
@@ -78,6 +78,8 @@ def main(argv=None):
     ap.add_argument("--vpf", type=float, nargs="+", default=None,
                     help="Voxels per Footprint values to compare, 0 for the grid not as the surface (only "
                          "skipping empty space, the DE finds every hit); default: the scene's")
+    ap.add_argument("--finish", nargs="+", choices=("off", "on"), default=None,
+                    help="Finish with DE off, on or both with the grid as the surface; default: the scene's")
     ap.add_argument("--iterations", type=int, nargs="*", default=[4, 8, 12, 16],
                     help="Mandelbulb DE iterations (none: only the Hall of Pillars views)")
     ap.add_argument("--pillars-views", nargs="*", default=None, help="Hall of Pillars views (default: all)")
@@ -163,10 +165,16 @@ def main(argv=None):
                     floor = None
                     if args.floor:
                         floor = measure.still_cached(bpy, ft, scene, args.frames, user, args.batch)
-                    for handover, vpf in ((h, v) for h in handovers for v in (args.vpf or [None])):
+                    variants = ((h, v, f) for h in handovers for v in (args.vpf or [None])
+                                for f in (args.finish or [None]))
+                    for handover, vpf, finish in variants:
                         if vpf is not None:
                             s.sdf_surface = vpf > 0
                             s.sdf_voxels_per_footprint = max(vpf, 0.25)
+                        if finish is not None:
+                            if not s.sdf_surface and finish != args.finish[0]:
+                                continue  # the finish acts on the grid's hits alone: one row without them
+                            s.sdf_de_finish = finish == "on"
                         changes = dict(sdf_handover_voxels=handover)
                         if budgets:
                             changes["round_budgets"] = budgets
@@ -184,6 +192,7 @@ def main(argv=None):
                                         de_iterations=iterations,
                                         levels=levels, handover_voxels=handover,
                                         voxels_per_footprint=s.sdf_voxels_per_footprint if s.sdf_surface else 0,
+                                        de_finish=("on" if s.sdf_de_finish else "off") if s.sdf_surface else "",
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
                                         none_agree=_agree(first, last))
                             report(case, none, sdf, result, meta, floor)
@@ -223,12 +232,12 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-7s %-9s it %2s  L%d h%.2f vpf %g rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-7s %-9s it %2s  L%d h%.2f vpf %g finish %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
               "bake %.1fs %s %d bricks  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
                   row["view"], row["region"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
-                  row["voxels_per_footprint"],
+                  row["voxels_per_footprint"], row["de_finish"],
                   row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],
                   row["sdf_gpu_ms"], row["gpu_speedup"], 100 * row["artefact_rate"], 100 * row["none_flips"],

@@ -25,6 +25,13 @@ class TraceOptions:
     # above 0, where the DE trace ends, not where the DE changes sign
     # (docs/engineering.md: 0.06-0.1 measured best at 4 and 12 iterations).
     sdf_surface_level: float = 0.08
+    # Finish with DE hands the ray to the DE this many voxels before the
+    # grid's surface (shaders/trace_lib.glsl ft_sdf_finish): the field's
+    # crossing lies within 1.4 voxels of the converged surface on 90 % of
+    # pixels; at level 8, 0.5 / 1 / 1.5 voxels gave 93.6 / 94.0 / 94.1 % of
+    # hits within a footprint of it (the DE trace: 94.6 %) for 5.8 / 6.3 /
+    # 6.6 DE evaluations a pixel (docs/engineering.md).
+    sdf_finish_reach: float = 1.0
     # DE steps per ray in each round but the last when Compact Rays is on
     # (engine/rounds.py says why these).
     round_budgets: tuple = (16, 16, 32, 64)

@@ -190,10 +190,12 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             'sdf_dims': tuple(r.bricks) + (0,),
             'sdf_surface': (settings.sdf_voxels_per_footprint * r.voxel, options.current.sdf_surface_level * r.voxel,
                             0.0, 0.0),
+            'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach * r.voxel,
+                           0.0, 0.0),
         })
     else:
         values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 0),
-                       'sdf_surface': (0.0,) * 4})
+                       'sdf_surface': (0.0,) * 4, 'sdf_finish': (0.0,) * 4})
     reg = fractals.registry()
     values['formula'] = fractals.pack(reg, reg.of(settings), settings)
     out = bytearray()

@@ -40,6 +40,7 @@ struct FractalParams {
   vec4 sdf_info;   /* x: lipschitz, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
   ivec4 sdf_dims;  /* xyz: bricks per axis, w: unused */
   vec4 sdf_surface; /* x: the pixel footprint from which the grid is the surface (Voxels per Footprint x voxel), y: the value the surface is at, zw: unused */
+  vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over (world units), zw: unused */
   /* The formula's parameters, packed from its spec (fractals/__init__.py
    * layout; read through the generated macros, e.g. MANDELBULB_POWER). */
   vec4 formula[16];

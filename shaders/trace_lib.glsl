@@ -396,6 +396,38 @@ struct FtMarch {
                      * camera's restart there takes it as it is, not one plain step on */
 };
 
+#if defined(ACCEL_SDF) && defined(FT_SDF_SURFACE)
+/* Finish with DE (P.sdf_finish.x 1): the grid's surface ended the ray at t,
+ * and its crossing lies within about a voxel of the DE's surface (the
+ * field's error, not the march's: 90 % within 1.4 voxels), so the DE takes
+ * over a little before it (P.sdf_finish.y) and the ray ends as the DE
+ * trace's does, by the same rules. Where the DE already calls that point a
+ * hit, the grid's surface was late: it looks 3 and then 7 times as far
+ * back. Tried and dropped: false position between points before and behind
+ * t, on the DE's zero (the Mandelbulb's DE is positive inside where an orbit
+ * stays bounded beyond radius 1, so the zero it finds lies behind the
+ * surface: 91.5 % of hits within a footprint against 94.0 %). */
+float ft_sdf_finish(FtRay ray, float t, inout FtMarch m)
+{
+  float ta = t, d = 0.0;
+  for (int k = 0; k < 3; k++) {
+    ta = max(t - P.sdf_finish.y * float((2 << k) - 1), ray.t_min);
+    vec3 p = ray.origin + ray.dir * ta;
+    d = fractal_de(p);
+    m.steps += 1.0;
+    m.i++;
+    if (d >= ft_hit_epsilon(p, ta) || ta <= ray.t_min) {
+      break;
+    }
+  }
+  m.grid_hit = 0.0;
+  ft_grid_normal = vec4(0.0);
+  /* A step by the estimate at ta is safe; from inside, the DE loop's first
+   * test ends the ray where it is. */
+  return ta + max(d, 0.0) * P.trace.z;
+}
+#endif
+
 /* t_start < 0: start at the camera (clip start); otherwise a temporal
  * cache's conservative start distance along the ray. steps_before: steps a
  * cached ray already spent reaching t_start (they count against Max Steps,
@@ -420,9 +452,16 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
   m.d_prev = 1e30;
   m.t_prev = m.t;
   m.steps = 0.0;
-  m.status = m.grid_hit;
   m.i = steps_before;
   m.settled = 0.0;
+#if defined(ACCEL_SDF) && defined(FT_SDF_SURFACE)
+  if (m.grid_hit > 0.5 && P.sdf_finish.x > 0.5) {
+    m.t = ft_sdf_finish(ray, m.t, m);
+    m.t_last = m.t;
+    m.t_prev = m.t;
+  }
+#endif
+  m.status = m.grid_hit;
   return m;
 }
 

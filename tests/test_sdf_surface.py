@@ -31,11 +31,13 @@ def _bake(scene, tmp_path, levels=6):
     return FT.sdf.vdb_io.read(s.sdf_filepath)[0]
 
 
-def _render(scene, name, surface, vpf=1.0):
+def _render(scene, name, surface, vpf=1.0, finish=False):
+    """Depth and Steps passes; finish: Finish with DE (off: the grid's own surface ends the rays)."""
     s = scene.fractal_tracer
     s.acceleration = 'SDF'
     s.sdf_surface = surface
     s.sdf_voxels_per_footprint = vpf
+    s.sdf_de_finish = finish
     p = render_passes(scene, name)
     return p["Depth"][..., 0], p["Steps"][..., 0]
 
@@ -84,6 +86,43 @@ def test_grid_surface_agrees_with_a_float64_trace_and_spends_no_de(scene, tmp_pa
     assert within >= within_de - 0.1, (within, within_de)
     hits = grid < 1e9
     assert grid_de[hits].mean() < 0.1 * plain_de[hits].mean(), (grid_de[hits].mean(), plain_de[hits].mean())
+
+
+@needs_openvdb
+def test_finish_with_de_ends_the_grids_rays_as_the_de_does(scene, tmp_path):
+    """Final's rules, the grid ending every ray (as above), then Finish with
+    DE: the rays end on the DE's surface by the DE trace's own rules, so
+    against the converged float64 trace the hit/miss and the depths are the
+    DE trace's (within a footprint as often, give or take a point), where the
+    grid's own surface kept fewer; and it costs a share of the DE trace's
+    evaluations, not all of them."""
+    _bake(scene, tmp_path)
+    apply_preset("Final")
+    depth_ref, hit_ref = _float64_depth(W, H)
+    fp = pixel_footprint(scene)
+    s = scene.fractal_tracer
+    s.acceleration = 'NONE'
+    p = render_passes(scene, "none")
+    none, none_de = p["Depth"][..., 0], p["Steps"][..., 0]
+    grid, _ = _render(scene, "grid", True, 0.5)
+    finished, finished_de = _render(scene, "finished", True, 0.5, finish=True)
+
+    def within(depth):
+        both = (depth < 1e9) & hit_ref
+        return (np.abs(depth - depth_ref)[both] <= depth_ref[both] * fp).mean()
+
+    def flips(depth):
+        return ((depth < 1e9) != hit_ref).mean()
+    # Measured at 64x36, level 6 (a voxel about a footprint), 4 iterations:
+    # within a footprint 0.964 (DE trace), 0.911 (grid), 0.964 (finished);
+    # flips 0.52 %, 0.78 %, 0.61 %; 12.9 DE evaluations a hit against the DE
+    # trace's 19.1 (level 8 and 12 iterations at 320x180: 6.3 against 14.6 a
+    # pixel, docs/engineering.md).
+    assert within(finished) >= within(none) - 0.01, (within(finished), within(none), within(grid))
+    assert within(finished) > within(grid), (within(finished), within(grid))
+    assert flips(finished) <= flips(none) + 0.002, (flips(finished), flips(none))
+    hits = finished < 1e9
+    assert 0 < finished_de[hits].mean() < 0.8 * none_de[hits].mean(), (finished_de[hits].mean(), none_de[hits].mean())
 
 
 def _trilinear(result, level):

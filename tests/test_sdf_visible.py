@@ -91,6 +91,7 @@ def _render(scene, name, acceleration, surface=False, vpf=1.0):
     s.acceleration = acceleration
     s.sdf_surface = surface
     s.sdf_voxels_per_footprint = vpf
+    s.sdf_de_finish = False  # the grid's own surface
     return render_passes(scene, name)["Depth"][..., 0]
 
 

@@ -207,9 +207,10 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
             layout.prop(s, "sdf_levels")
         layout.prop(s, "sdf_band")
         layout.prop(s, "sdf_surface")
-        sub = layout.row()
-        sub.active = s.sdf_surface
-        sub.prop(s, "sdf_voxels_per_footprint")
+        col = layout.column()
+        col.active = s.sdf_surface
+        col.prop(s, "sdf_voxels_per_footprint")
+        col.prop(s, "sdf_de_finish")
         missing = compat.openvdb_missing_reason()
         row = layout.row()
         row.enabled = missing is None
