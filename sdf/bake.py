@@ -69,6 +69,8 @@ _REFINE_SHARE = 0.5
 # Passes of the brick fill at most (each widening the reach to the lipschitz
 # measured; two suffice at levels 8 and 9).
 _FILL_PASSES = 4
+# Brick centres evaluated at once in the coarse pass.
+_CENTRES_PART = 16384
 
 
 def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_points=None):
@@ -87,12 +89,20 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     # Coarse pass: the DE at every brick centre decides which bricks to fill.
     idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
     centres = region.lo + (idx + 0.5) * BRICK * h
-    d_c, inside_c = de_bounded(centres)
+    # In parts: the DE's and the frusta test's temporaries are hundreds of
+    # bytes a point, and most bricks of a large region are empty (at level
+    # 7, a region twice as large took 26 % more memory when evaluated at once).
+    d_c = np.empty(len(idx))
+    inside_c = np.empty(len(idx), dtype=bool)
     seen = np.ones(len(idx), dtype=bool)
-    if region.seen is not None:
-        # One brick of margin: an empty brick just inside a frustum then
-        # keeps its gap (unseen bricks count as "surface may be here").
-        seen = region.seen(centres, brick_half_diag + BRICK * h)
+    for start in range(0, len(idx), _CENTRES_PART):
+        part = slice(start, start + _CENTRES_PART)
+        d, inside = de_bounded(centres[part])
+        d_c[part], inside_c[part] = d, inside
+        if region.seen is not None:
+            # One brick of margin: an empty brick just inside a frustum then
+            # keeps its gap (unseen bricks count as "surface may be here").
+            seen[part] = region.seen(centres[part], brick_half_diag + BRICK * h)
     # A brick is filled when its centre's DE is within `reach` x its half
     # diagonal + the band: one further out holds no DE under the band as
     # long as lipschitz <= reach. The DE steepens on finer lattices (level

@@ -137,27 +137,41 @@ def encode(voxels):
     return np.floor(np.minimum(voxels, CAP_VOXELS) * CODES_PER_VOXEL).astype(np.uint8)
 
 
-# Brick layers (along z) transformed at a time: the transform's arrays
-# span the region's x and y, this many bricks and a window on each side in
-# z, never the whole region (a level-10 region's int16 distances alone
-# would be 2 GB).
+# Tiles transformed at a time, in bricks: SLAB_BRICKS layers along z by
+# TILE_BRICKS x TILE_BRICKS across, each with the window's voxels on every
+# side, never the whole region (a level-10 region's int16 distances alone
+# would be 2 GB), nor a whole layer of it (at level 7 a region twice as
+# large, mostly empty, took 4x the memory in slabs across x and y). A tile
+# with no voxel that may hold surface within its window is skipped.
 SLAB_BRICKS = 4
+TILE_BRICKS = 32
 
 
-def _slab_occupancy(result, z0, z1, pad, unknown_bricks, stored_in):
-    """may_hold_surface over voxel layers [z0, z1) of the region (which may
-    reach past it: False there), with `pad` False voxels around x and y."""
-    r = result.region
-    dx, dy, _dz = r.dims
-    occ = np.zeros((z1 - z0, dy + 2 * pad, dx + 2 * pad), dtype=bool)
-    nz = result.coarse.shape[0]
-    for bz in range(max(z0 // BRICK, 0), min(-(-z1 // BRICK), nz)):
-        lo, hi = max(bz * BRICK, z0), min((bz + 1) * BRICK, z1)
-        layer = np.repeat(np.repeat(unknown_bricks[bz], BRICK, 0), BRICK, 1)  # (dy, dx)
-        occ[lo - z0:hi - z0, pad:pad + dy, pad:pad + dx] = layer[None]
-        for (bx, by), holds in stored_in.get(bz, {}).items():
-            occ[lo - z0:hi - z0, pad + by * BRICK:pad + (by + 1) * BRICK, pad + bx * BRICK:pad + (bx + 1) * BRICK] = \
-                holds[lo - bz * BRICK:hi - bz * BRICK]
+def _paste(occ, lo, origin, block):
+    """occ (whose voxel [0, 0, 0] is at lo) = block (at origin) where they overlap."""
+    src, dst = [], []
+    for a, o, n, m in zip(lo, origin, block.shape, occ.shape):
+        v0, v1 = max(o, a), min(o + n, a + m)
+        if v1 <= v0:
+            return
+        src.append(slice(v0 - o, v1 - o))
+        dst.append(slice(v0 - a, v1 - a))
+    occ[tuple(dst)] = block[tuple(src)]
+
+
+def _tile_occupancy(lo, hi, unknown_bricks, stored_near):
+    """may_hold_surface over the voxel box [lo, hi) ((z, y, x), which may
+    reach past the region: False there); stored_near: the stored bricks'
+    ((bz, by, bx), surface voxels) that may lie in it."""
+    occ = np.zeros(tuple(b - a for a, b in zip(lo, hi)), dtype=bool)
+    b_lo = [max(a // BRICK, 0) for a in lo]
+    b_hi = [min(-(-b // BRICK), n) for b, n in zip(hi, unknown_bricks.shape)]
+    block = unknown_bricks[b_lo[0]:b_hi[0], b_lo[1]:b_hi[1], b_lo[2]:b_hi[2]]
+    if block.any():
+        voxels = np.repeat(np.repeat(np.repeat(block, BRICK, 0), BRICK, 1), BRICK, 2)
+        _paste(occ, lo, [b * BRICK for b in b_lo], voxels)
+    for zyx, holds in stored_near:
+        _paste(occ, lo, [b * BRICK for b in zyx], holds)
     return occ
 
 
@@ -167,38 +181,59 @@ def distance_steps(result):
     bricks not stored, in world units, 0 where the surface may be). Seconds
     at level 8, half a minute at level 9 (numpy): the bake does it once and
     stores it (sdf/vdb_io.py), a load only for files from before that. In
-    slabs of SLAB_BRICKS brick layers, each with the window's layers on
-    either side: the transform is separable and exact within its window, so
-    each slab's own layers come out as the whole region's would."""
+    tiles (SLAB_BRICKS, TILE_BRICKS), each with the window's voxels on every
+    side: the transform is separable and exact within its window, so each
+    tile's own voxels come out as the whole region's would."""
     r = result.region
     pad = WINDOW
     nz, ny, nx = result.coarse.shape
     empty = (result.coarse > 0.0) if gaps_hold(result) else np.zeros(result.coarse.shape, dtype=bool)
     unknown = ~empty
-    stored_in = {}
-    for (bx, by, bz), values in result.bricks.items():
+    stored = {}
+    for key, values in result.bricks.items():
         if result.surface is not None:
-            holds = result.surface[(bx, by, bz)]
+            holds = result.surface[key]
         else:
             holds = refine.centre_rule(values, result.lipschitz, r.voxel, _margin(result))
+        bx, by, bz = key
         unknown[bz, by, bx] = False
-        stored_in.setdefault(bz, {})[(bx, by)] = holds
+        stored[key] = holds
+    # Each tile's stored bricks, and whether any brick its window reaches may hold surface.
+    tile = np.array([SLAB_BRICKS, TILE_BRICKS, TILE_BRICKS])
+    by_tile = {}
+    for (bx, by, bz), holds in stored.items():
+        by_tile.setdefault((bz // SLAB_BRICKS, by // TILE_BRICKS, bx // TILE_BRICKS), []).append(((bz, by, bx), holds))
+    reach = -(-pad // BRICK)
+    rz, ry, rx = (-(-reach // t) for t in tile)  # tiles a window reaches on each side
+    occupied = unknown.copy()
+    for bx, by, bz in stored:
+        occupied[bz, by, bx] = True
     bricks = {}
-    per_brick = np.empty((nz, ny, nx))
+    per_brick = np.full((nz, ny, nx), float(3 * (2 * pad + 1) ** 2))  # beyond the cap where nothing is near
+    tiles = [(z, y, x) for z in range(0, nz, SLAB_BRICKS) for y in range(0, ny, TILE_BRICKS)
+             for x in range(0, nx, TILE_BRICKS)]
     yield 0.05
-    for first in range(0, nz, SLAB_BRICKS):
-        last = min(first + SLAB_BRICKS, nz)
-        z0, z1 = first * BRICK - pad, last * BRICK + pad
-        occ = _slab_occupancy(result, z0, z1, pad, unknown, stored_in)
-        sq = run(squared_box_distance_steps(occ))
-        inner = sq[pad:pad + (last - first) * BRICK, pad:pad + ny * BRICK, pad:pad + nx * BRICK]
-        for bz in range(first, last):
-            for (bx, by) in stored_in.get(bz, {}):
-                block = inner[(bz - first) * BRICK:(bz - first + 1) * BRICK, by * BRICK:(by + 1) * BRICK,
-                              bx * BRICK:(bx + 1) * BRICK]
+    for n, first in enumerate(tiles):
+        last = tuple(min(f + t, m) for f, t, m in zip(first, tile, (nz, ny, nx)))
+        z, y, x = first
+        if occupied[max(z - reach, 0):last[0] + reach, max(y - reach, 0):last[1] + reach,
+                    max(x - reach, 0):last[2] + reach].any():
+            key = tuple(f // t for f, t in zip(first, tile))
+            near = [b for dz in range(-rz, rz + 1) for dy in range(-ry, ry + 1) for dx in range(-rx, rx + 1)
+                    for b in by_tile.get((key[0] + dz, key[1] + dy, key[2] + dx), ())]
+            lo = tuple(f * BRICK - pad for f in first)
+            hi = tuple(l * BRICK + pad for l in last)
+            sq = run(squared_box_distance_steps(_tile_occupancy(lo, hi, unknown, near)))
+            size = tuple(l - f for f, l in zip(first, last))
+            inner = sq[pad:pad + size[0] * BRICK, pad:pad + size[1] * BRICK, pad:pad + size[2] * BRICK]
+            for (bz, by, bx), _holds in by_tile.get(key, ()):
+                block = inner[(bz - z) * BRICK:(bz - z + 1) * BRICK, (by - y) * BRICK:(by - y + 1) * BRICK,
+                              (bx - x) * BRICK:(bx - x + 1) * BRICK]
                 bricks[(bx, by, bz)] = encode(_voxels(block, WINDOW))
-        per_brick[first:last] = inner.reshape(last - first, BRICK, ny, BRICK, nx, BRICK).min(axis=(1, 3, 5))
-        yield 0.05 + 0.95 * last / nz
+            per_brick[z:last[0], y:last[1], x:last[2]] = inner.reshape(
+                size[0], BRICK, size[1], BRICK, size[2], BRICK).min(axis=(1, 3, 5))
+            del sq, inner
+        yield 0.05 + 0.95 * (n + 1) / len(tiles)
     # A brick not stored: any of its points is within a voxel's half
     # diagonal of one of its centres.
     per_brick = np.minimum(_voxels(per_brick, WINDOW), CAP_VOXELS)

@@ -632,14 +632,16 @@ def test_read_copies_the_stored_bricks_alone_and_exactly(scene, tmp_path, ft):
 
 
 @needs_openvdb
-@pytest.mark.parametrize("slab", [1, 4])
-def test_distances_in_slabs_equal_the_whole_region_transform(scene, tmp_path, ft, monkeypatch, slab):
-    """The bake's distance transform runs a few brick layers at a time; its
-    codes and bounds are those of one transform over the whole region."""
+@pytest.mark.parametrize("slab, tile", [(1, 2), (2, 3), (4, 32)])
+def test_distances_in_tiles_equal_the_whole_region_transform(scene, tmp_path, ft, monkeypatch, slab, tile):
+    """The bake's distance transform runs a tile of bricks at a time (some
+    skipped: nothing near them may hold surface); its codes and bounds are
+    those of one transform over the whole region."""
     distance = _sdf_module(ft, "distance")
     path = _bake(scene, tmp_path)
     result, _meta = ft.sdf.vdb_io.read(path)
     monkeypatch.setattr(distance, "SLAB_BRICKS", slab)
+    monkeypatch.setattr(distance, "TILE_BRICKS", tile)
     codes, bounds = ft.sdf.region.run(distance.distance_steps(result))
     pad = distance.WINDOW
     whole = distance.box_distance(distance.may_hold_surface(result, pad))
@@ -714,3 +716,31 @@ def test_camera_inside_the_solid_hits_at_once_as_without_the_grid(scene, tmp_pat
     b = render_passes(scene, "sdf")["Depth"][..., 0]
     assert (a < 1e-3).all()
     np.testing.assert_array_equal(b, a)
+
+
+def test_bake_memory_does_not_grow_with_the_regions_empty_volume(scene, ft):
+    """The Mandelbulb's box and one twice as wide (8x the volume, the rest
+    empty) at the same voxel: the same bricks and codes, and about the same
+    peak memory (tracemalloc sees numpy's arrays). Measured at level 7: 59.7
+    and 64.1 MB (one value a brick is over the whole region); before the
+    distance transform went by tiles and the brick centres in parts, 75.1."""
+    import tracemalloc
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    de = ft.fractals.cpu_de_inside(scene.fractal_tracer)
+    bake, region = _sdf_module(ft, "bake"), _sdf_module(ft, "region")
+    voxel = 2.4 / 2 ** 7
+    peaks, results = [], []
+    for side in (2.4, 4.8):
+        r = region.Region.from_box((-1.2,) * 3, (-1.2 + side,) * 3, voxel=voxel)
+        tracemalloc.start()
+        try:
+            results.append(bake.bake(de, r, 2.0))
+            peaks.append(tracemalloc.get_traced_memory()[1])
+        finally:
+            tracemalloc.stop()
+    small, large = results
+    assert np.prod(large.region.bricks) == 8 * np.prod(small.region.bricks)
+    assert set(large.bricks) == set(small.bricks) and len(small.bricks) > 1000
+    for key, codes in small.distance.items():
+        np.testing.assert_array_equal(large.distance[key], codes)
+    assert peaks[1] <= 1.15 * peaks[0], "%.1f MB against %.1f MB" % (peaks[1] / 1e6, peaks[0] / 1e6)
