@@ -35,7 +35,7 @@ FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_rat
           "sdf_levels", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
 
 
-def run_job(bpy, scene, method, out_dir):
+def run_job(bpy, scene, method, out_dir, batch=1):
     s = scene.fractal_tracer
     # NONE: no cache, only what else is set (the secant finish) against the plain reference.
     s.acceleration = {'NONE': 'NONE', 'SDF': 'SDF'}.get(method, 'TEMPORAL_CACHE')
@@ -45,6 +45,9 @@ def run_job(bpy, scene, method, out_dir):
     s.log_reference = True
     s.log_warmup = 0
     s.log_repeats = 1
+    # A cache sees each frame once (the core batches only a still camera's warm
+    # frames); the SDF's frames are the same trace each time: --batch of them a fence.
+    s.log_batch = batch if method == 'SDF' else 1
     for old in glob.glob(os.path.join(out_dir, "*")):
         os.remove(old)
     scene.render.filepath = os.path.join(out_dir, "f_####")
@@ -73,7 +76,7 @@ def summarise(scenario, method, rows, skip, renderer):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    measure.add_common(ap, "temporal_cache.csv")
+    measure.add_common(ap, "temporal_cache.csv", batch=1)
     ap.add_argument("--static-warmup", type=int, default=5, help="still frames before measuring")
     ap.add_argument("--static-frames", type=int, default=10, help="measured still frames")
     ap.add_argument("--anim-frames", type=int, default=2000, help="frames of each animation")
@@ -218,7 +221,7 @@ def main(argv=None):
                     kept[scene_.frame_current] = ft.engine.final.last_frame[2]["info"].copy()
             bpy.app.handlers.render_post.append(keep)
             try:
-                rows = run_job(bpy, scene, method, out_dir)
+                rows = run_job(bpy, scene, method, out_dir, args.batch)
             finally:
                 bpy.app.handlers.render_post.remove(keep)
             # Frame 0 is cold by definition and pays the shader compile: not summed.

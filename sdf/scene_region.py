@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import fractals
 from . import visibility
-from .region import BRICK, HALF_DIAGONAL, Region
+from .region import BRICK, HALF_DIAGONAL, Region, run, scaled
 
 # GPU bytes a stored brick costs the tracer (sdf/grid.py): 8^3 distance
 # codes, 10^3 half-float values, its index entry.
@@ -24,14 +24,23 @@ VISIBLE_MARGIN = 3
 
 
 def region_for_scene(scene, evaluate=None):
-    """The Region the scene's SDF settings ask for. evaluate(points) -> (DE,
-    inside): the bake's own evaluator, for Visible Surface Only's rays
-    (default: the CPU's float64 DE, with fewer rays)."""
+    """region_steps run to the end: the Region."""
+    return run(region_steps(scene, evaluate))
+
+
+def region_steps(scene, evaluate=None):
+    """A generator yielding the fraction done and returning the Region the
+    scene's SDF settings ask for (only Visible Surface Only takes long: its
+    rays' two marches). evaluate(points) -> (DE, inside): the bake's own
+    evaluator, for Visible Surface Only's rays (default: the CPU's float64
+    DE, with fewer rays). Bad settings raise before the first yield."""
     s = scene.fractal_tracer
     lo, hi, contains_fractal, seen = _box(scene, s)
     visible = None
     if s.sdf_region == 'CAMERA' and s.sdf_visible_only:
         visible = _VisibleRays(scene, evaluate)
+        yield 0.0
+        yield from scaled(visible.march_steps(), 0.0, 0.5)
         # The box around where the rays start and what they reached, not the
         # frusta's: the same levels then give finer voxels. The starts are
         # in it because a ray takes the grid only from inside its box
@@ -53,7 +62,7 @@ def region_for_scene(scene, evaluate=None):
         # shell in front of them and the bricks a sampled ray's neighbours reach.
         voxel = float(np.max(hi - lo)) / 2 ** levels
         lo = lo - VISIBLE_MARGIN * BRICK * voxel
-        reached = visible.reached(lo, voxel, s.sdf_band)
+        reached = yield from scaled(visible.reached_steps(lo, voxel, s.sdf_band), 0.5, 0.5)
         frusta = seen
         seen = reached.seen if frusta is None else (lambda c, r: frusta(c, r) & reached.seen(c, r))
         region = Region.from_box(lo, hi + VISIBLE_MARGIN * BRICK * voxel, voxel=voxel,
@@ -91,8 +100,16 @@ class _VisibleRays:
         self.limit = s.sdf_distance_limit
         self.angle = pixel_angle(scene)
         max_rays = visibility.MAX_RAYS if evaluate is not None else visibility.MAX_RAYS_CPU
+        # The frames are visited here, at once: the marches below run a
+        # step at a time under the bake's progress bar, and the scene must
+        # not show another frame in between.
         self.eyes, self.dirs, self.frames = visibility.camera_rays(scene, sampled_frames(scene), max_rays)
-        self.ends, _ = visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound)
+        self.ends = None
+
+    def march_steps(self):
+        """The first march (a generator of progress): where the rays end."""
+        self.ends, _ = yield from visibility.march_steps(self.eyes, self.dirs, self.evaluate, self.limit,
+                                                         self.angle, self.bound)
         if not len(self.ends):
             raise ValueError("Visible Surface Only: no ray of the camera reaches the fractal within the Distance "
                              "Limit over the frame range: nothing to bake")
@@ -109,12 +126,13 @@ class _VisibleRays:
         t0 = np.maximum(-b[meets] - np.sqrt(h2[meets]), 0.0)
         return self.eyes[meets] + self.dirs[meets] * t0[:, None]
 
-    def reached(self, lo, voxel, band):
-        """visibility.Reached on the bake's bricks (from lo, voxel)."""
+    def reached_steps(self, lo, voxel, band):
+        """The second march (a generator of progress): visibility.Reached on
+        the bake's bricks (from lo, voxel)."""
         cell = BRICK * voxel
         near = (_REACHED_VOXELS + band) * voxel
-        _ends, keys = visibility.march(self.eyes, self.dirs, self.evaluate, self.limit, self.angle, self.bound,
-                                       record=(lo, cell, near))
+        _ends, keys = yield from visibility.march_steps(self.eyes, self.dirs, self.evaluate, self.limit, self.angle,
+                                                        self.bound, record=(lo, cell, near))
         return visibility.Reached(keys, lo, cell, len(self.dirs), self.frames)
 
 

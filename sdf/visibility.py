@@ -11,6 +11,8 @@ miss costs speed, never correctness, as with the frusta
 
 import numpy as np
 
+from .region import run
+
 # Rays marched over all the sampled frames, at most (each step evaluates
 # every ray still going in one call: the GPU's bake evaluator takes 2^19
 # points in about 0.1 s on llvmpipe) and on the CPU's numpy DE (about 40x
@@ -43,7 +45,13 @@ def frame_rays(matrix, frame, nx, ny):
 
 
 def march(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=None, max_steps=MAX_STEPS):
-    """Sphere-trace every ray (eyes (n, 3), dirs (n, 3)) with evaluate(points)
+    """march_steps run to the end."""
+    return run(march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound, record, max_steps))
+
+
+def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=None, max_steps=MAX_STEPS):
+    """A generator yielding the share of rays done after each step and
+    returning march's result. Sphere-trace every ray (eyes (n, 3), dirs (n, 3)) with evaluate(points)
     -> (DE, inside); a hit where the DE falls below a pixel's footprint
     (pixel_angle x t: the render's pixel, not the sampled rays' spacing,
     since the DE underestimates the distance 2-2.5x near a Mandelbulb and a
@@ -88,6 +96,7 @@ def march(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=None, max
         t[going] += np.maximum(d, 0.0)
         left = t[going] > limit
         going = going[~hit & ~left]
+        yield 1.0 - len(going) / max(n, 1)
     ended[going] = True  # still going after the last step: near something it creeps along
     reach_t = np.where(ended, np.minimum(t, limit), best_t)
     # A ray that left counts where it grazed the surface (within GRAZE

@@ -123,7 +123,10 @@ def _region(scene):
     return importlib.import_module(FT.__name__ + ".sdf.scene_region").region_for_scene(scene)
 
 
-def test_visible_surface_only_refuses_an_orthographic_camera_and_an_empty_view(scene):
+def test_visible_surface_only_refuses_an_orthographic_camera_and_an_empty_view(scene, tmp_path):
+    """Refused with the setting's name, by the region and by the Bake SDF
+    operator (the empty view only shows once the rays are marched, under
+    its progress bar), and nothing written."""
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.render.resolution_x, scene.render.resolution_y = 32, 18
     scene.frame_start = scene.frame_end = scene.frame_current
@@ -141,6 +144,10 @@ def test_visible_surface_only_refuses_an_orthographic_camera_and_an_empty_view(s
         cam.rotation_euler = (rotation[0] + np.pi, rotation[1], rotation[2])
         with pytest.raises(ValueError, match="no ray of the camera reaches the fractal"):
             _region(scene)
+        s.sdf_filepath = str(tmp_path / "nothing.vdb")
+        with pytest.raises(RuntimeError, match="no ray of the camera reaches the fractal"):
+            bpy.ops.fractal_tracer.bake_sdf()
+        assert not (tmp_path / "nothing.vdb").exists()
     finally:
         cam.data.type = 'PERSP'
         cam.rotation_euler = rotation

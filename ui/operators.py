@@ -218,7 +218,7 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
 
     def _start(self, context):
         from ..engine import gpu_bake
-        from ..sdf import bake, grid, scene_region
+        from ..sdf import grid, scene_region
         scene = context.scene
         s = scene.fractal_tracer
         de = fractals.cpu_de_inside(s)
@@ -240,12 +240,30 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         if self.backend == 'GPU' and not gpu_bake.gpu_available():
             raise ValueError("no GPU context here (background mode): bake on the CPU")
         evaluate_points = gpu_bake.gpu_point_evaluator(s) if use_gpu else None
-        region = scene_region.region_for_scene(scene, evaluate_points)
-        self._levels_note = region.note
         self._path = path
         self._meta = grid.fractal_meta(s)
-        self._steps = bake.bake_steps(de, region, s.sdf_band, evaluate_points=evaluate_points,
-                                      backend="GPU" if use_gpu else "CPU")
+        regions = scene_region.region_steps(scene, evaluate_points)
+        # Bad settings raise here, before the progress bar: the region's
+        # checks come before its first step (Visible Surface Only's rays).
+        try:
+            next(regions)
+            marching = True
+        except StopIteration as done:
+            regions, marching = done.value, False
+        self._levels_note = None
+        self._steps = self._bake_steps(regions, marching, de, s.sdf_band, evaluate_points,
+                                       "GPU" if use_gpu else "CPU")
+
+    def _bake_steps(self, regions, marching, de, band, evaluate_points, backend):
+        """The region's steps (Visible Surface Only's rays: the first tenth
+        of the bar), then the bake's; returns the BakeResult."""
+        from ..sdf import bake
+        from ..sdf.region import scaled
+        share = 0.1 if marching else 0.0
+        region = (yield from scaled(regions, 0.0, share)) if marching else regions
+        self._levels_note = region.note
+        return (yield from scaled(bake.bake_steps(de, region, band, evaluate_points=evaluate_points,
+                                                  backend=backend), share, 1.0 - share))
 
     def _finish(self, context, result):
         from ..sdf import bake, distance, vdb_io
@@ -311,6 +329,10 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         try:
             wm.progress_update(int(100 * next(self._steps)))
             return {'RUNNING_MODAL'}
+        except (ValueError, OSError) as ex:  # e.g. Visible Surface Only's rays reach nothing
+            self._end(context)
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
         except StopIteration as done:
             self._end(context)
             try:

@@ -15,16 +15,20 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-sdf cone terms viewport views quality sizes cache}"
+STEPS="${STEPS:-sdf flight cone terms viewport views quality sizes cache}"
 for step in $STEPS; do
   case $step in
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
     timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 3 --iterations 12 32 \
-      --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 \
+      --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 --finish off on \
       --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
     timeout 120 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 8 --iterations --pillars-views \
       --pillars-limit 40 --formula-views mandelbox/overview:30 --frames 3 --batch 8 --presets Final --vpf 0 1 \
       --csv "$OUT/gpu_sdf_mandelbox_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  flight) log "SDF against NONE over the seed's flythrough, 400 frames, 1280x720"
+    timeout 200 $PY bench/cache_bench.py --resolution 1280 720 --preset Final --methods SDF --scenarios flythrough --batch 8 \
+      --anim-frames 400 --csv "$OUT/gpu_sdf_flythrough_1280x720.csv" \
+      --frames-csv "$OUT/gpu_sdf_flythrough_1280x720_frames.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cone) log "Cone Pre-pass against the same presets, 1280x720, GPU time"
     timeout 120 $PY bench/quality_bench.py --views hall_of_pillars/default hall_of_pillars/large_hall \
       mandelbox/overview pseudo_kleinian/gallery mandelbulb/default --resolution 1280 720 --batch 8 --frames 3 \
