@@ -235,7 +235,7 @@ class DrawCore:
             # The grid knows the surface's shell, not the solid's inside:
             # from a camera inside, its distances step to the shell's inner
             # side, where the DE trace hits at once (the seed's flythrough
-            # passes through a pillar at frames 1740-1800).
+            # passes through a pillar around frames 1740-1800).
             grid = None
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,

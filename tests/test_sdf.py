@@ -694,7 +694,7 @@ def test_no_stored_brick_has_an_empty_band(scene, ft, voxel):
 
 @needs_openvdb
 def test_camera_inside_the_solid_hits_at_once_as_without_the_grid(scene, tmp_path):
-    """The seed's flythrough passes through a pillar (frames 1740-1800): from
+    """The seed's flythrough passes through a pillar (around frames 1740-1800): from
     a camera inside the solid every ray of the DE trace hits at once. The
     grid knows the surface's shell, not the inside, and used to step from
     the camera to the shell's inner side (hits 26 units on at level 9, every
