@@ -64,7 +64,7 @@ def narrowest_band(result):
 
 def may_hold_surface(result, padding):
     """(Z, Y, X) bools over the whole region, `padding` voxels added on each
-    side: where the surface may be. distance_steps builds it a slab at a
+    side: where the surface may be. distance_steps builds it a tile at a
     time; this is the whole of it (tests/test_sdf.py compares the two)."""
     r = result.region
     dx, dy, dz = r.dims
@@ -110,7 +110,7 @@ def squared_box_distance_steps(occ, window=WINDOW):
     axes."""
     big = 3 * (2 * window + 1) ** 2
     # big + the largest weight < 2^15. Filled in place: np.where would make
-    # an int64 array of the slab first (600 MB at level 10).
+    # an int64 array of the tile first (600 MB for a slab across a level-10 region).
     sq = np.full(occ.shape, big, dtype=np.int16)
     sq[occ] = 0
     for i, axis in enumerate((2, 1, 0)):
@@ -140,9 +140,10 @@ def encode(voxels):
 # Tiles transformed at a time, in bricks: SLAB_BRICKS layers along z by
 # TILE_BRICKS x TILE_BRICKS across, each with the window's voxels on every
 # side, never the whole region (a level-10 region's int16 distances alone
-# would be 2 GB), nor a whole layer of it (at level 7 a region twice as
-# large, mostly empty, took 4x the memory in slabs across x and y). A tile
-# with no voxel that may hold surface within its window is skipped.
+# would be 2 GB), nor a whole layer of it (at level 7 a box four times as
+# wide as the Mandelbulb's, mostly empty, took a peak of 250 MB in slabs
+# across x and y, 84 MB in tiles). A tile with no voxel that may hold
+# surface within its window is skipped.
 SLAB_BRICKS = 4
 TILE_BRICKS = 32
 
