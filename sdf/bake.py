@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from . import distance, refine
-from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY, Region, run, scaled  # noqa: F401 (the bake's API)
+from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY, Region, give_back_freed_memory, run, scaled  # noqa: F401 (the bake's API)
 
 
 class BakeResult:
@@ -73,6 +73,25 @@ _FILL_PASSES = 4
 _CENTRES_PART = 16384
 
 
+class _Pages:
+    """(8, 8, 8) float32 bricks handed out from pages of PAGE bricks: one
+    allocation a page, not a small one a brick (each small array its own
+    malloc)."""
+    PAGE = 4096
+
+    def __init__(self):
+        self._page, self._used = None, self.PAGE
+
+    def put(self, values):
+        """A slot of a page holding `values`, as a (8, 8, 8) array (a view of the page)."""
+        if self._used == self.PAGE:
+            self._page, self._used = np.empty((self.PAGE, BRICK, BRICK, BRICK), dtype=np.float32), 0
+        slot = self._page[self._used]
+        slot[...] = values
+        self._used += 1
+        return slot
+
+
 def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_points=None):
     """Bake brick by brick, then test the shell's voxels finer
     (sdf/refine.py); a generator yielding the fraction done and returning
@@ -113,6 +132,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     background32 = np.float32(band * h)
     bricks = {}
     de_values = {}
+    level_pages, value_pages = _Pages(), _Pages()
     slopes = {}
     lipschitz = 1.0
     yield 0.0
@@ -151,10 +171,12 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
                 # -band) passed or failed by how band x voxel rounded (one
                 # region stored 1048 bricks, one 0.004 % coarser 495).
                 if np.abs(v).min() < background32:
-                    bricks[key] = v
-                    # A copy, not a view of the chunk: a view would keep the
-                    # whole chunk's array alive for one brick kept of it.
-                    de_values[key] = r.copy()
+                    # Copies into pages of kept bricks alone, not views of the
+                    # chunk (a view would keep the whole chunk's array alive
+                    # for one brick kept of it).
+                    bricks[key] = level_pages.put(v)
+                    de_values[key] = value_pages.put(r)
+            give_back_freed_memory()
             yield _FILL_SHARE * min(1.0, (before + start + len(part)) / total)
         filled |= todo
         if lipschitz * LIPSCHITZ_SAFETY <= reach:

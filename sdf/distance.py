@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from . import refine
-from .region import BRICK, HALF_DIAGONAL, run
+from .region import BRICK, HALF_DIAGONAL, give_back_freed_memory, run
 from .refine import HIT_VOXELS
 
 CODES_PER_VOXEL = 16
@@ -234,6 +234,7 @@ def distance_steps(result):
             per_brick[z:last[0], y:last[1], x:last[2]] = inner.reshape(
                 size[0], BRICK, size[1], BRICK, size[2], BRICK).min(axis=(1, 3, 5))
             del sq, inner
+            give_back_freed_memory()
         yield 0.05 + 0.95 * (n + 1) / len(tiles)
     # A brick not stored: any of its points is within a voxel's half
     # diagonal of one of its centres.

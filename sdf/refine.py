@@ -26,7 +26,7 @@ pixel about a tenth at 720 rows)."""
 
 import numpy as np
 
-from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY
+from .region import BRICK, HALF_DIAGONAL, LIPSCHITZ_SAFETY, give_back_freed_memory
 
 HIT_VOXELS = 0.25
 LEVELS = 2
@@ -118,5 +118,6 @@ def refine_steps(result, evaluate, chunk=8192, group=4096):
             holds = refine_cells(centres, h, lip[k[cut]], evaluate)
             surface[k[cut][holds], z[cut][holds], y[cut][holds], x[cut][holds]] = True
         out.update((key, surface[i]) for i, key in enumerate(part))
+        give_back_freed_memory()
         yield min(1.0, (first + len(part)) / len(keys))
     return out

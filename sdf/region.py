@@ -61,6 +61,32 @@ class Region:
         return self.lo + (b * BRICK + local) * self.voxel
 
 
+def _libc_trim():
+    """glibc's malloc_trim, or None (another C library, another system)."""
+    import ctypes
+    import ctypes.util
+    import sys
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim
+    except (OSError, AttributeError):
+        return None
+
+
+_TRIM = _libc_trim()
+
+
+def give_back_freed_memory():
+    """Return memory freed since to the system. A bake frees a chunk's
+    temporaries (megabytes) between the small arrays it keeps; glibc then
+    keeps the freed pages for later (its mmap threshold rises as large
+    blocks are freed, so later ones come from the fragmented heap), and the
+    process's resident size grows with the bake."""
+    if _TRIM is not None:
+        _TRIM(0)
+
+
 def scaled(steps, start, share):
     """Yield a stage's fractions done as fractions of the whole bake (start
     to start + share); return the stage's result."""
