@@ -145,7 +145,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         total = max(len(active) + before, 1)
         for start in range(0, len(active), chunk):
             part = active[start:start + chunk]
-            d, inside = evaluate_points(np.concatenate([region.voxel_centres(b) for b in part]))
+            d, inside = evaluate_points(region.voxel_centres(part))
             raw = np.clip(np.nan_to_num(np.asarray(d, dtype=np.float64)), -band * h, band * h)
             raw = raw.astype(np.float32).reshape(len(part), BRICK, BRICK, BRICK)
             d = np.where(inside, -band * h, d)

@@ -52,13 +52,15 @@ class Region:
     def hi(self):
         return self.lo + np.asarray(self.dims) * self.voxel
 
-    def voxel_centres(self, brick):
-        """(8^3, 3) world positions of a brick's voxel centres, x fastest."""
-        b = np.asarray(brick)
+    def voxel_centres(self, bricks):
+        """(n x 8^3, 3) world positions of the voxel centres of bricks (n,
+        3), brick after brick, x fastest within each (one array operation
+        for a chunk: a call a brick took a tenth of a level-8 bake)."""
+        b = np.asarray(bricks).reshape(-1, 1, 3)
         k = np.arange(BRICK) + 0.5
         z, y, x = np.meshgrid(k, k, k, indexing="ij")
         local = np.stack([x.ravel(), y.ravel(), z.ravel()], 1)
-        return self.lo + (b * BRICK + local) * self.voxel
+        return (self.lo + (b * BRICK + local[None]) * self.voxel).reshape(-1, 3)
 
 
 def _libc_trim():
