@@ -4,7 +4,9 @@
 # the bare reference, the quality sweep in GPU time against the converged
 # Reference render, the same at other sizes, the temporal cache in motion,
 # the Cone Pre-pass against the same presets, what each picture term costs
-# and the viewport's rates (issue 18).
+# and the viewport's rates (issue 18); since session 12 the baked grid as the
+# surface (Voxels per Footprint, Finish with DE) and since session 14 the
+# SDF over the seed's flythrough (step `flight`).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
