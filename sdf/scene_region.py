@@ -23,6 +23,11 @@ MAX_CAMERA_SAMPLES = 64
 VISIBLE_MARGIN = 3
 
 
+def visible_only(s):
+    """Whether the settings ask for Visible Surface Only (a Camera View option)."""
+    return s.sdf_region == 'CAMERA' and s.sdf_visible_only
+
+
 def region_for_scene(scene, evaluate=None):
     """region_steps run to the end: the Region."""
     return run(region_steps(scene, evaluate))
@@ -33,13 +38,13 @@ def region_steps(scene, evaluate=None):
     scene's SDF settings ask for (only Visible Surface Only takes long: its
     rays' two marches). evaluate(points) -> (DE, inside): the bake's own
     evaluator, for Visible Surface Only's rays (default: the CPU's float64
-    DE, with fewer rays). Bad settings raise before the first yield."""
+    DE, with fewer rays). The region and the camera are checked before the
+    first yield (a bad setting raises there)."""
     s = scene.fractal_tracer
     lo, hi, contains_fractal, seen = _box(scene, s)
-    visible = None
-    if s.sdf_region == 'CAMERA' and s.sdf_visible_only:
-        visible = _VisibleRays(scene, evaluate)
-        yield 0.0
+    visible = _VisibleRays(scene, evaluate) if visible_only(s) else None
+    yield 0.0
+    if visible is not None:
         yield from scaled(visible.march_steps(), 0.0, 0.5)
         # The box around where the rays start and what they reached, not the
         # frusta's: the same levels then give finer voxels. The starts are

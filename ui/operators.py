@@ -243,24 +243,17 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         self._path = path
         self._meta = grid.fractal_meta(s)
         regions = scene_region.region_steps(scene, evaluate_points)
-        # Bad settings raise here, before the progress bar: the region's
-        # checks come before its first step (Visible Surface Only's rays).
-        try:
-            next(regions)
-            marching = True
-        except StopIteration as done:
-            regions, marching = done.value, False
+        next(regions)  # the region's checks: a bad setting raises here, before the progress bar
         self._levels_note = None
-        self._steps = self._bake_steps(regions, marching, de, s.sdf_band, evaluate_points,
-                                       "GPU" if use_gpu else "CPU")
+        # Visible Surface Only's rays take the first tenth of the bar.
+        share = 0.1 if scene_region.visible_only(s) else 0.0
+        self._steps = self._bake_steps(regions, share, de, s.sdf_band, evaluate_points, "GPU" if use_gpu else "CPU")
 
-    def _bake_steps(self, regions, marching, de, band, evaluate_points, backend):
-        """The region's steps (Visible Surface Only's rays: the first tenth
-        of the bar), then the bake's; returns the BakeResult."""
+    def _bake_steps(self, regions, share, de, band, evaluate_points, backend):
+        """The region's steps (`share` of the bar), then the bake's; returns the BakeResult."""
         from ..sdf import bake
         from ..sdf.region import scaled
-        share = 0.1 if marching else 0.0
-        region = (yield from scaled(regions, 0.0, share)) if marching else regions
+        region = yield from scaled(regions, 0.0, share)
         self._levels_note = region.note
         return (yield from scaled(bake.bake_steps(de, region, band, evaluate_points=evaluate_points,
                                                   backend=backend), share, 1.0 - share))
