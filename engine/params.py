@@ -30,6 +30,8 @@ USER_FLOATS = (("hit_epsilon", "Hit Epsilon"), ("epsilon_pixels", "Pixel Fractio
                ("cache_threshold", "Invalidation Threshold"), ("cache_underestimate", "Underestimate"),
                ("reproject_margin", "Margin"), ("gradient_scale", "Scale (Colour)"),
                ("gradient_offset", "Offset (Colour)"), ("trap_point", "Trap Point"), ("trap_plane", "Trap Plane"))
+# Grid levels the tracer reads at most (shaders/params.glsl sdf_level).
+MAX_SDF_LEVELS = 4
 # Block fields that come from the camera, for the message when one is not finite.
 CAMERA_FIELDS = {'eye': "position", 'cam_right': "orientation", 'cam_up': "orientation",
                  'cam_fwd': "orientation", 'frustum': "lens (focal length, shift)", 'clip': "clip range"}
@@ -183,18 +185,22 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
                    0 if static else settings.reproject_dilation, 1 if static else 0),
     })
     if sdf is not None:
-        r = sdf.region
+        # Finest first; the unused slots repeat the last level (never read:
+        # sdf_info.w says how many there are).
+        levels = sdf.levels + [sdf.levels[-1]] * (MAX_SDF_LEVELS - len(sdf.levels))
         values.update({
-            'sdf_origin': tuple(r.lo) + (r.voxel,),
-            'sdf_info': (sdf.lipschitz, options.current.sdf_handover_voxels * r.voxel, 1.0 if r.contains_fractal else 0.0, sdf.band),
-            'sdf_dims': tuple(r.bricks) + (0,),
-            'sdf_surface': (settings.sdf_voxels_per_footprint * r.voxel, options.current.sdf_surface_level * r.voxel,
-                            0.0, 0.0),
-            'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach * r.voxel,
-                           0.0, 0.0),
+            'sdf_level': [x for lv in levels for x in tuple(lv.region.lo) + (lv.region.voxel,)],
+            'sdf_level_dims': [x for lv in levels for x in tuple(lv.region.bricks) + (lv.index_z,)],
+            # The last level's reach lies beyond any ray (float32's range).
+            'sdf_reach': [min(lv.region.reach_t, 1e30) for lv in levels[:-1]] + [1e30],
+            'sdf_info': (sdf.lipschitz, options.current.sdf_handover_voxels,
+                         1.0 if sdf.levels[-1].region.contains_fractal else 0.0, float(len(sdf.levels))),
+            'sdf_surface': (settings.sdf_voxels_per_footprint, options.current.sdf_surface_level, 0.0, 0.0),
+            'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach, 0.0, 0.0),
         })
     else:
-        values.update({'sdf_origin': (0.0,) * 4, 'sdf_info': (0.0,) * 4, 'sdf_dims': (1, 1, 1, 0),
+        values.update({'sdf_level': (0.0, 0.0, 0.0, 1.0) * MAX_SDF_LEVELS, 'sdf_level_dims': (1, 1, 1, 0) * MAX_SDF_LEVELS,
+                       'sdf_reach': (1e30,) * 4, 'sdf_info': (0.0, 0.0, 0.0, 1.0),
                        'sdf_surface': (0.0,) * 4, 'sdf_finish': (0.0,) * 4})
     reg = fractals.registry()
     values['formula'] = fractals.pack(reg, reg.of(settings), settings)

@@ -294,6 +294,13 @@ class FractalTracerSceneSettings:
         description="Choose the Octree Levels from the scene camera: voxels no larger than a pixel's footprint "
                     "at the camera's nearest approach to the fractal over the frame range, divided by Voxels per "
                     "Footprint, or the finest level whose bricks fit the GPU Memory Budget")
+    sdf_finer_near_camera: BoolProperty(
+        name="Finer Near the Camera", default=False, options=set(),
+        description="Camera View: bake up to 4 octree levels, each voxel twice the last's: the finest (Octree "
+                    "Levels, or Levels from Camera's, which may then go to 12) only near the camera's path, each "
+                    "coarser one further out, so that wherever the camera sees the grid a pixel's footprint "
+                    "spans about Voxels per Footprint voxels. A ray reads the finest level near its eye and the "
+                    "coarser ones further along; one grid of the .vdb each")
     sdf_memory_budget: FloatProperty(
         name="GPU Memory Budget", default=2048.0, min=16.0, max=65536.0, options=set(),
         description="Most GPU memory, in MB, that Levels from Camera may give the baked grid (estimated from "

@@ -50,6 +50,9 @@ class BakeResult:
         # {brick key: lipschitz} near each stored brick (local_lipschitz),
         # for the sub-voxel test; None: the bake's (a loaded file).
         self.brick_lipschitz = None
+        # The bakes of region.coarser's levels (Finer Near the Camera), each
+        # with its own region; empty for one level.
+        self.coarser = []
 
     @property
     def background(self):
@@ -60,6 +63,13 @@ class BakeResult:
         region stay for a report)."""
         self.bricks, self.surface, self.distance, self.de_values, self.brick_lipschitz = {}, None, None, None, None
         self.coarse = np.zeros((0, 0, 0), dtype=np.float32)
+        for level in self.coarser:
+            level.release()
+
+    @property
+    def levels(self):
+        """This level and the coarser ones, finest first."""
+        return [self] + list(self.coarser)
 
 
 # Shares of a bake's progress bar: the bricks, the sub-voxel test (about ten
@@ -269,8 +279,24 @@ def brick_gap(mask, reach=4):
 
 
 def bake(de_bounded, region, band=2.0, **kwargs):
-    """bake_steps run to the end."""
-    return run(bake_steps(de_bounded, region, band, **kwargs))
+    """bake_levels_steps run to the end."""
+    return run(bake_levels_steps(de_bounded, region, band, **kwargs))
+
+
+def bake_levels_steps(de_bounded, region, band=2.0, **kwargs):
+    """bake_steps for the region and each of its coarser levels (their share
+    of the progress bar by their bricks), the finest's BakeResult holding
+    the others in `coarser`."""
+    levels = region.levels
+    weights = np.array([float(np.prod(r.bricks)) for r in levels])
+    starts = np.concatenate([[0.0], np.cumsum(weights / weights.sum())])
+    results = []
+    for k, r in enumerate(levels):
+        results.append((yield from scaled(bake_steps(de_bounded, r, band, **kwargs), starts[k],
+                                          starts[k + 1] - starts[k])))
+    results[0].coarser = results[1:]
+    results[0].seconds = sum(r.seconds for r in results)
+    return results[0]
 
 
 def dense_bytes(region):

@@ -98,6 +98,15 @@ def slope_bound(padded, voxel):
     return max(math.sqrt(3.0) * largest / voxel, 1e-6)
 
 
+class GridLevel:
+    """One level of a GPUGrid: its region (region.reach_t: the ray distance
+    up to which the tracer reads it) and where its index starts along z."""
+
+    def __init__(self, region, index_z):
+        self.region = region
+        self.index_z = index_z
+
+
 class GPUGrid:
     """Atlas (R8, active bricks side by side: distance codes), value atlas
     (R16F, the same bricks with their apron: the DE values the grid's
@@ -107,25 +116,35 @@ class GPUGrid:
     value atlas is made) for the tracer: textures() hands them out. The
     index holds the atlas position itself, not a slot number: the shader
     would otherwise split a slot into three coordinates with integer
-    divisions at every brick a ray enters."""
+    divisions at every brick a ray enters. A bake of several levels (Finer
+    Near the Camera: result and result.coarser) shares the atlases, and
+    stacks the levels' indexes along z (shaders/sdf_lib.glsl ft_sdf_level_at)."""
 
     def __init__(self, result, meta):
         import gpu
-        region = result.region
-        bx, by, bz = region.bricks
-        keys = sorted(result.bricks)
-        ax, ay, az = atlas_shape(len(keys))
-        band = result.background
-        codes_of, bounds = distance.distance_bricks(result)
+        results = result.levels
+        keys = [sorted(r.bricks) for r in results]
+        ax, ay, az = atlas_shape(sum(len(k) for k in keys))
+        width = max(r.region.bricks[0] for r in results)
+        height = max(r.region.bricks[1] for r in results)
+        depth = sum(r.region.bricks[2] for r in results)
         atlas = np.zeros((az * BRICK, ay * BRICK, ax * BRICK), dtype=np.uint8)
-        index = np.zeros((bz, by, bx, 4), dtype=np.float32)
+        index = np.zeros((depth, height, width, 4), dtype=np.float32)
         index[..., 0] = -1.0
-        index[..., 3] = bounds
-        for slot, key in enumerate(keys):
-            sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
-            atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
-                codes_of[key]
-            index[key[2], key[1], key[0], :3] = (sx * BRICK, sy * BRICK, sz * BRICK)
+        self.levels = []
+        slot, z0 = 0, 0
+        for r, level_keys in zip(results, keys):
+            bx, by, bz = r.region.bricks
+            codes_of, bounds = distance.distance_bricks(r)
+            index[z0:z0 + bz, :by, :bx, 3] = bounds
+            for key in level_keys:
+                sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
+                atlas[sz * BRICK:(sz + 1) * BRICK, sy * BRICK:(sy + 1) * BRICK, sx * BRICK:(sx + 1) * BRICK] = \
+                    codes_of[key]
+                index[z0 + key[2], key[1], key[0], :3] = (sx * BRICK, sy * BRICK, sz * BRICK)
+                slot += 1
+            self.levels.append(GridLevel(r.region, z0))
+            z0 += bz
         # 8 bits a voxel (sdf/distance.py's codes), a quarter of float32, in
         # line with OpenVDB's own quantised codecs. Blender's Python takes
         # float buffers only: the driver's unorm conversion rounds code / 255
@@ -133,20 +152,22 @@ class GPUGrid:
         codes = atlas.ravel().astype(np.float32) / np.float32(255)
         self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R8',
                                           data=gpu.types.Buffer('FLOAT', codes.size, codes))
-        self.index = gpu.types.GPUTexture((bx, by, bz), format='RGBA32F',
+        self.index = gpu.types.GPUTexture((width, height, depth), format='RGBA32F',
                                           data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
         self.atlas_bricks = (ax, ay)
-        self.region = region
-        self.lipschitz = float(result.lipschitz)
+        self.region = result.region
+        # The steepest level's: the DE's slope over every level's bake.
+        self.lipschitz = max(float(r.lipschitz) for r in results)
         self.meta = meta
-        self.band = band
+        self.band = result.background
         self.gpu_bytes = atlas.nbytes + index.nbytes
-        self.active_bricks = len(keys)
+        self.active_bricks = slot
         # What the grid as the surface interpolates, for the value atlas made
         # at its first trace (off by default: no GPU memory or seconds for it
         # until then): the DE's own values (sdf/bake.py de_values), or the
         # level set's in a file from before them.
-        self._bricks = result.de_values if result.de_values is not None else result.bricks
+        self._bricks = [r.de_values if r.de_values is not None else r.bricks for r in results]
+        self._keys = keys
         self._slots = (ax, ay, az)
         self._index = index
         self._values = None
@@ -170,12 +191,15 @@ class GPUGrid:
             ax, ay, az = self._slots
             values = np.zeros((az * PADDED, ay * PADDED, ax * PADDED), dtype=np.float32)
             index = self._index
-            for slot, key in enumerate(sorted(self._bricks)):
-                sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
-                padded = padded_values(self._bricks, key)
-                values[sz * PADDED:(sz + 1) * PADDED, sy * PADDED:(sy + 1) * PADDED,
-                       sx * PADDED:(sx + 1) * PADDED] = padded
-                index[key[2], key[1], key[0], 3] = slope_bound(padded, self.region.voxel)
+            slot = 0
+            for level, bricks, level_keys in zip(self.levels, self._bricks, self._keys):
+                for key in level_keys:
+                    sx, sy, sz = slot % ax, (slot // ax) % ay, slot // (ax * ay)
+                    padded = padded_values(bricks, key)
+                    values[sz * PADDED:(sz + 1) * PADDED, sy * PADDED:(sy + 1) * PADDED,
+                           sx * PADDED:(sx + 1) * PADDED] = padded
+                    index[level.index_z + key[2], key[1], key[0], 3] = slope_bound(padded, level.region.voxel)
+                    slot += 1
             self._values = gpu.types.GPUTexture((ax * PADDED, ay * PADDED, az * PADDED), format='R16F',
                                                 data=gpu.types.Buffer('FLOAT', values.size, values.ravel()))
             self.index = gpu.types.GPUTexture(index.shape[2::-1], format='RGBA32F',

@@ -27,6 +27,17 @@ class Region:
         self.seen = seen
         # How the resolution was chosen, for the bake's report (None: as set).
         self.note = None
+        # Finer Near the Camera (sdf/scene_region.py octree_plan): this level
+        # holds what the camera path sees within reach_t of it (the tracer
+        # reads it for rays up to that distance from the eye), the coarser
+        # levels follow in `coarser`. One level: reach_t inf, coarser empty.
+        self.reach_t = math.inf
+        self.coarser = []
+
+    @property
+    def levels(self):
+        """This level and the coarser ones, finest first."""
+        return [self] + list(self.coarser)
 
     @classmethod
     def from_box(cls, lo, hi, levels=None, voxel=None, contains_fractal=False, seen=None):

@@ -16,6 +16,11 @@ BRICK_GPU_BYTES = BRICK ** 3 + 2 * (BRICK + 2) ** 3 + 16
 # bricks grow about 4x a level.
 _PROBE_LEVEL = 6
 LEVELS_RANGE = (4, 10)
+# Finer Near the Camera: levels at most (engine/params.py MAX_SDF_LEVELS),
+# and the finest level it may reach (its bricks lie near the camera path
+# only, so finer voxels fit the same memory).
+OCTREE_LEVELS = 4
+OCTREE_FINEST = 12
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64
@@ -26,6 +31,11 @@ VISIBLE_MARGIN = 3
 def visible_only(s):
     """Whether the settings ask for Visible Surface Only (a Camera View option)."""
     return s.sdf_region == 'CAMERA' and s.sdf_visible_only
+
+
+def finer_near_camera(s):
+    """Whether the settings ask for Finer Near the Camera (a Camera View option)."""
+    return s.sdf_region == 'CAMERA' and s.sdf_finer_near_camera
 
 
 def region_for_scene(scene, evaluate=None):
@@ -75,8 +85,83 @@ def region_steps(scene, evaluate=None):
         line = "visible surface: %d rays over %d frames, %d bricks reached" % (
             len(visible.dirs), visible.frames, len(reached.keys))
         note = line if note is None else note + "; " + line
+    if finer_near_camera(s):
+        region, line = octree_levels(scene, region)
+        note = line if note is None else note + "; " + line
     region.note = note
     return region
+
+
+def camera_eyes(scene):
+    """(n, 3) the scene camera's positions at the sampled frames."""
+    cam = scene.camera
+    return np.array([tuple(cam.matrix_world.translation) for _frame in sampled_frames(scene)], dtype=np.float64)
+
+
+def octree_plan(scene, lo, hi, voxel, seen, eyes=None):
+    """Finer Near the Camera's levels over the box [lo, hi]: [(lo, hi, voxel,
+    reach, seen)], finest first, voxel doubling a level. A pixel's
+    footprint at distance t from the eye is pixel_angle x t, so level k's
+    voxel is a footprint / Voxels per Footprint from reach_{k-1} = vpf x
+    voxel_k / angle on, and the next level's from twice that: level k
+    holds what lies within reach_k = vpf x 2 voxel_k / angle of the camera
+    path (+ the largest move between sampled frames), and a ray reads it
+    up to reach_k from its eye. A point that far along a ray lies within
+    that distance of the eye, so every point a ray from the path reads is
+    in its level's box and bricks. The last level holds the whole box
+    (reach inf): at most OCTREE_LEVELS, fewer where a level's reach already
+    takes in the whole box or its voxel would be coarser than LEVELS_RANGE
+    allows. A level whose box would hold nothing is left out."""
+    s = scene.fractal_tracer
+    angle = pixel_angle(scene)
+    eyes = camera_eyes(scene) if eyes is None else np.asarray(eyes, dtype=np.float64)
+    step = float(np.max(np.linalg.norm(np.diff(eyes, axis=0), axis=1))) if len(eyes) > 1 else 0.0
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    corners = np.array([(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    far = float(np.max(np.linalg.norm(corners[:, None, :] - eyes[None], axis=2)))
+    side = float(np.max(hi - lo))
+    plan = []
+    for k in range(OCTREE_LEVELS):
+        v = voxel * 2 ** k
+        reach = s.sdf_voxels_per_footprint * 2 * v / angle
+        if k == OCTREE_LEVELS - 1 or reach + step >= far or side / (2 * v) < 2 ** LEVELS_RANGE[0]:
+            plan.append((lo, hi, v, math.inf, seen))
+            break
+        cap = reach + step
+        klo, khi = np.maximum(lo, eyes.min(0) - cap), np.minimum(hi, eyes.max(0) + cap)
+        if np.all(khi > klo):
+            plan.append((klo, khi, v, reach, _near_path(eyes, cap, seen)))
+    return plan
+
+
+def _near_path(eyes, cap, seen):
+    """seen(centres, radius) of a level: a ball within `cap` of a sampled
+    eye, and seen by the camera where `seen` says."""
+    def test(centres, radius):
+        c = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
+        near = np.zeros(len(c), dtype=bool)
+        for start in range(0, len(c), 4096):
+            part = c[start:start + 4096]
+            nearest = np.min(np.linalg.norm(part[:, None, :] - eyes[None], axis=2), axis=1)
+            near[start:start + 4096] = nearest - radius <= cap
+        return near if seen is None else near & seen(c, radius)
+    return test
+
+
+def octree_levels(scene, region):
+    """(the finest level's Region, with the coarser in its `coarser`; a
+    line for the bake's report) of Finer Near the Camera over `region`."""
+    levels = []
+    for lo, hi, voxel, reach, seen in octree_plan(scene, region.lo, region.hi, region.voxel, region.seen):
+        r = Region.from_box(lo, hi, voxel=voxel, contains_fractal=region.contains_fractal and reach == math.inf,
+                            seen=seen)
+        r.reach_t = reach
+        levels.append(r)
+    levels[0].coarser = levels[1:]
+    line = "%d levels near the camera: voxels %s out to %s" % (
+        len(levels), ", ".join("%.4g" % r.voxel for r in levels),
+        ", ".join("%.4g" % r.reach_t for r in levels[:-1]) + (", then beyond" if len(levels) > 1 else "beyond"))
+    return levels[0], line
 
 
 # How near the surface, in voxels, a point of a Visible Surface Only ray
@@ -278,9 +363,8 @@ def camera_levels(scene, lo, hi, seen=None):
     if de_inside is None:
         raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
     angle = pixel_angle(scene)
-    cam = scene.camera
-    eyes = [tuple(cam.matrix_world.translation) for _frame in sampled_frames(scene)]
-    d, _inside = de_inside(np.array(eyes))
+    eyes = camera_eyes(scene)
+    d, _inside = de_inside(eyes)
     nearest = float(np.min(np.maximum(d, 0.0)))
     if nearest <= 0.0:
         raise ValueError("the camera reaches the fractal's surface in the frame range: no footprint to size "
@@ -289,13 +373,23 @@ def camera_levels(scene, lo, hi, seen=None):
     voxel = angle * nearest / s.sdf_voxels_per_footprint
     wanted = int(math.ceil(math.log2(side / voxel)))
     low, high = LEVELS_RANGE
+    if finer_near_camera(s):
+        high = OCTREE_FINEST
     levels = min(max(wanted, low), high)
     why = "voxels of a footprint / %g at %.4g (the camera's nearest approach)" % (s.sdf_voxels_per_footprint,
                                                                                  nearest)
     if wanted > high:
         why += ", capped at %d levels" % high
     budget = s.sdf_memory_budget * 2 ** 20
-    while levels > low and estimated_bricks(de_inside, lo, hi, seen, levels) * BRICK_GPU_BYTES > budget:
+
+    def gpu_bytes(levels):
+        if not finer_near_camera(s):
+            return estimated_bricks(de_inside, lo, hi, seen, levels) * BRICK_GPU_BYTES
+        # Each level's stored bricks and its index (16 bytes a brick of its box).
+        return sum(estimated_bricks_at(de_inside, klo, khi, kseen, v) * BRICK_GPU_BYTES +
+                   16 * int(np.prod(np.ceil((khi - klo) / (BRICK * v))))
+                   for klo, khi, v, _reach, kseen in octree_plan(scene, lo, hi, side / 2 ** levels, seen, eyes))
+    while levels > low and gpu_bytes(levels) > budget:
         levels -= 1
         why = "the finest whose bricks fit the GPU Memory Budget (%g MB)" % s.sdf_memory_budget
     return levels, why
@@ -303,10 +397,18 @@ def camera_levels(scene, lo, hi, seen=None):
 
 def estimated_bricks(de_inside, lo, hi, seen, levels):
     """Stored bricks a bake of the box [lo, hi] at `levels` is estimated to
+    hold: estimated_bricks_at its voxel."""
+    side = float(np.max(np.asarray(hi, dtype=np.float64) - np.asarray(lo, dtype=np.float64)))
+    return estimated_bricks_at(de_inside, lo, hi, seen, side / 2 ** levels)
+
+
+def estimated_bricks_at(de_inside, lo, hi, seen, voxel):
+    """Stored bricks a bake of the box [lo, hi] at `voxel` is estimated to
     hold: the bricks near the surface at a coarse level (their centre's DE
     within 1.5 brick half diagonals, the bake's first reach; seen by the
     camera where `seen` says), x 4 a level finer."""
-    probe = Region.from_box(lo, hi, levels=min(_PROBE_LEVEL, levels))
+    side = float(np.max(np.asarray(hi, dtype=np.float64) - np.asarray(lo, dtype=np.float64)))
+    probe = Region.from_box(lo, hi, voxel=max(voxel, side / 2 ** _PROBE_LEVEL))
     bx, by, bz = probe.bricks
     idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
     centres = probe.lo + (idx + 0.5) * BRICK * probe.voxel
@@ -314,4 +416,4 @@ def estimated_bricks(de_inside, lo, hi, seen, levels):
     near = (np.abs(np.where(inside, 0.0, d)) <= 1.5 * HALF_DIAGONAL * BRICK * probe.voxel)
     if seen is not None:
         near &= seen(centres, HALF_DIAGONAL * BRICK * probe.voxel)
-    return int(near.sum()) * 4 ** max(levels - _PROBE_LEVEL, 0)
+    return int(round(int(near.sum()) * (probe.voxel / voxel) ** 2))

@@ -9,6 +9,7 @@ without the last two load: their centre values decide, and the distances
 are computed on load. Written and read with Blender's bundled OpenVDB
 module (`openvdb`, `pyopenvdb` before Blender 4.4)."""
 
+import math
 import os
 
 import numpy as np
@@ -98,10 +99,50 @@ def check_target(path, overwrite=False):
     return path
 
 
+def level_name(name, level):
+    """A grid's name in level `level` of a bake (0: the finest, whose names
+    have no level: the Volume object shows "sdf", and files of one level
+    read as before)."""
+    return name if level == 0 else name.replace("sdf", "sdf_level%d" % level, 1)
+
+
+def grids_note(levels):
+    """What each grid of a bake of `levels` levels holds, for the file's metadata."""
+    parts = ["sdf: the narrow-band level set (the finest level)",
+             "sdf_coarse: per 8^3 brick, a lower bound of the distance from anywhere in it to the surface",
+             "sdf_bricks: true where a brick is stored",
+             "sdf_distance: voxels from each voxel centre to the nearest voxel that may hold surface",
+             "sdf_de: the DE at each voxel centre, clamped to the band (the grid as the surface interpolates it)",
+             "sdf_surface: the voxels that may hold surface by the sub-voxel test"]
+    if levels > 1:
+        parts.append("sdf_levelK, sdf_levelK_coarse, ... (K = 1..%d): the same grids of level K, each voxel 2^K "
+                     "times the finest's, holding what the camera path sees within its ft_reach of it; the "
+                     "tracer reads level K for rays up to ft_reach from the eye, then level K + 1" % (levels - 1))
+    return "; ".join(parts)
+
+
 def write(path, result, fractal_meta, overwrite=False):
-    """Write `result` to `path`; returns the file size in bytes."""
+    """Write `result` (and its coarser levels) to `path`; returns the file size in bytes."""
     vdb = openvdb_module()
     path = check_target(path, overwrite)
+    levels = result.levels
+    grids = []
+    for k, level in enumerate(levels):
+        meta = {"ft_level": k}
+        if k == 0:
+            meta.update(fractal_meta)
+            meta.update({"ft_format": FORMAT, "ft_guarantee": GUARANTEE, "ft_levels": len(levels),
+                         "ft_grids": grids_note(len(levels))})
+        grids += _level_grids(vdb, level, k, meta)
+    try:
+        vdb.write(path, grids=grids)
+    except Exception as ex:
+        raise VDBError("could not write %s: %s" % (path, ex)) from ex
+    return os.path.getsize(path)
+
+
+def _level_grids(vdb, result, k, meta):
+    """The grids of one level (level_name(..., k)), its main grid carrying `meta`."""
     region = result.region
     g = vdb.FloatGrid(background=float(result.background))
     _copy_bricks(g, result.bricks, tolerance=0.0)
@@ -111,21 +152,23 @@ def write(path, result, fractal_meta, overwrite=False):
     # Half floats on disk (OpenVDB's own option): band values need no more;
     # their rounding, at most band x 2^-11, is part of the sampler's margin.
     g.saveFloatAsHalf = True
-    g.name = "sdf"
+    g.name = level_name("sdf", k)
     g.transform = _transform(vdb, region)
-    meta = dict(fractal_meta)
+    meta = dict(meta)
     meta.update({
-        "ft_format": FORMAT, "ft_voxel_size": float(region.voxel), "ft_band_voxels": float(result.band),
-        "ft_lipschitz": float(result.lipschitz), "ft_fill_reach": float(result.reach), "ft_guarantee": GUARANTEE,
+        "ft_voxel_size": float(region.voxel), "ft_band_voxels": float(result.band),
+        "ft_lipschitz": float(result.lipschitz), "ft_fill_reach": float(result.reach),
         "ft_contains_fractal": int(region.contains_fractal),
         "ft_origin": tuple(float(x) for x in region.lo), "ft_dims": tuple(int(x) for x in region.dims),
         "ft_bake_seconds": float(result.seconds), "ft_bake_backend": result.backend,
     })
-    for k, v in meta.items():
-        g[k] = v
+    if math.isfinite(region.reach_t):
+        meta["ft_reach"] = float(region.reach_t)
+    for key, v in meta.items():
+        g[key] = v
     c = vdb.FloatGrid(background=0.0)
     c.copyFromArray(np.ascontiguousarray(result.coarse.transpose(2, 1, 0)), ijk=(0, 0, 0), tolerance=0.0)
-    c.name = "sdf_coarse"
+    c.name = level_name("sdf_coarse", k)
     c.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
     # Which bricks are stored, one value a brick: read() then copies those
     # bricks alone, never an array over the whole region (at level 10 one
@@ -135,7 +178,7 @@ def write(path, result, fractal_meta, overwrite=False):
     for key in result.bricks:
         mask[key] = True
     stored.copyFromArray(mask, ijk=(0, 0, 0))
-    stored.name = "sdf_bricks"
+    stored.name = level_name("sdf_bricks", k)
     stored.transform = vdb.createLinearTransform(voxelSize=region.voxel * BRICK)
     stored["ft_units"] = "true where a brick of 8^3 voxels is stored (index: brick coordinates)"
     grids = [g, c, stored]
@@ -145,7 +188,7 @@ def write(path, result, fractal_meta, overwrite=False):
         _copy_bricks(d, result.distance, lambda c: c.astype(np.float32) / np.float32(distance.CODES_PER_VOXEL),
                      tolerance=0.0)
         d.saveFloatAsHalf = True
-        d.name = "sdf_distance"
+        d.name = level_name("sdf_distance", k)
         d.transform = _transform(vdb, region)
         d["ft_units"] = "voxels to the nearest voxel that may hold surface, from each voxel centre"
         grids.append(d)
@@ -153,25 +196,22 @@ def write(path, result, fractal_meta, overwrite=False):
         e = vdb.FloatGrid(background=float(result.background))
         _copy_bricks(e, result.de_values, tolerance=0.0)
         e.saveFloatAsHalf = True
-        e.name = "sdf_de"
+        e.name = level_name("sdf_de", k)
         e.transform = _transform(vdb, region)
         e["ft_units"] = "the DE at each voxel centre, clamped to the band (the grid as the surface interpolates it)"
         grids.append(e)
     if result.surface is not None:
         m = vdb.BoolGrid(background=False)
         _copy_bricks(m, result.surface)
-        m.name = "sdf_surface"
+        m.name = level_name("sdf_surface", k)
         m.transform = _transform(vdb, region)
         grids.append(m)
-    try:
-        vdb.write(path, grids=grids)
-    except Exception as ex:
-        raise VDBError("could not write %s: %s" % (path, ex)) from ex
-    return os.path.getsize(path)
+    return grids
 
 
 def read(path):
-    """(BakeResult, metadata dict) from a .vdb this engine wrote."""
+    """(BakeResult, metadata dict) from a .vdb this engine wrote: the finest
+    level, with the coarser ones (if any) in its `coarser`."""
     vdb = openvdb_module()
     if not os.path.isfile(path):
         raise VDBError("SDF file %s does not exist" % path)
@@ -180,18 +220,29 @@ def read(path):
     except Exception as ex:
         raise VDBError("%s is not a readable OpenVDB file: %s" % (path, ex)) from ex
     by_name = {g.name: g for g in grids}
-    g = by_name.get("sdf")
-    if g is None:
-        raise VDBError("%s has no grid named 'sdf' (grids: %s)" % (path, sorted(by_name)))
-    if g.gridClass != vdb.GridClass.LEVEL_SET:
-        raise VDBError("grid 'sdf' in %s is not a level set" % path)
-    meta = dict(g.metadata)
+    result, meta = _read_level(vdb, by_name, 0, path)
     if meta.get("ft_format") != FORMAT:
+        raise VDBError("%s was not baked by Fractal Tracer (no %s metadata)" % (path, FORMAT))
+    levels = int(meta.get("ft_levels", 1))
+    result.coarser = [_read_level(vdb, by_name, k, path)[0] for k in range(1, levels)]
+    return result, meta
+
+
+def _read_level(vdb, by_name, k, path):
+    """(BakeResult, its main grid's metadata) of level k."""
+    name = level_name("sdf", k)
+    g = by_name.get(name)
+    if g is None:
+        raise VDBError("%s has no grid named '%s' (grids: %s)" % (path, name, sorted(by_name)))
+    if g.gridClass != vdb.GridClass.LEVEL_SET:
+        raise VDBError("grid '%s' in %s is not a level set" % (name, path))
+    meta = dict(g.metadata)
+    if "ft_origin" not in meta:
         raise VDBError("%s was not baked by Fractal Tracer (no %s metadata)" % (path, FORMAT))
     region = Region(meta["ft_origin"], meta["ft_voxel_size"], meta["ft_dims"], bool(meta["ft_contains_fractal"]))
     background = g.background
     bx, by, bz = region.bricks
-    stored_grid = by_name.get("sdf_bricks")
+    stored_grid = by_name.get(level_name("sdf_bricks", k))
     if stored_grid is not None:
         mask = np.zeros((bx, by, bz), dtype=bool)
         stored_grid.copyToArray(mask, ijk=(0, 0, 0))
@@ -210,25 +261,26 @@ def read(path):
             return {key: convert(_brick(grid, key, fill, dtype)) for key in bricks}
         blocks = _blocks(grid, region, fill, dtype)
         return {key: convert(np.ascontiguousarray(blocks[key])) for key in bricks}
-    coarse_grid = by_name.get("sdf_coarse")
+    coarse_grid = by_name.get(level_name("sdf_coarse", k))
     if coarse_grid is None:
-        raise VDBError("%s has no 'sdf_coarse' grid" % path)
+        raise VDBError("%s has no '%s' grid" % (path, level_name("sdf_coarse", k)))
     coarse = np.zeros((bx, by, bz), dtype=np.float32)
     coarse_grid.copyToArray(coarse, ijk=(0, 0, 0))
-    distance_grid = by_name.get("sdf_distance")
+    distance_grid = by_name.get(level_name("sdf_distance", k))
     stored_distance = None
     if distance_grid is not None:
         from . import distance
         stored_distance = per_brick(distance_grid, distance_grid.background, np.float32,
                                     lambda a: np.rint(a * distance.CODES_PER_VOXEL).astype(np.uint8))
     surface = None
-    surface_grid = by_name.get("sdf_surface")
+    surface_grid = by_name.get(level_name("sdf_surface", k))
     if surface_grid is not None:
         surface = per_brick(surface_grid, False, bool)
     result = BakeResult(region, meta["ft_band_voxels"], bricks, coarse.transpose(2, 1, 0).copy(),
                         meta["ft_lipschitz"], meta.get("ft_bake_seconds", 0.0), meta.get("ft_bake_backend", ""),
                         surface, meta.get("ft_fill_reach", 1.5), stored_distance)
-    de_grid = by_name.get("sdf_de")
+    de_grid = by_name.get(level_name("sdf_de", k))
     if de_grid is not None:
         result.de_values = per_brick(de_grid, de_grid.background, np.float32)
+    region.reach_t = float(meta.get("ft_reach", math.inf))
     return result, meta

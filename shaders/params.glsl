@@ -36,11 +36,14 @@ struct FractalParams {
   vec4 cache;      /* x: invalidation threshold (relative), y: underestimate factor, z: margin in pixel footprints, w: eye clearance (DE at the camera) */
   ivec4 icache;    /* x: history length (SEED), y: 1 warm / 0 cold frame, z: dilation radius (REPROJECT), w: 1 if the camera did not move */
   /* Baked SDF (acceleration 'SDF'). */
-  vec4 sdf_origin; /* xyz: grid corner, w: voxel size */
-  vec4 sdf_info;   /* x: lipschitz, y: hand-over distance, z: 1 if the grid holds the whole fractal, w: narrow-band half width (atlas code range) */
-  ivec4 sdf_dims;  /* xyz: bricks per axis, w: unused */
-  vec4 sdf_surface; /* x: the pixel footprint from which the grid is the surface (Voxels per Footprint x voxel), y: the value the surface is at, zw: unused */
-  vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over (world units), zw: unused */
+  /* Its levels, finest first (one, or Finer Near the Camera's up to 4): a
+   * ray traces level k up to sdf_reach[k] from its origin, then the next. */
+  vec4 sdf_level[4];       /* xyz: the level's grid corner, w: its voxel size */
+  ivec4 sdf_level_dims[4]; /* xyz: its bricks per axis, w: where its index starts along z in sdf_index */
+  vec4 sdf_reach;          /* per level: the ray distance up to which it is traced (the last: beyond any) */
+  vec4 sdf_info;   /* x: lipschitz, y: hand-over distance in voxels, z: 1 if the coarsest level holds the whole fractal, w: levels */
+  vec4 sdf_surface; /* x: Voxels per Footprint (the grid is the surface where a pixel's footprint spans that many of its voxels), y: the value the surface is at, in voxels, zw: unused */
+  vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over, in voxels, zw: unused */
   /* The formula's parameters, packed from its spec (fractals/__init__.py
    * layout; read through the generated macros, e.g. MANDELBULB_POWER). */
   vec4 formula[16];

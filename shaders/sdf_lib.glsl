@@ -22,22 +22,42 @@ float ft_box_enter(vec3 p, vec3 dir, vec3 lo, vec3 hi)
   return (t_far >= t_near) ? t_near : -1.0;
 }
 
-/* p in voxel units of the grid, and whether that lies inside its box. */
-vec3 ft_sdf_voxel(vec3 p)
+/* The level a march is on (Finer Near the Camera bakes up to 4, finest
+ * first; otherwise there is one): its grid corner and voxel size (xyz, w),
+ * its bricks per axis and where its index starts in sdf_index (xyz, w),
+ * and whether its box holds the whole fractal (the coarsest's may). Set by
+ * ft_sdf_level_at before a march samples. */
+int ft_sdf_k = -1;
+vec4 ft_sdf_o = vec4(0.0, 0.0, 0.0, 1.0);
+ivec4 ft_sdf_n = ivec4(1, 1, 1, 0);
+bool ft_sdf_whole = false;
+
+/* The level for the ray distance t: the first whose reach lies beyond it.
+ * Each level holds what a camera on the baked path sees within its reach
+ * (sdf/scene_region.py octree_levels), and a point at distance t from the
+ * eye lies within t of the path: so the level covers every point a ray
+ * reaches before its reach. Returns whether the level changed. */
+bool ft_sdf_level_at(float t)
 {
-  return (p - P.sdf_origin.xyz) / P.sdf_origin.w;
+  int n = int(P.sdf_info.w);
+  int k = 0;
+  while (k < n - 1 && t >= P.sdf_reach[k]) {
+    k++;
+  }
+  if (k == ft_sdf_k) {
+    return false;
+  }
+  ft_sdf_k = k;
+  ft_sdf_o = P.sdf_level[k];
+  ft_sdf_n = P.sdf_level_dims[k];
+  ft_sdf_whole = P.sdf_info.z > 0.5 && k == n - 1;
+  return true;
 }
 
+/* Whether q (voxel units of the level) lies inside its box. */
 bool ft_sdf_in_box(vec3 q)
 {
-  return all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(P.sdf_dims.xyz * 8)));
-}
-
-/* Whether the grid says anything at p (inside its box, or the box holds
- * the whole fractal). */
-bool ft_sdf_covers(vec3 p)
-{
-  return P.sdf_info.z > 0.5 || ft_sdf_in_box(ft_sdf_voxel(p));
+  return all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(ft_sdf_n.xyz * 8)));
 }
 
 /* A ray in the grid's voxel units, and what every step of its march would
@@ -55,14 +75,14 @@ struct FtSdfRay {
 FtSdfRay ft_sdf_ray(FtRay ray)
 {
   FtSdfRay r;
-  float inv_h = 1.0 / P.sdf_origin.w;
-  r.o = (ray.origin - P.sdf_origin.xyz) * inv_h;
+  float inv_h = 1.0 / ft_sdf_o.w;
+  r.o = (ray.origin - ft_sdf_o.xyz) * inv_h;
   r.d = ray.dir * inv_h;
   r.far = vec3(greaterThanEqual(r.d, vec3(0.0)));
   /* A zero component gets +1e-30 (its exit, at the upper face, is then
    * ~1e30 away: never the nearest). */
   r.inv_d = 1.0 / mix(vec3(1e-30), r.d, greaterThan(abs(r.d), vec3(1e-30)));
-  vec3 exits = (r.far * vec3(P.sdf_dims.xyz * 8) - r.o) * r.inv_d;
+  vec3 exits = (r.far * vec3(ft_sdf_n.xyz * 8) - r.o) * r.inv_d;
   r.t_box = min(min(exits.x, exits.y), exits.z);
   return r;
 }
@@ -98,7 +118,7 @@ FtSdfBrick ft_sdf_no_brick()
 void ft_sdf_visit(ivec3 b, inout FtSdfBrick last)
 {
   if (any(notEqual(b, last.b))) {
-    vec4 cell = texelFetch(sdf_index, b, 0);
+    vec4 cell = texelFetch(sdf_index, b + ivec3(0, 0, ft_sdf_n.w), 0);
     last.b = b;
     last.bound = cell.w;
     last.origin = (cell.x >= 0.0) ? ivec3(cell.xyz) : ivec3(-1);
@@ -111,14 +131,14 @@ void ft_sdf_visit(ivec3 b, inout FtSdfBrick last)
  * (outside it): use the DE. */
 float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
 {
-  float h = P.sdf_origin.w;
+  float h = ft_sdf_o.w;
   vec3 q = r.o + r.d * t;
   if (!ft_sdf_in_box(q)) {
-    if (P.sdf_info.z > 0.5) {
+    if (ft_sdf_whole) {
       /* The whole fractal is inside: step just into the box, or, if the
        * ray never enters it, past the view distance (a miss). */
-      vec3 lo = P.sdf_origin.xyz;
-      float enter = ft_box_enter(ray.origin + ray.dir * t, ray.dir, lo, lo + vec3(P.sdf_dims.xyz * 8) * h);
+      vec3 lo = ft_sdf_o.xyz;
+      float enter = ft_box_enter(ray.origin + ray.dir * t, ray.dir, lo, lo + vec3(ft_sdf_n.xyz * 8) * h);
       return (enter < 0.0) ? 1e30 : enter + 0.01 * h;
     }
     return -1.0;
@@ -151,7 +171,7 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
   }
   /* The distances know only the box: a box that does not hold the whole
    * fractal ends each step at its face, where the DE takes over. */
-  return (P.sdf_info.z > 0.5) ? g : min(g, r.t_box - t);
+  return (ft_sdf_whole) ? g : min(g, r.t_box - t);
 }
 
 #ifdef FT_SDF_SURFACE
@@ -183,8 +203,8 @@ float ft_sdf_value(vec3 q, FtSdfBrick last, out vec3 gradient)
   float y0 = mix(x00, x10, f.y), y1 = mix(x01, x11, f.y);
   float dx = mix(mix(c100 - c000, c110 - c010, f.y), mix(c101 - c001, c111 - c011, f.y), f.z);
   float dy = mix(x10 - x00, x11 - x01, f.z);
-  gradient = vec3(dx, dy, y1 - y0) / P.sdf_origin.w;
-  return mix(y0, y1, f.z) - P.sdf_surface.y;
+  gradient = vec3(dx, dy, y1 - y0) / ft_sdf_o.w;
+  return mix(y0, y1, f.z) - P.sdf_surface.y * ft_sdf_o.w;
 }
 
 /* The same value from one filtered fetch, for the march: Blender binds the
@@ -198,8 +218,8 @@ float ft_sdf_value_fast(vec3 q, FtSdfBrick last)
 {
   vec3 s = q - vec3(last.b * 8) + 0.5;
   vec3 texel = vec3((last.origin >> 3) * 10) + clamp(s, 0.5, 8.5) + 0.5;
-  return texture(sdf_values, texel / vec3(textureSize(sdf_values, 0))).r - P.sdf_surface.y -
-         last.bound * P.sdf_origin.w * (1.0 / 256.0);
+  return texture(sdf_values, texel / vec3(textureSize(sdf_values, 0))).r - P.sdf_surface.y * ft_sdf_o.w -
+         last.bound * ft_sdf_o.w * (1.0 / 256.0);
 }
 
 /* The value at t along the ray, if the brick there is stored (known). */

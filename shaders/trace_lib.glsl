@@ -262,7 +262,7 @@ float ft_sdf_settle(FtRay ray, FtSdfRay r, float t, float v, vec3 gradient, floa
       slope = -dot(g, ray.dir);
     }
     if (v > 0.0 && slope > 0.0) {
-      t += min(v / slope, P.sdf_origin.w);
+      t += min(v / slope, ft_sdf_o.w);
     }
   }
   ft_sdf_value_at(r, t, last, known, gradient);
@@ -285,6 +285,8 @@ float ft_sdf_settle(FtRay ray, FtSdfRay r, float t, float v, vec3 gradient, floa
 float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_hit)
 {
   FtSdfBrick last = ft_sdf_no_brick();
+  ft_sdf_k = -1;
+  ft_sdf_level_at(t);
   FtSdfRay r = ft_sdf_ray(ray);
 #ifdef FT_SDF_SURFACE
   float v = 0.0, t_prev = t, v_prev = -1.0;
@@ -292,10 +294,16 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
   int refined = 0;
 #endif
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
+    /* Past the level's reach, on with the next (coarser) level: its own
+     * voxel units, and no brick of it visited yet. */
+    if (t >= P.sdf_reach[ft_sdf_k] && ft_sdf_level_at(t)) {
+      r = ft_sdf_ray(ray);
+      last = ft_sdf_no_brick();
+    }
     float g = ft_sdf_lower_bound(ray, r, t, last);
 #ifdef FT_SDF_SURFACE
     vec3 q = r.o + r.d * t;
-    if (last.origin.x >= 0 && ft_sdf_in_box(q) && ft_footprint(t) >= P.sdf_surface.x) {
+    if (last.origin.x >= 0 && ft_sdf_in_box(q) && ft_footprint(t) >= P.sdf_surface.x * ft_sdf_o.w) {
       v = ft_sdf_value_fast(q, last);
       grid_steps += 1.0;
       if (v < ft_hit_epsilon(ray.origin + ray.dir * t, t)) {
@@ -327,11 +335,11 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
        * fall faster or the brick may not be stored (a brick whose values
        * all sit at the band has a slope bound near 0, and its step would
        * otherwise leap the rest of the grid). */
-      t += max(g, min(v / last.bound, ft_sdf_cell_exit(r, q, vec3(last.b * 8), 8.0) + 0.01 * P.sdf_origin.w));
+      t += max(g, min(v / last.bound, ft_sdf_cell_exit(r, q, vec3(last.b * 8), 8.0) + 0.01 * ft_sdf_o.w));
       continue;
     }
 #endif
-    if (g <= P.sdf_info.y) {
+    if (g <= P.sdf_info.y * ft_sdf_o.w) {
       break;
     }
     t += g;
@@ -400,7 +408,8 @@ struct FtMarch {
 /* Finish with DE (P.sdf_finish.x 1): the grid's surface ended the ray at t,
  * and its crossing lies within about a voxel of the DE's surface (the
  * field's error, not the march's: 90 % within 1.4 voxels), so the DE takes
- * over a little before it (P.sdf_finish.y) and the ray ends as the DE
+ * over a little before it (P.sdf_finish.y voxels of the level the march
+ * ended on) and the ray ends as the DE
  * trace's does, by the same rules. Where that point is inside (a DE of 0
  * or less), the grid's surface was late: it looks 3 and then 7 times as far
  * back. Looking back wherever the DE there is under the hit epsilon cost
@@ -413,7 +422,7 @@ float ft_sdf_finish(FtRay ray, float t, inout FtMarch m)
 {
   float ta = t, d = 0.0;
   for (int k = 0; k < 3; k++) {
-    ta = max(t - P.sdf_finish.y * float((2 << k) - 1), ray.t_min);
+    ta = max(t - P.sdf_finish.y * ft_sdf_o.w * float((2 << k) - 1), ray.t_min);
     vec3 p = ray.origin + ray.dir * ta;
     d = fractal_de(p);
     m.steps += 1.0;

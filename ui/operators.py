@@ -183,6 +183,11 @@ def _sdf_volume_object(context, path, with_mesh):
     vol = bpy.data.volumes.get(name) or bpy.data.volumes.new(name)
     vol.filepath = path
     vol.grids.load()
+    # The finest level's level set (a bake of several levels has a grid of
+    # each: sdf/vdb_io.py level_name).
+    names = [g.name for g in vol.grids]
+    if "sdf" in names:
+        vol.grids.active_index = names.index("sdf")
     ob = bpy.data.objects.get(name)
     if ob is None or ob.data != vol:
         ob = bpy.data.objects.new(name, vol)
@@ -255,20 +260,21 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         from ..sdf.region import scaled
         region = yield from scaled(regions, 0.0, share)
         self._levels_note = region.note
-        return (yield from scaled(bake.bake_steps(de, region, band, evaluate_points=evaluate_points,
-                                                  backend=backend), share, 1.0 - share))
+        return (yield from scaled(bake.bake_levels_steps(de, region, band, evaluate_points=evaluate_points,
+                                                         backend=backend), share, 1.0 - share))
 
     def _finish(self, context, result):
         from ..sdf import bake, distance, vdb_io
         nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
+        levels = result.levels
         dense = bake.dense_bytes(result.region)
         info = "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
-            len(result.bricks), int(np.prod(result.region.bricks)), result.seconds, result.backend,
-            self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
-        narrow = None if distance.gaps_hold(result) else (
+            sum(len(r.bricks) for r in levels), sum(int(np.prod(r.region.bricks)) for r in levels), result.seconds,
+            result.backend, self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
+        narrow = next((
             "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f): the tracer cannot "
             "cross the bricks left out; bake with a band over %.2f voxels"
-            % (result.band, result.lipschitz, distance.narrowest_band(result)))
+            % (r.band, r.lipschitz, distance.narrowest_band(r)) for r in levels if not distance.gaps_hold(r)), None)
         # The tracer reads the file back: the bake's own arrays go first, or
         # a level-10 bake would be in memory twice (about 1.5 GB each).
         result.release()

@@ -200,6 +200,7 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
         elif s.sdf_region == 'CAMERA':
             layout.prop(s, "sdf_distance_limit")
             layout.prop(s, "sdf_visible_only")
+            layout.prop(s, "sdf_finer_near_camera")
         layout.prop(s, "sdf_levels_from_camera")
         if s.sdf_levels_from_camera:
             layout.prop(s, "sdf_memory_budget")
