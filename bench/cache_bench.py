@@ -12,7 +12,8 @@ Pillars flythrough (its first frames at the seed's speed and at 10x), and
 its artefact slide. Method SDF is the baked SDF instead of a cache: before
 each animation it bakes the Camera View over the job's frame range
 (--sdf-levels, --sdf-band, --sdf-limit; --sdf-vpf > 0 takes the grid as the
-surface, --sdf-visible bakes the Visible Surface Only) and every frame is
+surface, --sdf-visible bakes the Visible Surface Only, --sdf-finer Finer Near
+the Camera's levels) and every frame is
 traced with it and, in the same render call, without (NONE). With --converged N, every Nth frame of each animation
 (and its last) is also rendered with the converged Reference preset and
 no cache, and both the cached frame and NONE's are measured against it:
@@ -32,7 +33,7 @@ import measure
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
           "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "bake_s", "active_bricks",
-          "sdf_levels", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
+          "sdf_levels", "sdf_finer", "grid_levels", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
 
 
 def run_job(bpy, scene, method, out_dir, batch=1):
@@ -98,6 +99,8 @@ def main(argv=None):
     ap.add_argument("--sdf-vpf", type=float, default=0.0,
                     help="SDF: Voxels per Footprint of the grid as the surface; 0: the grid hands over to the DE")
     ap.add_argument("--sdf-visible", action="store_true", help="SDF: bake the Visible Surface Only")
+    ap.add_argument("--sdf-finer", action="store_true",
+                    help="SDF: Finer Near the Camera (--sdf-levels is the finest level's; up to 3 coarser follow)")
     ap.add_argument("--converged", type=int, default=0, metavar="N",
                     help="every Nth frame of the animations (and the last): the cached frame and NONE's against the "
                          "converged Reference render of that frame; 0: off")
@@ -145,7 +148,7 @@ def main(argv=None):
     def bake(row_extra):
         """The SDF method's bake over the job's frame range; its cost goes into the row."""
         s = scene.fractal_tracer
-        s.sdf_region, s.sdf_visible_only = 'CAMERA', args.sdf_visible
+        s.sdf_region, s.sdf_visible_only, s.sdf_finer_near_camera = 'CAMERA', args.sdf_visible, args.sdf_finer
         s.sdf_levels, s.sdf_band, s.sdf_distance_limit = args.sdf_levels, args.sdf_band, args.sdf_limit
         s.sdf_surface = args.sdf_vpf > 0
         s.sdf_voxels_per_footprint = max(args.sdf_vpf, 0.25)
@@ -153,8 +156,10 @@ def main(argv=None):
         if bpy.ops.fractal_tracer.bake_sdf(overwrite=True) != {'FINISHED'}:
             raise RuntimeError("SDF bake failed")
         result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
-        row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2), active_bricks=len(result.bricks),
-                         sdf_levels=args.sdf_levels, sdf_vpf=args.sdf_vpf, sdf_visible=args.sdf_visible)
+        row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2),
+                         active_bricks=sum(len(r.bricks) for r in result.levels), sdf_levels=args.sdf_levels,
+                         sdf_finer=args.sdf_finer, grid_levels=len(result.levels), sdf_vpf=args.sdf_vpf,
+                         sdf_visible=args.sdf_visible)
 
     def against_converged(kept):
         """Flips and within-a-footprint of each kept cached frame and of
@@ -231,8 +236,9 @@ def main(argv=None):
             row.update(extra)
             report(row)
             if extra:
-                print("%-44s %-9s bake %.1f s, %d bricks at level %d" % (
-                    name, method, extra["bake_s"], extra["active_bricks"], extra["sdf_levels"]), flush=True)
+                print("%-44s %-9s bake %.1f s, %d bricks at level %d (%d grid levels)" % (
+                    name, method, extra["bake_s"], extra["active_bricks"], extra["sdf_levels"],
+                    extra["grid_levels"]), flush=True)
             for r in rows:
                 per_frame.append(dict(scenario=name, method=method, frame=r["frame"], ms=r["ms_median"],
                                       none_ms=r["reference_ms"], de_per_px=r["de_per_pixel"],

@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "region", "rules", "de_iterations", "levels", "handover_voxels", "voxels_per_footprint", "de_finish", "rounds",
+FIELDS = ("view", "region", "rules", "de_iterations", "levels", "finer", "grid_levels", "handover_voxels", "voxels_per_footprint", "de_finish", "rounds",
           "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
@@ -91,6 +91,9 @@ def main(argv=None):
     ap.add_argument("--region", choices=("auto", "camera", "visible"), default="auto",
                     help="auto: the Mandelbulb's and bounded formulas' Bounds, else the Camera View; camera: "
                          "the Camera View for every view; visible: the Camera View with Visible Surface Only")
+    ap.add_argument("--finer", nargs="+", choices=("off", "on"), default=["off"],
+                    help="Finer Near the Camera off, on or both (Camera View regions: --region camera or "
+                         "visible): --levels is then the finest level's, up to 3 coarser ones follow")
     ap.add_argument("--rounds", nargs="+", default=None,
                     help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
                          "as 16,16,32,64 (Compact Rays, engine/rounds.py; default: off, as a new scene); "
@@ -102,6 +105,8 @@ def main(argv=None):
                     help="also time the floor under any hand-over to the DE (a warm still temporal cache)")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
+    if "on" in args.finer and args.region == "auto":
+        ap.error("--finer on needs a Camera View region: --region camera or visible")
 
     bpy, ft, scene, user = measure.start("ft-sdf-bench-")
     measure.init_gpu(bpy, scene)
@@ -137,8 +142,9 @@ def main(argv=None):
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         s.shading = 'SEED'
-        for levels in args.levels:
+        for levels, finer in ((lv, f) for lv in args.levels for f in args.finer):
             s.sdf_levels = levels
+            s.sdf_finer_near_camera = finer == "on"
             s.sdf_filepath = os.path.join(user, "bench.vdb")
             if args.band is not None:
                 s.sdf_band = args.band
@@ -190,7 +196,8 @@ def main(argv=None):
                                 raise RuntimeError("SDF not used: %s" % sdf["sdf"])
                             case = dict(view=view, region=region_name(s), rules=preset or "seed view",
                                         de_iterations=iterations,
-                                        levels=levels, handover_voxels=handover,
+                                        levels=levels, finer=finer, grid_levels=len(result.levels),
+                                        handover_voxels=handover,
                                         voxels_per_footprint=s.sdf_voxels_per_footprint if s.sdf_surface else 0,
                                         de_finish=("on" if s.sdf_de_finish else "off") if s.sdf_surface else "",
                                         rounds=",".join(map(str, budgets)) or "off", attempts=attempt,
@@ -198,7 +205,7 @@ def main(argv=None):
                             report(case, none, sdf, result, meta, floor)
 
     def report(case, none, sdf, result, meta, floor):
-        dense = ft.sdf.bake.dense_bytes(result.region)
+        dense = ft.sdf.bake.dense_bytes_of(result)
         view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                        *args.resolution)
         # Pixels whose hit/miss or distance SDF changes by more than a footprint.
@@ -218,7 +225,8 @@ def main(argv=None):
                    none_de_warp_max=round(none["warp_de"], 3), sdf_de_warp_max=round(sdf["warp_de"], 3),
                    sdf_steps_warp_max=round(sdf["warp_steps"], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
-                   active_bricks=len(result.bricks), total_bricks=int(result.coarse.size),
+                   active_bricks=sum(len(r.bricks) for r in result.levels),
+                   total_bricks=sum(int(r.coarse.size) for r in result.levels),
                    vdb_bytes=os.path.getsize(scene.fractal_tracer.sdf_filepath), gpu_bytes=sdf["gpu_bytes"],
                    dense_bytes=dense, memory_share=round(sdf["gpu_bytes"] / dense, 4),
                    sdf_ms_min=round(sdf["ms"][0], 4), sdf_ms_max=round(sdf["ms"][2], 4),
@@ -232,11 +240,12 @@ def main(argv=None):
             print("  floor (warm still cache) %.3f ms GPU work, %.2f DE/px: ceiling x%.2f, SDF realises %s of it"
                   % (floor[1], floor[3], row["ceiling"], row["realised"]), flush=True)
         rows.append(row)
-        print("%-30s %-7s %-9s it %2s  L%d h%.2f vpf %g finish %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
+        print("%-30s %-7s %-9s it %2s  L%d%s h%.2f vpf %g finish %-3s rounds %-14s  NONE %9.2f ms (%6.1f DE/px)  "
               "SDF %9.2f ms (%6.1f DE/px + %5.1f grid steps)  x%.2f  GPU work %.3f / %.3f ms x%.2f  "
               "artefacts %.3f%%  vs converged: NONE %.3f%% flips %.1f%% within, SDF %.3f%% flips %.1f%% within  "
               "bake %.1fs %s %d bricks  vdb %.1f MB  gpu %.1f MB = %.1f%% of dense" % (
-                  row["view"], row["region"], row["rules"], row["de_iterations"], row["levels"], row["handover_voxels"],
+                  row["view"], row["region"], row["rules"], row["de_iterations"], row["levels"],
+                  " (%d levels)" % row["grid_levels"] if row["grid_levels"] > 1 else "", row["handover_voxels"],
                   row["voxels_per_footprint"], row["de_finish"],
                   row["rounds"], row["none_ms"], row["none_de_per_px"], row["sdf_ms"],
                   row["sdf_de_per_px"], row["sdf_grid_steps_per_px"], row["speedup"], row["none_gpu_ms"],

@@ -287,8 +287,9 @@ class FractalTracerSceneSettings:
     sdf_object: PointerProperty(name="Region Object", type=bpy.types.Object, options=set(),
                                 description="Object whose bounds are baked (Object Bounds region)")
     sdf_levels: IntProperty(
-        name="Octree Levels", default=8, min=4, max=10, options=set(),
-        description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3)")
+        name="Octree Levels", default=8, min=4, max=12, options=set(),
+        description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3); "
+                    "above 10 only with Finer Near the Camera, whose finest level lies near the camera path alone")
     sdf_levels_from_camera: BoolProperty(
         name="Levels from Camera", default=False, options=set(),
         description="Choose the Octree Levels from the scene camera: voxels no larger than a pixel's footprint "

@@ -302,3 +302,10 @@ def bake_levels_steps(de_bounded, region, band=2.0, **kwargs):
 def dense_bytes(region):
     """What the same resolution costs as a dense float32 grid."""
     return int(np.prod(region.dims)) * 4
+
+
+def dense_bytes_of(result):
+    """What the bake's finest voxel costs as a dense float32 grid over the
+    box of all its levels (the coarsest's)."""
+    box = result.levels[-1].region
+    return int(np.prod(np.ceil((box.hi - box.lo) / result.region.voxel - 1e-9))) * 4

@@ -52,6 +52,10 @@ def region_steps(scene, evaluate=None):
     first yield (a bad setting raises there)."""
     s = scene.fractal_tracer
     lo, hi, contains_fractal, seen = _box(scene, s)
+    if s.sdf_levels > LEVELS_RANGE[1] and not finer_near_camera(s) and not s.sdf_levels_from_camera:
+        raise ValueError("Octree Levels %d: one grid finer than level %d over the whole region does not fit memory; "
+                         "turn on Finer Near the Camera (Camera View) or lower Octree Levels"
+                         % (s.sdf_levels, LEVELS_RANGE[1]))
     visible = _VisibleRays(scene, evaluate) if visible_only(s) else None
     yield 0.0
     if visible is not None:

@@ -211,3 +211,41 @@ def test_rays_read_the_coarser_levels_and_agree_with_a_float64_trace(levels_scen
                                                                           within(none_depth, none_hit))
     assert flips(fhit) <= flips(none_hit) + 0.002, (flips(fhit), flips(none_hit))
     assert fde.mean() < 0.5 * none_de.mean(), (fde.mean(), none_de.mean())
+
+
+def test_levels_from_camera_go_finer_with_levels_near_the_camera(levels_scene, tmp_path):
+    """Levels from Camera sizes the finest level as for one level (a pixel's
+    footprint at the camera's nearest approach / Voxels per Footprint), but
+    with Finer Near the Camera it may go past level 10 (to 12): only the
+    bricks near the camera path are that fine. A small GPU Memory Budget,
+    counted over every level and its index, makes it coarser."""
+    scene = levels_scene
+    s = _setup(scene, tmp_path, levels=6, vpf=4.0)
+    s.sdf_levels_from_camera = True
+    s.sdf_memory_budget = 65536.0
+    mod = _scene_region()
+    region = mod.region_for_scene(scene)
+    v = seed_view("mandelbulb", "default")
+    nearest = float(ref.mandelbulb_de(np.array([v["eye"]]))[0])
+    target = pixel_footprint(scene) * nearest / 4.0
+    assert region.voxel <= target * (1 + 1e-6) and 2 * region.voxel > target, (region.voxel, target)
+    box_lo, box_hi, _frusta = mod.camera_bounds(scene, s.sdf_distance_limit)
+    finest = int(round(math.log2(float(np.max(box_hi - box_lo)) / region.voxel)))
+    assert finest > 10 and len(region.levels) >= 2
+    s.sdf_finer_near_camera = False
+    single = mod.region_for_scene(scene)
+    assert single.voxel == pytest.approx(region.voxel * 2 ** (finest - 10))  # capped at 10 alone
+    s.sdf_finer_near_camera = True
+    s.sdf_memory_budget = 16.0
+    small = mod.region_for_scene(scene)
+    assert small.voxel > region.voxel and "Memory Budget" in small.note
+
+
+def test_octree_levels_above_10_need_levels_near_the_camera(levels_scene, tmp_path):
+    scene = levels_scene
+    s = _setup(scene, tmp_path, levels=11)
+    s.sdf_finer_near_camera = False
+    with pytest.raises(ValueError, match="Finer Near the Camera"):
+        _scene_region().region_for_scene(scene)
+    s.sdf_finer_near_camera = True
+    assert _scene_region().region_for_scene(scene).voxel > 0

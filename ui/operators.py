@@ -267,7 +267,7 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         from ..sdf import bake, distance, vdb_io
         nbytes = vdb_io.write(self._path, result, self._meta, overwrite=self.overwrite)
         levels = result.levels
-        dense = bake.dense_bytes(result.region)
+        dense = bake.dense_bytes_of(result)
         info = "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
             sum(len(r.bricks) for r in levels), sum(int(np.prod(r.region.bricks)) for r in levels), result.seconds,
             result.backend, self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
