@@ -142,13 +142,16 @@ def main(argv=None):
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         scene.render.resolution_percentage = 100
         s.shading = 'SEED'
-        for levels, finer in ((lv, f) for lv in args.levels for f in args.finer):
+        # One grid above level 10 is refused (sdf/scene_region.py): those
+        # levels are measured with Finer Near the Camera only.
+        for levels, finer in ((lv, f) for lv in args.levels for f in args.finer if lv <= 10 or f == "on"):
             s.sdf_levels = levels
             s.sdf_finer_near_camera = finer == "on"
             s.sdf_filepath = os.path.join(user, "bench.vdb")
             if args.band is not None:
                 s.sdf_band = args.band
-            bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
+            if bpy.ops.fractal_tracer.bake_sdf(overwrite=True) != {'FINISHED'}:
+                raise RuntimeError("the bake failed (level %d, finer %s): see the message above" % (levels, finer))
             result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
             for preset in args.presets or [None]:
                 if preset:

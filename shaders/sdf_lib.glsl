@@ -125,6 +125,25 @@ void ft_sdf_visit(ivec3 b, inout FtSdfBrick last)
   }
 }
 
+/* Where a finer level's brick is empty: the coarsest level's bound at p (0
+ * where its brick is stored or p lies outside it). Every level is a lower
+ * bound wherever it holds p, and the coarsest holds every point; its
+ * bricks are 2^(levels - 1) times as wide, and an empty brick's bound
+ * reaches up to 3 bricks, so in empty space it steps that much further
+ * than the finer level alone. */
+float ft_sdf_coarsest_bound(vec3 p)
+{
+  int n = int(P.sdf_info.w) - 1;
+  vec4 o = P.sdf_level[n];
+  ivec4 dims = P.sdf_level_dims[n];
+  vec3 q = (p - o.xyz) / o.w;
+  if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(dims.xyz * 8)))) {
+    return 0.0;
+  }
+  vec4 cell = texelFetch(sdf_index, (ivec3(q) >> 3) + ivec3(0, 0, dims.w), 0);
+  return (cell.x >= 0.0) ? 0.0 : cell.w;
+}
+
 /* How far the ray may safely step from t: the grid's lower bound, or, in a
  * brick whose bound is positive (no surface anywhere in it), to the brick's
  * far side, whichever is further. Returns < 0 where the grid knows nothing
@@ -152,6 +171,9 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
       return 0.0; /* the surface may be here: ask the DE */
     }
     g = max(last.bound, ft_sdf_cell_exit(r, q, vec3(b * 8), 8.0) + 0.01 * h);
+    if (ft_sdf_k < int(P.sdf_info.w) - 1) {
+      g = max(g, ft_sdf_coarsest_bound(ray.origin + ray.dir * t));
+    }
   }
   else {
     /* The nearest centre's distance to the nearest voxel that may hold

@@ -6,7 +6,8 @@
 # the Cone Pre-pass against the same presets, what each picture term costs
 # and the viewport's rates (issue 18); since session 12 the baked grid as the
 # surface (Voxels per Footprint, Finish with DE) and since session 14 the
-# SDF over the seed's flythrough (step `flight`).
+# SDF over the seed's flythrough (step `flight`); since session 15 Finer Near
+# the Camera's levels against one level (step `levels`).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -17,7 +18,7 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-sdf flight cone terms viewport views quality sizes cache}"
+STEPS="${STEPS:-sdf levels flight cone terms viewport views quality sizes cache}"
 for step in $STEPS; do
   case $step in
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
@@ -27,6 +28,13 @@ for step in $STEPS; do
     timeout 120 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 8 --iterations --pillars-views \
       --pillars-limit 40 --formula-views mandelbox/overview:30 --frames 3 --batch 8 --presets Final --vpf 0 1 \
       --csv "$OUT/gpu_sdf_mandelbox_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  levels) log "Finer Near the Camera against one level, Camera View, 1280x720"
+    timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 13 --finer off on --band 3 --iterations 12 \
+      --pillars-views --frames 3 --batch 8 --presets Final --vpf 1 --finish on --region camera --pillars-limit 8 \
+      --csv "$OUT/gpu_sdf_levels_bulb_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
+    timeout 200 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 12 --finer off on --band 3 --iterations \
+      --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 1 --finish on --region camera \
+      --pillars-limit 200 --csv "$OUT/gpu_sdf_levels_pillars_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   flight) log "SDF against NONE over the seed's flythrough, 400 frames, 1280x720"
     timeout 200 $PY bench/cache_bench.py --resolution 1280 720 --preset Final --methods SDF --scenarios flythrough --batch 8 \
       --anim-frames 400 --csv "$OUT/gpu_sdf_flythrough_1280x720.csv" \
