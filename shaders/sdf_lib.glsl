@@ -167,12 +167,15 @@ float ft_sdf_lower_bound(FtRay ray, FtSdfRay r, float t, inout FtSdfBrick last)
   ft_sdf_visit(b, last);
   float g;
   if (last.origin.x < 0) {
-    if (last.bound <= 0.0) {
-      return 0.0; /* the surface may be here: ask the DE */
-    }
-    g = max(last.bound, ft_sdf_cell_exit(r, q, vec3(b * 8), 8.0) + 0.01 * h);
+    /* A bound > 0: no surface anywhere in the brick, cross it whole. */
+    g = (last.bound > 0.0) ? max(last.bound, ft_sdf_cell_exit(r, q, vec3(b * 8), 8.0) + 0.01 * h) : 0.0;
     if (ft_sdf_k < int(P.sdf_info.w) - 1) {
+      /* Also where this level cannot tell (a steep DE measured on its fine
+       * lattice leaves empty bricks at 0: the pillars' at voxels of 0.3). */
       g = max(g, ft_sdf_coarsest_bound(ray.origin + ray.dir * t));
+    }
+    if (g <= 0.0) {
+      return 0.0; /* the surface may be here: ask the DE */
     }
   }
   else {

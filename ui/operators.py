@@ -272,9 +272,10 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
             sum(len(r.bricks) for r in levels), sum(int(np.prod(r.region.bricks)) for r in levels), result.seconds,
             result.backend, self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
         narrow = next((
-            "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f): the tracer cannot "
+            "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f%s): the tracer cannot "
             "cross the bricks left out; bake with a band over %.2f voxels"
-            % (r.band, r.lipschitz, distance.narrowest_band(r)) for r in levels if not distance.gaps_hold(r)), None)
+            % (r.band, r.lipschitz, " at voxels of %.4g" % r.region.voxel if len(levels) > 1 else "",
+               distance.narrowest_band(r)) for r in levels if not distance.gaps_hold(r)), None)
         # The tracer reads the file back: the bake's own arrays go first, or
         # a level-10 bake would be in memory twice (about 1.5 GB each).
         result.release()
