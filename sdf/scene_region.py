@@ -56,6 +56,8 @@ def region_steps(scene, evaluate=None):
         raise ValueError("Octree Levels %d: one grid finer than level %d over the whole region does not fit memory; "
                          "turn on Finer Near the Camera (Camera View) or lower Octree Levels"
                          % (s.sdf_levels, LEVELS_RANGE[1]))
+    if finer_near_camera(s):
+        pixel_angle(scene, "Finer Near the Camera", "turn it off")  # its levels need a perspective camera
     visible = _VisibleRays(scene, evaluate) if visible_only(s) else None
     yield 0.0
     if visible is not None:
@@ -117,7 +119,7 @@ def octree_plan(scene, lo, hi, voxel, seen, eyes=None):
     takes in the whole box or its voxel would be coarser than LEVELS_RANGE
     allows. A level whose box would hold nothing is left out."""
     s = scene.fractal_tracer
-    angle = pixel_angle(scene)
+    angle = pixel_angle(scene, "Finer Near the Camera", "turn it off")
     eyes = camera_eyes(scene) if eyes is None else np.asarray(eyes, dtype=np.float64)
     step = float(np.max(np.linalg.norm(np.diff(eyes, axis=0), axis=1))) if len(eyes) > 1 else 0.0
     lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
@@ -162,9 +164,10 @@ def octree_levels(scene, region):
         r.reach_t = reach
         levels.append(r)
     levels[0].coarser = levels[1:]
-    line = "%d levels near the camera: voxels %s out to %s" % (
-        len(levels), ", ".join("%.4g" % r.voxel for r in levels),
-        ", ".join("%.4g" % r.reach_t for r in levels[:-1]) + (", then beyond" if len(levels) > 1 else "beyond"))
+    if len(levels) == 1:
+        return levels[0], "one level near the camera: the finest's reach takes in the whole box"
+    line = "%d levels near the camera: voxels %s out to %s, then beyond" % (
+        len(levels), ", ".join("%.4g" % r.voxel for r in levels), ", ".join("%.4g" % r.reach_t for r in levels[:-1]))
     return levels[0], line
 
 
@@ -340,15 +343,16 @@ def frusta_test(frusta, sag=1.0):
     return seen
 
 
-def pixel_angle(scene):
+def pixel_angle(scene, setting="Levels from Camera", instead="set Octree Levels"):
     """One pixel's size per unit of distance of the scene camera (its frame
-    as Blender computes it, sensor fit and shift included)."""
+    as Blender computes it, sensor fit and shift included); the error names
+    the setting that needs it."""
     cam = scene.camera
     if cam is None or cam.type != 'CAMERA':
-        raise ValueError("Levels from Camera needs a scene camera")
+        raise ValueError("%s needs a scene camera" % setting)
     if cam.data.type != 'PERSP':
-        raise ValueError("Levels from Camera needs a perspective camera (the footprint of an orthographic one "
-                         "does not shrink with distance: set Octree Levels)")
+        raise ValueError("%s needs a perspective camera (the footprint of an orthographic one does not shrink "
+                         "with distance: %s)" % (setting, instead))
     frame = cam.data.view_frame(scene=scene)
     ys = [c.y for c in frame]
     height = scene.render.resolution_y * scene.render.resolution_percentage / 100.0

@@ -249,3 +249,16 @@ def test_octree_levels_above_10_need_levels_near_the_camera(levels_scene, tmp_pa
         _scene_region().region_for_scene(scene)
     s.sdf_finer_near_camera = True
     assert _scene_region().region_for_scene(scene).voxel > 0
+
+
+def test_levels_near_an_orthographic_camera_are_refused(levels_scene, tmp_path):
+    """An orthographic camera's footprint does not grow with distance: no
+    level is finer near it, and the error names the setting."""
+    scene = levels_scene
+    _setup(scene, tmp_path)
+    scene.camera.data.type = 'ORTHO'
+    try:
+        with pytest.raises(ValueError, match="Finer Near the Camera needs a perspective camera"):
+            _scene_region().region_for_scene(scene)
+    finally:
+        scene.camera.data.type = 'PERSP'
