@@ -33,7 +33,7 @@ import measure
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
           "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "bake_s", "active_bricks",
-          "sdf_levels", "sdf_finer", "grid_levels", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
+          "sdf_levels", "sdf_finer", "grid_levels", "sdf_band", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
 
 
 def run_job(bpy, scene, method, out_dir, batch=1):
@@ -158,7 +158,8 @@ def main(argv=None):
         result, meta = ft.sdf.vdb_io.read(s.sdf_filepath)
         row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2),
                          active_bricks=sum(len(r.bricks) for r in result.levels), sdf_levels=args.sdf_levels,
-                         sdf_finer=args.sdf_finer, grid_levels=len(result.levels), sdf_vpf=args.sdf_vpf,
+                         sdf_finer=args.sdf_finer, grid_levels=len(result.levels), sdf_band=args.sdf_band,
+                         sdf_vpf=args.sdf_vpf,
                          sdf_visible=args.sdf_visible)
 
     def against_converged(kept):
