@@ -6,8 +6,11 @@ of the voxels that may hold surface by the bake's sub-voxel test
 (sdf/refine.py) and a FloatGrid "sdf_distance" of the distances the tracer
 steps by (sdf/distance.py; 1/16-voxel steps, exact in half floats). Files
 without the last two load: their centre values decide, and the distances
-are computed on load. Written and read with Blender's bundled OpenVDB
-module (`openvdb`, `pyopenvdb` before Blender 4.4)."""
+are computed on load. A bake of several levels (Finer Near the Camera)
+writes the same grids again for each coarser level K, named by
+level_name ("sdf_levelK", "sdf_levelK_coarse", ...). Written and read
+with Blender's bundled OpenVDB module (`openvdb`, `pyopenvdb` before
+Blender 4.4)."""
 
 import math
 import os
