@@ -294,7 +294,8 @@ class FractalTracerSceneSettings:
         name="Levels from Camera", default=False, options=set(),
         description="Choose the Octree Levels from the scene camera: voxels no larger than a pixel's footprint "
                     "at the camera's nearest approach to the fractal over the frame range, divided by Voxels per "
-                    "Footprint, or the finest level whose bricks fit the GPU Memory Budget")
+                    "Footprint (levels 4-10, or up to 12 with Finer Near the Camera), or the finest level whose "
+                    "bricks fit the GPU Memory Budget")
     sdf_finer_near_camera: BoolProperty(
         name="Finer Near the Camera", default=False, options=set(),
         description="Camera View: bake up to 4 octree levels, each voxel twice the last's: the finest (Octree "
