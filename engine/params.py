@@ -30,8 +30,6 @@ USER_FLOATS = (("hit_epsilon", "Hit Epsilon"), ("epsilon_pixels", "Pixel Fractio
                ("cache_threshold", "Invalidation Threshold"), ("cache_underestimate", "Underestimate"),
                ("reproject_margin", "Margin"), ("gradient_scale", "Scale (Colour)"),
                ("gradient_offset", "Offset (Colour)"), ("trap_point", "Trap Point"), ("trap_plane", "Trap Plane"))
-# Grid levels the tracer reads at most (shaders/params.glsl sdf_level).
-MAX_SDF_LEVELS = 4
 # Block fields that come from the camera, for the message when one is not finite.
 CAMERA_FIELDS = {'eye': "position", 'cam_right': "orientation", 'cam_up': "orientation",
                  'cam_fwd': "orientation", 'frustum': "lens (focal length, shift)", 'clip': "clip range"}
@@ -41,6 +39,12 @@ def layout():
     """[(type, name, count)] of the FractalParams struct, in order (count:
     vec4s in the field, an array's length)."""
     return [(kind, name, int(n or 1)) for kind, name, n in _FIELD.findall(shaders.params_struct())]
+
+
+def sdf_level_slots():
+    """Grid levels the tracer reads at most: the length of the struct's
+    sdf_level array (sdf/scene_region.py OCTREE_LEVELS bakes no more)."""
+    return next(count for _kind, name, count in layout() if name == 'sdf_level')
 
 
 class View:
@@ -187,7 +191,10 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
     if sdf is not None:
         # Finest first; the unused slots repeat the last level (never read:
         # sdf_info.w says how many there are).
-        levels = sdf.levels + [sdf.levels[-1]] * (MAX_SDF_LEVELS - len(sdf.levels))
+        slots = sdf_level_slots()
+        if len(sdf.levels) > slots:
+            raise ValueError("the baked SDF has %d levels; the tracer reads %d" % (len(sdf.levels), slots))
+        levels = sdf.levels + [sdf.levels[-1]] * (slots - len(sdf.levels))
         values.update({
             'sdf_level': [x for lv in levels for x in tuple(lv.region.lo) + (lv.region.voxel,)],
             'sdf_level_dims': [x for lv in levels for x in tuple(lv.region.bricks) + (lv.index_z,)],
@@ -199,7 +206,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach, 0.0, 0.0),
         })
     else:
-        values.update({'sdf_level': (0.0, 0.0, 0.0, 1.0) * MAX_SDF_LEVELS, 'sdf_level_dims': (1, 1, 1, 0) * MAX_SDF_LEVELS,
+        values.update({'sdf_level': (0.0, 0.0, 0.0, 1.0) * sdf_level_slots(),
+                       'sdf_level_dims': (1, 1, 1, 0) * sdf_level_slots(),
                        'sdf_reach': (1e30,) * 4, 'sdf_info': (0.0, 0.0, 0.0, 1.0),
                        'sdf_surface': (0.0,) * 4, 'sdf_finish': (0.0,) * 4})
     reg = fractals.registry()

@@ -16,7 +16,8 @@ BRICK_GPU_BYTES = BRICK ** 3 + 2 * (BRICK + 2) ** 3 + 16
 # bricks grow about 4x a level.
 _PROBE_LEVEL = 6
 LEVELS_RANGE = (4, 10)
-# Finer Near the Camera: levels at most (engine/params.py MAX_SDF_LEVELS),
+# Finer Near the Camera: levels at most (the tracer reads as many as
+# shaders/params.glsl's sdf_level array holds: engine/params.py sdf_level_slots),
 # and the finest level it may reach (its bricks lie near the camera path
 # only, so finer voxels fit the same memory).
 OCTREE_LEVELS = 4

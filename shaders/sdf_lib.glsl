@@ -54,10 +54,16 @@ bool ft_sdf_level_at(float t)
   return true;
 }
 
-/* Whether q (voxel units of the level) lies inside its box. */
+/* Whether q (voxel units of a level of `bricks` bricks per axis) lies
+ * inside its box; ft_sdf_in_box: of the level the march is on. */
+bool ft_sdf_inside(vec3 q, ivec3 bricks)
+{
+  return all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(bricks * 8)));
+}
+
 bool ft_sdf_in_box(vec3 q)
 {
-  return all(greaterThanEqual(q, vec3(0.0))) && all(lessThan(q, vec3(ft_sdf_n.xyz * 8)));
+  return ft_sdf_inside(q, ft_sdf_n.xyz);
 }
 
 /* A ray in the grid's voxel units, and what every step of its march would
@@ -137,7 +143,7 @@ float ft_sdf_coarsest_bound(vec3 p)
   vec4 o = P.sdf_level[n];
   ivec4 dims = P.sdf_level_dims[n];
   vec3 q = (p - o.xyz) / o.w;
-  if (any(lessThan(q, vec3(0.0))) || any(greaterThanEqual(q, vec3(dims.xyz * 8)))) {
+  if (!ft_sdf_inside(q, dims.xyz)) {
     return 0.0;
   }
   vec4 cell = texelFetch(sdf_index, (ivec3(q) >> 3) + ivec3(0, 0, dims.w), 0);

@@ -128,12 +128,14 @@ def test_levels_file_names_each_grid_and_shows_the_finest(levels_scene, tmp_path
     result, meta = FT.sdf.vdb_io.read(s.sdf_filepath)
     levels = result.levels
     assert len(levels) >= 2 and meta["ft_levels"] == len(levels)
+    # The finest's metadata says what each grid is, the levels' names too.
+    assert all(n in meta["ft_grids"] for n in ("sdf:", "sdf_coarse:", "sdf_distance:", "sdf_levelK"))
     vdb = FT.sdf.vdb_io.openvdb_module()
     grids, _ = vdb.readAll(s.sdf_filepath)
     names = {g.name: g for g in grids}
     for k, r in enumerate(levels):
         name = "sdf" if k == 0 else "sdf_level%d" % k
-        assert name in names and name in meta["ft_grids"].replace("sdf_levelK", "sdf_level%d" % k)
+        assert name in names
         m = dict(names[name].metadata)
         assert m["ft_voxel_size"] == pytest.approx(r.region.voxel)
         assert m["ft_level"] == k
