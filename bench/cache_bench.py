@@ -33,7 +33,7 @@ import measure
 FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
           "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "bake_s", "active_bricks",
-          "sdf_levels", "sdf_finer", "grid_levels", "sdf_band", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
+          "sdf_levels", "sdf_finer", "grid_levels", "sdf_band", "sdf_bands", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
 
 
 def run_job(bpy, scene, method, out_dir, batch=1):
@@ -94,7 +94,7 @@ def main(argv=None):
     ap.add_argument("--float32-guard", action="store_true",
                     help="trace with the float32 guard on (default: the seed's exact rules)")
     ap.add_argument("--sdf-levels", type=int, default=9, help="SDF: octree levels of the Camera View bake")
-    ap.add_argument("--sdf-band", type=float, default=3.0, help="SDF: narrow band in voxels")
+    ap.add_argument("--sdf-band", type=float, default=3.0, help="SDF: least narrow band in voxels (widened where the DE is steeper: column sdf_bands)")
     ap.add_argument("--sdf-limit", type=float, default=200.0, help="SDF: the Camera View's distance limit")
     ap.add_argument("--sdf-vpf", type=float, default=0.0,
                     help="SDF: Voxels per Footprint of the grid as the surface; 0: the grid hands over to the DE")
@@ -159,6 +159,7 @@ def main(argv=None):
         row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2),
                          active_bricks=sum(len(r.bricks) for r in result.levels), sdf_levels=args.sdf_levels,
                          sdf_finer=args.sdf_finer, grid_levels=len(result.levels), sdf_band=args.sdf_band,
+                         sdf_bands="/".join("%g" % r.band for r in result.levels),
                          sdf_vpf=args.sdf_vpf,
                          sdf_visible=args.sdf_visible)
 

@@ -30,7 +30,7 @@ import os
 
 import measure
 
-FIELDS = ("view", "region", "rules", "de_iterations", "levels", "finer", "grid_levels", "handover_voxels", "voxels_per_footprint", "de_finish", "rounds",
+FIELDS = ("view", "region", "rules", "de_iterations", "levels", "finer", "grid_levels", "bands", "handover_voxels", "voxels_per_footprint", "de_finish", "rounds",
           "none_ms", "sdf_ms",
           "speedup", "batch", "none_gpu_ms", "sdf_gpu_ms", "gpu_speedup", "none_de_per_px", "sdf_de_per_px", "sdf_grid_steps_per_px", "none_de_warp_max", "sdf_de_warp_max",
           "sdf_steps_warp_max", "floor_gpu_ms", "floor_de_per_px", "ceiling", "realised", "artefact_rate",
@@ -70,9 +70,8 @@ def main(argv=None):
     measure.add_common(ap, "sdf.csv", frames=5, batch=16)
     ap.add_argument("--levels", type=int, nargs="+", default=[8])
     ap.add_argument("--band", type=float, default=None,
-                    help="narrow-band half width in voxels (default: the scene's); above lipschitz x half a "
-                         "voxel diagonal, or bricks left out of the band cannot be crossed (level 9 measures "
-                         "lipschitz 2.4: band 3)")
+                    help="least narrow-band half width in voxels (default: the scene's); the bake widens it "
+                         "where the DE is steeper (column bands: each level's band baked)")
     ap.add_argument("--handover", type=float, nargs="+", default=None,
                     help="grid-to-DE hand-over distances in voxels to compare (default: the engine's)")
     ap.add_argument("--vpf", type=float, nargs="+", default=None,
@@ -229,6 +228,7 @@ def main(argv=None):
                    sdf_steps_warp_max=round(sdf["warp_steps"], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=sum(len(r.bricks) for r in result.levels),
+                   bands="/".join("%g" % r.band for r in result.levels),
                    total_bricks=sum(int(r.coarse.size) for r in result.levels),
                    vdb_bytes=os.path.getsize(scene.fractal_tracer.sdf_filepath), gpu_bytes=sdf["gpu_bytes"],
                    dense_bytes=dense, memory_share=round(sdf["gpu_bytes"] / dense, 4),

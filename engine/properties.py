@@ -308,7 +308,9 @@ class FractalTracerSceneSettings:
         description="Most GPU memory, in MB, that Levels from Camera may give the baked grid (estimated from "
                     "the bricks near the surface at a coarse level)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
-                            description="Half width of the stored band around the surface, in voxels")
+                            description="Least half width of the stored band around the surface, in voxels. Where the DE "
+                                        "is steeper than this band allows (finer levels measure it steeper), the "
+                                        "bake widens it, up to 16, so that the tracer can cross the empty bricks")
     sdf_surface: BoolProperty(
         name="Grid as Surface", default=False, options=set(),
         description="Where a pixel's footprint spans Voxels per Footprint voxels or more, the baked grid's "

@@ -25,6 +25,7 @@ class BakeResult:
                  reach=1.5, distance=None):
         self.region = region
         self.band = band                  # narrow-band half width, in voxels
+        self.band_asked = band            # the least band asked (bake_steps widens it where the DE is steep)
         self.bricks = bricks              # {(bx, by, bz): (8, 8, 8) float32 [z][y][x]}
         self.coarse = coarse              # (bz, by, bx) float32 lower bounds
         self.lipschitz = lipschitz
@@ -102,42 +103,110 @@ class _Pages:
         return slot
 
 
-def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_points=None):
+# The widest band a bake widens to (Narrow Band's own maximum, in voxels).
+MAX_BAND = 16.0
+# Headroom over the band the steepness measured so far needs, when the bake
+# widens it: the steepness measured goes on rising a little as the fill
+# goes on, and each widening starts the fill again.
+_BAND_HEADROOM = 1.2
+
+
+class _Steeper(Exception):
+    """The fill measured a DE too steep for its band: start again wider."""
+
+    def __init__(self, lipschitz, reach):
+        super().__init__()
+        self.lipschitz, self.reach = lipschitz, reach
+
+
+def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_points=None, widen=True):
     """Bake brick by brick, then test the shell's voxels finer
     (sdf/refine.py); a generator yielding the fraction done and returning
     the BakeResult (StopIteration.value). de_bounded (float64 CPU) selects
     the bricks from their centres; evaluate_points(points (n, 3)) -> (DE,
     inside) fills them and samples the shell (default: the same CPU DE; the
-    GPU bake passes engine/gpu_bake.py's compute evaluator)."""
+    GPU bake passes engine/gpu_bake.py's compute evaluator).
+
+    band is the least band: with widen, where the fill measures a DE too
+    steep for it (a fine level measures a steeper DE: the pillars' 7.3 at
+    voxels of 0.3, where a band of 3 left the tracer no brick it could
+    cross), the fill starts again with a band wide enough, up to MAX_BAND
+    (result.band is the band baked, result.band_asked the one asked)."""
     import time
     t0 = time.perf_counter()
     evaluate_points = evaluate_points or de_bounded
-    bx, by, bz = region.bricks
+    coarse_pass = _CoarsePass(de_bounded, region)
+    asked, reach, shown = band, 1.5, 0.0
+    yield 0.0
+    while True:
+        try:
+            fill = _fill_steps(evaluate_points, region, coarse_pass, band, reach, chunk,
+                               refine.band_needed if widen and band < MAX_BAND else None)
+            # The bar never goes back when the fill starts again.
+            while True:
+                try:
+                    shown = max(shown, next(fill))
+                except StopIteration as done:
+                    bricks, de_values, slopes, lipschitz, reach, unseen = done.value
+                    break
+                yield shown
+            break
+        except _Steeper as steeper:
+            band = min(MAX_BAND, math.ceil(2.0 * _BAND_HEADROOM * refine.band_needed(steeper.lipschitz, band)) / 2.0)
+            reach = steeper.reach
+    result = _finish_bake(region, band, bricks, de_values, slopes, lipschitz, reach, unseen, coarse_pass, backend)
+    result.band_asked = asked
+    result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
+                                        _FILL_SHARE, _REFINE_SHARE)
+    result.distance, result.coarse = yield from scaled(distance.distance_steps(result),
+                                                        _FILL_SHARE + _REFINE_SHARE,
+                                                        1.0 - _FILL_SHARE - _REFINE_SHARE)
+    result.seconds = time.perf_counter() - t0
+    return result
+
+
+class _CoarsePass:
+    """The DE at every brick centre of the region (which bricks to fill),
+    and which bricks its cameras see: the same for any band."""
+
+    def __init__(self, de_bounded, region):
+        bx, by, bz = region.bricks
+        h = region.voxel
+        self.brick_half_diag = HALF_DIAGONAL * BRICK * h
+        self.idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"),
+                            -1).reshape(-1, 3)
+        centres = region.lo + (self.idx + 0.5) * BRICK * h
+        # In parts: the DE's and the frusta test's temporaries are hundreds of
+        # bytes a point, and most bricks of a large region are empty (at level
+        # 7, a region twice as large took 26 % more memory when evaluated at once).
+        n = len(self.idx)
+        self.d = np.empty(n)
+        self.inside = np.empty(n, dtype=bool)
+        self.seen = np.ones(n, dtype=bool)
+        for start in range(0, n, _CENTRES_PART):
+            part = slice(start, start + _CENTRES_PART)
+            d, inside = de_bounded(centres[part])
+            self.d[part], self.inside[part] = d, inside
+            if region.seen is not None:
+                # One brick of margin: an empty brick just inside a frustum then
+                # keeps its gap (unseen bricks count as "surface may be here").
+                self.seen[part] = region.seen(centres[part], self.brick_half_diag + BRICK * h)
+
+
+def _fill_steps(evaluate_points, region, coarse_pass, band, reach, chunk, needed):
+    """Fill the bricks near the surface with DE values clamped to the band;
+    a generator yielding the fraction done and returning (bricks, de_values,
+    slopes, lipschitz, reach, unseen). needed(lipschitz, band): the band the
+    steepness measured needs; where it exceeds `band`, raises _Steeper.
+
+    A brick is filled when its centre's DE is within `reach` x its half
+    diagonal + the band: one further out holds no DE under the band as long
+    as lipschitz <= reach. The DE steepens on finer lattices (level 8
+    measures 1.6, level 9 2.4), so when the fill measures more than `reach`,
+    the bricks within the new reach are filled too, until it holds."""
     h = region.voxel
-    brick_half_diag = HALF_DIAGONAL * BRICK * h
-    # Coarse pass: the DE at every brick centre decides which bricks to fill.
-    idx = np.stack(np.meshgrid(np.arange(bx), np.arange(by), np.arange(bz), indexing="ij"), -1).reshape(-1, 3)
-    centres = region.lo + (idx + 0.5) * BRICK * h
-    # In parts: the DE's and the frusta test's temporaries are hundreds of
-    # bytes a point, and most bricks of a large region are empty (at level
-    # 7, a region twice as large took 26 % more memory when evaluated at once).
-    d_c = np.empty(len(idx))
-    inside_c = np.empty(len(idx), dtype=bool)
-    seen = np.ones(len(idx), dtype=bool)
-    for start in range(0, len(idx), _CENTRES_PART):
-        part = slice(start, start + _CENTRES_PART)
-        d, inside = de_bounded(centres[part])
-        d_c[part], inside_c[part] = d, inside
-        if region.seen is not None:
-            # One brick of margin: an empty brick just inside a frustum then
-            # keeps its gap (unseen bricks count as "surface may be here").
-            seen[part] = region.seen(centres[part], brick_half_diag + BRICK * h)
-    # A brick is filled when its centre's DE is within `reach` x its half
-    # diagonal + the band: one further out holds no DE under the band as
-    # long as lipschitz <= reach. The DE steepens on finer lattices (level
-    # 8 measures 1.6, level 9 2.4), so when the bake measures more than
-    # `reach`, the bricks within the new reach are filled too, until it holds.
-    reach = 1.5
+    idx, d_c, seen = coarse_pass.idx, coarse_pass.d, coarse_pass.seen
+    brick_half_diag = coarse_pass.brick_half_diag
     filled = np.zeros(len(idx), dtype=bool)
     background32 = np.float32(band * h)
     bricks = {}
@@ -145,7 +214,6 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     level_pages, value_pages = _Pages(), _Pages()
     slopes = {}
     lipschitz = 1.0
-    yield 0.0
     for _ in range(_FILL_PASSES):
         near = np.abs(d_c) <= reach * brick_half_diag + band * h
         unseen = near & ~seen
@@ -170,6 +238,9 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
                 step = np.where(both, np.abs(np.diff(vals, axis=axis)), 0.0)
                 slope = np.maximum(slope, step.reshape(len(part), -1).max(axis=1) / h)
             lipschitz = max(lipschitz, float(slope.max()))
+            if needed is not None and needed(lipschitz * LIPSCHITZ_SAFETY, band) >= band:
+                # Before the rest of the fill: what is filled so far is filled again.
+                raise _Steeper(lipschitz * LIPSCHITZ_SAFETY, reach)
             for b, v, s, r in zip(part, vals, slope, raw):
                 key = tuple(int(x) for x in b)
                 slopes[key] = float(s)
@@ -192,9 +263,16 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         if lipschitz * LIPSCHITZ_SAFETY <= reach:
             break
         reach = lipschitz * LIPSCHITZ_SAFETY
-    lipschitz *= LIPSCHITZ_SAFETY
-    # Coarse lower bounds: the distance from any point of a brick to the surface.
-    coarse = np.maximum(d_c - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
+    return bricks, de_values, slopes, lipschitz * LIPSCHITZ_SAFETY, reach, unseen
+
+
+def _finish_bake(region, band, bricks, de_values, slopes, lipschitz, reach, unseen, coarse_pass, backend):
+    """The BakeResult of a fill: its coarse lower bounds (the distance from
+    any point of a brick to the surface) and each brick's lipschitz."""
+    bx, by, bz = region.bricks
+    h = region.voxel
+    brick_half_diag = coarse_pass.brick_half_diag
+    coarse = np.maximum(coarse_pass.d - lipschitz * brick_half_diag, 0.0).reshape(bx, by, bz)
     if lipschitz * HALF_DIAGONAL < band and lipschitz <= reach:
         # A surface point lies within half a diagonal of a voxel centre, whose
         # DE is then below lipschitz x half diagonal < band: only stored
@@ -206,18 +284,12 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
         for key in bricks:
             may_hold[key] = True
         gap = brick_gap(may_hold) * BRICK * h
-        empty = ~(inside_c | unseen).reshape(bx, by, bz)
+        empty = ~(coarse_pass.inside | unseen).reshape(bx, by, bz)
         coarse = np.where(empty, np.maximum(coarse, np.maximum(gap, 1e-3 * h)), coarse)
     coarse = coarse.transpose(2, 1, 0).astype(np.float32)  # [z][y][x]
     result = BakeResult(region, band, bricks, coarse, lipschitz, 0.0, backend, reach=reach)
     result.de_values = de_values
     result.brick_lipschitz = local_lipschitz(bricks, slopes, h, band)
-    result.surface = yield from scaled(refine.refine_steps(result, evaluate_points),
-                                        _FILL_SHARE, _REFINE_SHARE)
-    result.distance, result.coarse = yield from scaled(distance.distance_steps(result),
-                                                        _FILL_SHARE + _REFINE_SHARE,
-                                                        1.0 - _FILL_SHARE - _REFINE_SHARE)
-    result.seconds = time.perf_counter() - t0
     return result
 
 

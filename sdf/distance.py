@@ -59,7 +59,7 @@ def gaps_hold(result):
 def narrowest_band(result):
     """The band, in voxels, under which gaps_hold fails for this bake's
     lipschitz: a centre value at the band must rule the voxel out."""
-    return refine.centre_threshold(result.lipschitz) + _margin(result) / result.region.voxel
+    return refine.band_needed(result.lipschitz, result.band)
 
 
 def may_hold_surface(result, padding):

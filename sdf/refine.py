@@ -42,6 +42,14 @@ def centre_threshold(lipschitz):
     return lipschitz * HALF_DIAGONAL + HIT_VOXELS
 
 
+def band_needed(lipschitz, band):
+    """The narrowest band, in voxels, that rules out every voxel whose centre
+    value lies at the band (so that the tracer may cross the bricks the bake
+    left out, sdf/distance.py gaps_hold): the centre threshold, plus a
+    value's half-float rounding in the file (band / 2048)."""
+    return centre_threshold(lipschitz) + band / 2048.0
+
+
 def centre_rule(values, lipschitz, voxel, margin=0.0):
     """Voxels whose centre value leaves open whether they hold surface (all
     that may, where no finer test was made). margin: the values' rounding."""

@@ -277,17 +277,54 @@ def test_sdf_render_equals_de_render_at_finer_pixels(scene, tmp_path, view):
 
 
 @needs_openvdb
-def test_too_narrow_band_is_reported(scene, tmp_path, capfd):
-    """A band under lipschitz x half a voxel diagonal leaves the tracer no
-    bricks it may cross: the bake says so, and by how much to widen it."""
+def test_too_narrow_band_is_widened_and_said(scene, tmp_path, capfd):
+    """A band under lipschitz x half a voxel diagonal would leave the tracer
+    no bricks it may cross: the bake widens it, says so, and the file holds
+    the band baked."""
     scene.fractal_tracer.sdf_band = 1.0
+    path = _bake(scene, tmp_path, overwrite=True)
+    out = capfd.readouterr()
+    assert "Narrow Band widened to" in out.out + out.err and "too narrow" not in out.out + out.err
+    meta = _openvdb().readGridMetadata(path, "sdf").metadata
+    assert 1.0 < float(meta["ft_band_voxels"]) <= 16.0, meta
+    scene.fractal_tracer.sdf_band = 4.0
     _bake(scene, tmp_path, overwrite=True)
     out = capfd.readouterr()
-    assert "too narrow" in out.out + out.err
-    scene.fractal_tracer.sdf_band = 2.0
-    _bake(scene, tmp_path, overwrite=True)
-    out = capfd.readouterr()
-    assert "Baked" in out.out + out.err and "too narrow" not in out.out + out.err
+    assert "Baked" in out.out + out.err and "widened" not in out.out + out.err
+
+
+def test_a_widened_band_bakes_what_that_band_bakes(ft):
+    """Widening starts the fill again: the result is the bake asked for the
+    widened band at once (no brick, value or bound left from the narrow
+    fill), the tracer may cross its empty bricks, and without widening the
+    narrow band leaves it none. Where even the widest band is too narrow (a
+    DE thirty times as steep as the Mandelbulb's) the bake stops at it and
+    says so through gaps_hold."""
+    bake, distance = ft.sdf.bake, ft.sdf.distance
+    de = ft.fractals.registry()["MANDELBULB"].module.mandelbulb
+
+    def bulb(p):
+        return de(p, 8.0, 4, 2.0, bounded=True)
+
+    region = bake.Region.from_box((-1.25,) * 3, (1.25,) * 3, levels=5, contains_fractal=True)
+    narrow = bake.bake(bulb, region, 1.0, widen=False)
+    assert narrow.band == 1.0 and not distance.gaps_hold(narrow)
+    widened = bake.bake(bulb, region, 1.0)
+    assert widened.band_asked == 1.0 and widened.band > distance.narrowest_band(widened) > 1.0
+    assert distance.gaps_hold(widened) and (widened.coarse > 0).any()
+    direct = bake.bake(bulb, region, widened.band, widen=False)
+    assert sorted(direct.bricks) == sorted(widened.bricks) and direct.lipschitz == widened.lipschitz
+    for key in direct.bricks:
+        assert np.array_equal(direct.bricks[key], widened.bricks[key])
+        assert np.array_equal(direct.surface[key], widened.surface[key])
+    assert np.array_equal(direct.coarse, widened.coarse)
+
+    def steep(p):
+        d, inside = bulb(p)
+        return 30.0 * d, inside
+
+    steepest = bake.bake(steep, region, 2.0)
+    assert steepest.band == bake.MAX_BAND and not distance.gaps_hold(steepest)
 
 
 def _bake_current(scene, tmp_path):

@@ -271,9 +271,13 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         info = "Baked %d of %d bricks in %.1f s (%s): %s, %d bytes (dense: %d)%s" % (
             sum(len(r.bricks) for r in levels), sum(int(np.prod(r.region.bricks)) for r in levels), result.seconds,
             result.backend, self._path, nbytes, dense, "; " + self._levels_note if self._levels_note else "")
+        widened = ["%.2g" % r.band + (" at voxels of %.4g" % r.region.voxel if len(levels) > 1 else "")
+                   for r in levels if r.band > r.band_asked]
+        if widened:
+            info += "; Narrow Band widened to %s for the DE's steepness" % ", ".join(widened)
         narrow = next((
             "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f%s): the tracer cannot "
-            "cross the bricks left out; bake with a band over %.2f voxels"
+            "cross the bricks left out (a band over %.2f voxels would let it, above the widest the bake takes)"
             % (r.band, r.lipschitz, " at voxels of %.4g" % r.region.voxel if len(levels) > 1 else "",
                distance.narrowest_band(r)) for r in levels if not distance.gaps_hold(r)), None)
         # The tracer reads the file back: the bake's own arrays go first, or
