@@ -21,9 +21,9 @@ import numpy as np
 import measure
 
 
-def float64_trace(formula, values, view, width, height, view_distance, epsilon=1e-5, max_steps=5000):
-    """(t, hit) per pixel, top row first: the converged reference."""
-    de = formula.cpu_de(values)
+def camera_rays(view, width, height):
+    """The gallery camera's rays: origin and (width x height, 3) unit
+    directions, top row first."""
     f = np.asarray(view["front"], float)
     f /= np.linalg.norm(f)
     up = np.asarray(view.get("up", (0.0, 1.0, 0.0)), float)
@@ -34,8 +34,13 @@ def float64_trace(formula, values, view, width, height, view_distance, epsilon=1
     y = -((np.arange(height) + 0.5) / height * 2 - 1) * 0.5
     X, Y = np.meshgrid(x, y)
     d = f + X[..., None] * r + Y[..., None] * u
-    d = (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
-    o = np.asarray(view["eye"], float)
+    return np.asarray(view["eye"], float), (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
+
+
+def float64_trace(formula, values, view, width, height, view_distance, epsilon=1e-5, max_steps=5000):
+    """(t, hit) per pixel, top row first: the converged reference."""
+    de = formula.cpu_de(values)
+    o, d = camera_rays(view, width, height)
     t = np.zeros(len(d))
     hit = np.zeros(len(d), bool)
     active = np.ones(len(d), bool)

@@ -24,20 +24,6 @@ import accuracy  # noqa: E402
 import measure  # noqa: E402
 
 
-def camera_rays(view, width, height):
-    """Origin and unit directions, top row first (accuracy.float64_trace's camera)."""
-    f = np.asarray(view["front"], float)
-    f /= np.linalg.norm(f)
-    r = np.cross(f, np.asarray(view.get("up", (0.0, 1.0, 0.0)), float))
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    x = ((np.arange(width) + 0.5) / width * 2 - 1) * (width / height) * 0.5
-    y = -((np.arange(height) + 0.5) / height * 2 - 1) * 0.5
-    X, Y = np.meshgrid(x, y)
-    d = f + X[..., None] * r + Y[..., None] * u
-    return np.asarray(view["eye"], float), (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, nargs=2, default=(160, 90), metavar=("W", "H"))
@@ -54,7 +40,7 @@ def main(argv=None):
         values = formula.values(s)
         t_ref, hit_ref, _cos = accuracy.float64_trace(formula, values, view, w, h, s.view_distance)
         de = formula.cpu_de(values)
-        o, d = camera_rays(view, w, h)
+        o, d = accuracy.camera_rays(view, w, h)
         hits = np.nonzero(hit_ref.ravel())[0]
         t0 = t_ref.ravel()[hits]
         t = t0.copy()
