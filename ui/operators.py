@@ -277,9 +277,10 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
             info += "; Narrow Band widened to %s for the DE's steepness" % ", ".join(widened)
         narrow = next((
             "Narrow Band %.2g is too narrow for the DE's measured steepness (lipschitz %.2f%s): the tracer cannot "
-            "cross the bricks left out (a band over %.2f voxels would let it, above the widest the bake takes)"
+            "cross the bricks left out (it needs a band over %.2f voxels%s)"
             % (r.band, r.lipschitz, " at voxels of %.4g" % r.region.voxel if len(levels) > 1 else "",
-               distance.narrowest_band(r)) for r in levels if not distance.gaps_hold(r)), None)
+               distance.narrowest_band(r), ", and the bake widens it to %g at most" % bake.MAX_BAND
+               if r.band >= bake.MAX_BAND else "") for r in levels if not distance.gaps_hold(r)), None)
         # The tracer reads the file back: the bake's own arrays go first, or
         # a level-10 bake would be in memory twice (about 1.5 GB each).
         result.release()
