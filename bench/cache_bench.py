@@ -159,7 +159,7 @@ def main(argv=None):
         row_extra.update(bake_s=round(meta["ft_bake_seconds"], 2),
                          active_bricks=sum(len(r.bricks) for r in result.levels), sdf_levels=args.sdf_levels,
                          sdf_finer=args.sdf_finer, grid_levels=len(result.levels), sdf_band=args.sdf_band,
-                         sdf_bands="/".join("%g" % r.band for r in result.levels),
+                         sdf_bands=measure.bands(result),
                          sdf_vpf=args.sdf_vpf,
                          sdf_visible=args.sdf_visible)
 

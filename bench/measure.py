@@ -231,6 +231,11 @@ def still_cached(bpy, ft, scene, frames, folder, batch, mode='REPROJECT'):
     return ms[0], statistics.median(ms), ms[-1], statistics.mean(float(r["de_per_pixel"]) for r in rows)
 
 
+def bands(result):
+    """Each level's narrow band as baked (the bake widens it where the DE is steep), finest first."""
+    return "/".join("%g" % r.band for r in result.levels)
+
+
 def sdf_view(bpy, scene, view, preset, resolution, levels, band=None, limit=None):
     """Set the scene up for a bake-and-trace count of a seed view: the view,
     a quality preset (presets/quality/NAME.py), the size, the seed's unlit

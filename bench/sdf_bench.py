@@ -228,7 +228,7 @@ def main(argv=None):
                    sdf_steps_warp_max=round(sdf["warp_steps"], 3),
                    bake_s=round(meta["ft_bake_seconds"], 3), bake_backend=meta["ft_bake_backend"],
                    active_bricks=sum(len(r.bricks) for r in result.levels),
-                   bands="/".join("%g" % r.band for r in result.levels),
+                   bands=measure.bands(result),
                    total_bricks=sum(int(r.coarse.size) for r in result.levels),
                    vdb_bytes=os.path.getsize(scene.fractal_tracer.sdf_filepath), gpu_bytes=sdf["gpu_bytes"],
                    dense_bytes=dense, memory_share=round(sdf["gpu_bytes"] / dense, 4),

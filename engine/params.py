@@ -5,6 +5,7 @@ build and inspect a block anywhere. The layout comes from
 shaders/params.glsl, parsed once, so the struct is defined in one place.
 """
 
+import functools
 import math
 import re
 import struct
@@ -35,10 +36,12 @@ CAMERA_FIELDS = {'eye': "position", 'cam_right': "orientation", 'cam_up': "orien
                  'cam_fwd': "orientation", 'frustum': "lens (focal length, shift)", 'clip': "clip range"}
 
 
+@functools.lru_cache(maxsize=None)
 def layout():
-    """[(type, name, count)] of the FractalParams struct, in order (count:
-    vec4s in the field, an array's length)."""
-    return [(kind, name, int(n or 1)) for kind, name, n in _FIELD.findall(shaders.params_struct())]
+    """((type, name, count), ...) of the FractalParams struct, in order
+    (count: vec4s in the field, an array's length). Read from the shader
+    file once: build() packs the block every frame."""
+    return tuple((kind, name, int(n or 1)) for kind, name, n in _FIELD.findall(shaders.params_struct()))
 
 
 def sdf_level_slots():
@@ -206,8 +209,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach, 0.0, 0.0),
         })
     else:
-        values.update({'sdf_level': (0.0, 0.0, 0.0, 1.0) * sdf_level_slots(),
-                       'sdf_level_dims': (1, 1, 1, 0) * sdf_level_slots(),
+        slots = sdf_level_slots()
+        values.update({'sdf_level': (0.0, 0.0, 0.0, 1.0) * slots, 'sdf_level_dims': (1, 1, 1, 0) * slots,
                        'sdf_reach': (1e30,) * 4, 'sdf_info': (0.0, 0.0, 0.0, 1.0),
                        'sdf_surface': (0.0,) * 4, 'sdf_finish': (0.0,) * 4})
     reg = fractals.registry()

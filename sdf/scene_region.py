@@ -58,7 +58,7 @@ def region_steps(scene, evaluate=None):
                          "turn on Finer Near the Camera (Camera View) or lower Octree Levels"
                          % (s.sdf_levels, LEVELS_RANGE[1]))
     if finer_near_camera(s):
-        pixel_angle(scene, "Finer Near the Camera", "turn it off")  # its levels need a perspective camera
+        _octree_pixel_angle(scene)  # its levels need a perspective camera: refused before the first yield
     visible = _VisibleRays(scene, evaluate) if visible_only(s) else None
     yield 0.0
     if visible is not None:
@@ -120,7 +120,7 @@ def octree_plan(scene, lo, hi, voxel, seen, eyes=None):
     takes in the whole box or its voxel would be coarser than LEVELS_RANGE
     allows. A level whose box would hold nothing is left out."""
     s = scene.fractal_tracer
-    angle = pixel_angle(scene, "Finer Near the Camera", "turn it off")
+    angle = _octree_pixel_angle(scene)
     eyes = camera_eyes(scene) if eyes is None else np.asarray(eyes, dtype=np.float64)
     step = float(np.max(np.linalg.norm(np.diff(eyes, axis=0), axis=1))) if len(eyes) > 1 else 0.0
     lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
@@ -342,6 +342,11 @@ def frusta_test(frusta, sag=1.0):
         return out
 
     return seen
+
+
+def _octree_pixel_angle(scene):
+    """pixel_angle for Finer Near the Camera's levels (its errors name that setting)."""
+    return pixel_angle(scene, "Finer Near the Camera", "turn it off")
 
 
 def pixel_angle(scene, setting="Levels from Camera", instead="set Octree Levels"):

@@ -258,9 +258,6 @@ def test_levels_near_an_orthographic_camera_are_refused(levels_scene, tmp_path):
     level is finer near it, and the error names the setting."""
     scene = levels_scene
     _setup(scene, tmp_path)
-    scene.camera.data.type = 'ORTHO'
-    try:
-        with pytest.raises(ValueError, match="Finer Near the Camera needs a perspective camera"):
-            _scene_region().region_for_scene(scene)
-    finally:
-        scene.camera.data.type = 'PERSP'
+    scene.camera.data.type = 'ORTHO'  # the scene fixture reads a fresh file for the next test
+    with pytest.raises(ValueError, match="Finer Near the Camera needs a perspective camera"):
+        _scene_region().region_for_scene(scene)

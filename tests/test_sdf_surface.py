@@ -245,13 +245,9 @@ def test_levels_from_an_orthographic_camera_are_refused(scene):
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     s = scene.fractal_tracer
     s.sdf_levels_from_camera = True
-    scene.camera.data.type = 'ORTHO'
-    try:
-        with pytest.raises(ValueError, match="Octree Levels"):
-            _scene_region().region_for_scene(scene)
-    finally:
-        scene.camera.data.type = 'PERSP'
-        s.sdf_levels_from_camera = False
+    scene.camera.data.type = 'ORTHO'  # the scene fixture reads a fresh file for the next test
+    with pytest.raises(ValueError, match="Octree Levels"):
+        _scene_region().region_for_scene(scene)
 
 
 @needs_openvdb
