@@ -25,8 +25,12 @@ OCTREE_FINEST = 12
 
 # Frames sampled along the camera's path for the Camera View region.
 MAX_CAMERA_SAMPLES = 64
-# Bricks of margin around the box of what Visible Surface Only's rays reach.
+# Bricks of margin around the box of what Visible Surface Only's rays reach,
+# at least as long as that many level-9 bricks: a ray that misses leaves the
+# box there and the DE takes it on, which a finer level's thinner margin
+# brought nearer the fractal (the Mandelbox at level 10: 1.6 DE/px more).
 VISIBLE_MARGIN = 3
+VISIBLE_MARGIN_LEVEL = 9
 
 
 def visible_only(s):
@@ -82,12 +86,14 @@ def region_steps(scene, evaluate=None):
     else:
         # A margin of VISIBLE_MARGIN bricks around the reached points: the
         # shell in front of them and the bricks a sampled ray's neighbours reach.
-        voxel = float(np.max(hi - lo)) / 2 ** levels
-        lo = lo - VISIBLE_MARGIN * BRICK * voxel
+        side = float(np.max(hi - lo))
+        voxel = side / 2 ** levels
+        margin = VISIBLE_MARGIN * BRICK * max(voxel, side / 2 ** VISIBLE_MARGIN_LEVEL)
+        lo = lo - margin
         reached = yield from scaled(visible.reached_steps(lo, voxel, s.sdf_band), 0.5, 0.5)
         frusta = seen
         seen = reached.seen if frusta is None else (lambda c, r: frusta(c, r) & reached.seen(c, r))
-        region = Region.from_box(lo, hi + VISIBLE_MARGIN * BRICK * voxel, voxel=voxel,
+        region = Region.from_box(lo, hi + margin, voxel=voxel,
                                  contains_fractal=contains_fractal, seen=seen)
         line = "visible surface: %d rays over %d frames, %d bricks reached" % (
             len(visible.dirs), visible.frames, len(reached.keys))

@@ -152,3 +152,47 @@ def test_visible_surface_only_refuses_an_orthographic_camera_and_an_empty_view(s
         cam.data.type = 'PERSP'
         cam.rotation_euler = rotation
         s.sdf_visible_only = False
+
+
+def _underestimating_sphere(k):
+    """A unit ball's distance x k: a DE that underestimates k-fold
+    everywhere, as the Mandelbox's at 30 iterations does in its crevices."""
+    def evaluate(p):
+        r = np.linalg.norm(p, axis=1)
+        return k * (r - 1.0), r < 1.0
+    return evaluate
+
+
+@pytest.mark.parametrize("k", [1.0, 0.05])
+def test_visible_rays_reach_the_bricks_of_the_surface_an_underestimating_de_hides(k):
+    """Where the DE underestimates 20-fold, a ray whose DE falls below a
+    footprint still stands about 20 footprints (2.5 bricks at Voxels per
+    Footprint 1) in front of the surface. Visible Surface Only's rays must
+    still reach the brick each true hit lies in (or a neighbour, as the
+    bake asks them): the render's rays, which refine on to the surface, end
+    there, and a brick left out sends them to the DE. Exact hits from the
+    ball's formula, not from the march."""
+    visibility = importlib.import_module(FT.__name__ + ".sdf.visibility")
+    region = importlib.import_module(FT.__name__ + ".sdf.region")
+    eye = np.array([0.0, 0.0, -3.0])
+    a = np.linspace(-0.3, 0.3, 15)
+    dirs = np.stack([*np.meshgrid(a, a), np.ones((15, 15))], -1).reshape(-1, 3)
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    eyes = np.repeat(eye[None], len(dirs), 0)
+    angle = 0.004
+    voxel = angle * 2.0  # Voxels per Footprint 1 where the ball is nearest
+    cell, lo = region.BRICK * voxel, np.array([-1.5, -1.5, -3.5])
+    near = (4 * region.HALF_DIAGONAL * region.BRICK + 3.0) * voxel
+    _ends, keys = visibility.march(eyes, dirs, _underestimating_sphere(k), 10.0, angle,
+                                   record=(lo, cell, near), max_steps=1000)
+    reached = visibility.Reached(keys, lo, cell, len(dirs), 1)
+    # The true hits: |eye + t d| = 1, nearest root.
+    b = dirs @ eye
+    h2 = b * b - (eye @ eye - 1.0)
+    meets = h2 > 0.0
+    hits = eye + dirs[meets] * (-b[meets] - np.sqrt(h2[meets]))[:, None]
+    assert meets.sum() > 100
+    # The radius the bake asks with (sdf/bake.py: half a brick's diagonal + a brick).
+    seen = reached.seen(np.floor((hits - lo) / cell) * cell + lo + 0.5 * cell,
+                        (region.HALF_DIAGONAL + 1.0) * cell)
+    assert seen.all(), "%d of %d hit bricks not reached" % ((~seen).sum(), len(seen))
