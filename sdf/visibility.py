@@ -28,18 +28,18 @@ MAX_STEPS = 256
 # A ray that leaves counts where it came within this many footprints of the
 # surface.
 GRAZE = 2.0
-# A ray ends where the DE falls under this many footprints: the Final
-# preset's hit test (Pixel Fraction 0.25, then Refine Steps on), not a whole
-# footprint. The Mandelbox's DE at 30 iterations underestimates so much in
-# its crevices that a ray ended at a footprint stopped bricks in front of the
-# surface the render's rays reach; at level 10 (bricks half as deep) the
-# neighbour margin no longer covered them, and 14 % of the pixels asked the
-# DE in a brick left out (docs/research/mandelbox_l10_probe.py). Lower, the
-# rays creep: 0.05 cost more than it saved.
+# A ray ends as the Final preset's rays do: its DE under HIT_FOOTPRINTS of a
+# footprint (Pixel Fraction), then Refine Steps on until the last two
+# estimates extrapolate to zero within REFINE_FOOTPRINTS (Refine Epsilon),
+# at most REFINE_STEPS steps (shaders/trace_lib.glsl ft_refine). The
+# Mandelbox's DE at 30 iterations underestimates so much in its crevices
+# that a ray ended at a whole footprint stood bricks in front of the surface
+# the render's rays reach; at level 10 (bricks half as deep) the neighbour
+# margin no longer covered them, and 14 % of the pixels asked the DE in a
+# brick left out (docs/research/mandelbox_l10_probe.py).
 HIT_FOOTPRINTS = 0.25
-# A ray that ends also reaches the bricks up to this many further along it,
-# where Refine Steps carry the render's rays on towards the surface.
-BEYOND_BRICKS = 2
+REFINE_FOOTPRINTS = 0.02
+REFINE_STEPS = 64
 
 
 def frame_rays(matrix, frame, nx, ny):
@@ -64,11 +64,11 @@ def march(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=None, max
 def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=None, max_steps=MAX_STEPS):
     """A generator yielding the share of rays done after each step and
     returning march's result. Sphere-trace every ray (eyes (n, 3), dirs (n, 3)) with evaluate(points)
-    -> (DE, inside); a hit where the DE falls below HIT_FOOTPRINTS of a
-    pixel's footprint (pixel_angle x t: the render's pixel, not the sampled
+    -> (DE, inside); a hit as Final's refined hit (HIT_FOOTPRINTS above),
+    on the footprint pixel_angle x t: the render's pixel, not the sampled
     rays' spacing, since the DE underestimates the distance 2-2.5x near a
     Mandelbulb and a coarser hit stops rays bricks in front of the
-    surface). Outside the
+    surface. Outside the
     fractal's bounding ball (radius `bound`, None: none) a ray steps by the
     distance to the ball, just into it, and never hits: the GPU evaluator
     leaves the ball out, and far out some estimates exceed the distance.
@@ -79,14 +79,15 @@ def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=Non
     the sorted cell keys (Reached.key, cells of side `cell` from lo) of
     every point of the rays' march whose DE was at most `near` (else
     None): the bricks of the shell the rays crossed on their way in, not
-    only the ones they ended in, and the BEYOND_BRICKS bricks past each
-    end."""
+    only the ones they ended in."""
     n = len(eyes)
     t = np.zeros(n)
     best_d = np.full(n, np.inf)
     best_t = np.zeros(n)
     going = np.arange(n)
     ended = np.zeros(n, dtype=bool)
+    d_prev = np.full(n, np.inf)
+    refined = np.zeros(n, dtype=np.int64)
     keys = []
     for _ in range(max_steps):
         if not len(going):
@@ -94,19 +95,24 @@ def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=Non
         p = eyes[going] + dirs[going] * t[going, None]
         d, inside = evaluate(p)
         d = np.where(np.asarray(inside, dtype=bool), 0.0, np.nan_to_num(np.asarray(d, dtype=np.float64), nan=0.0))
-        hit = d <= HIT_FOOTPRINTS * pixel_angle * t[going]
+        footprint = pixel_angle * t[going]
+        passed = d <= HIT_FOOTPRINTS * footprint
         if bound is not None:
             r = np.linalg.norm(p, axis=1)
             out = r > bound
             d = np.where(out, r - bound + 1e-4 * bound, d)
-            hit &= ~out
+            passed &= ~out
+        # Stepping by the estimate, the last step was d_prev long: the two
+        # estimates extrapolate to zero d x d_prev / (d_prev - d) further on.
+        dp = d_prev[going]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ahead = np.where(dp > d, d * dp / (dp - d), np.inf)
+        refined[going] = np.where(passed, refined[going] + 1, 0)
+        hit = passed & ((ahead < REFINE_FOOTPRINTS * footprint) | (refined[going] > REFINE_STEPS) | (d <= 0.0))
+        d_prev[going] = np.maximum(d, 0.0)
         if record is not None:
             lo, cell, near = record
             keys.append(np.unique(key(np.floor((p[d <= near] - lo) / cell))))
-            if hit.any():
-                ph, dh = p[hit], dirs[going[hit]]
-                for j in range(1, 2 * BEYOND_BRICKS + 1):
-                    keys.append(np.unique(key(np.floor((ph + dh * (0.5 * j * cell) - lo) / cell))))
         closer = d < best_d[going]
         best_d[going[closer]] = d[closer]
         best_t[going[closer]] = t[going[closer]]
