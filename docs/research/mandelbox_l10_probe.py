@@ -33,9 +33,13 @@ front of the surface, at 41 DE evaluations each. The cause: Visible Surface
 Only's rays ended at a whole footprint's DE, bricks in front of where the
 render's rays (a quarter footprint, then Refine Steps) end, and the bricks
 between were never reached (unseen, bound 0). With those rays ended at a
-quarter footprint, reaching 2 bricks past their end, and the box's margin
+quarter footprint and reaching 2 bricks past their end, and the box's margin
 kept at level 9's length: level 9 36.3 % grid hits, level 10 34.7 %; the
-level-10 hits handed over in an unstored brick 14.0 % -> 1.6 % of pixels."""
+level-10 hits handed over in an unstored brick 14.0 % -> 1.6 % of pixels.
+What sdf/visibility.py keeps instead of the fixed 2 bricks is the render's
+own rule (Final's quarter footprint, then Refine Steps to Refine Epsilon),
+which the bench measures the same: docs/engineering.md, "An expensive
+formula".
 
 import argparse
 import os
