@@ -25,9 +25,9 @@ for step in $STEPS; do
     timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 3 --iterations 12 32 \
       --pillars-views hall_of_pillars/default --frames 3 --batch 8 --presets Final --vpf 0 0.25 0.5 1 --finish off on \
       --csv "$OUT/gpu_sdf_surface_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log"
-    timeout 120 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 --band 8 --iterations --pillars-views \
-      --pillars-limit 40 --formula-views mandelbox/overview:30 --frames 3 --batch 8 --presets Final --vpf 0 1 \
-      --csv "$OUT/gpu_sdf_mandelbox_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+    timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 10 --band 8 --iterations --pillars-views \
+      --region visible --formula-views mandelbox/overview:30 --frames 3 --batch 8 --presets Final --vpf 0 1 \
+      --finish off on --csv "$OUT/gpu_sdf_mandelbox_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   levels) log "Finer Near the Camera against one level, Camera View, 1280x720"
     timeout 150 $PY bench/sdf_bench.py --resolution 1280 720 --levels 9 13 --finer off on --band 3 --iterations 12 \
       --pillars-views --frames 3 --batch 8 --presets Final --vpf 1 --finish on --region camera --pillars-limit 8 \
