@@ -7,7 +7,8 @@
 # and the viewport's rates (issue 18); since session 12 the baked grid as the
 # surface (Voxels per Footprint, Finish with DE) and since session 14 the
 # SDF over the seed's flythrough (step `flight`); since session 15 Finer Near
-# the Camera's levels against one level (step `levels`).
+# the Camera's levels against one level (step `levels`); since session 17 the
+# formula's parameters as literals in the bare trace (step `literal`).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -18,7 +19,7 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-sdf levels flight cone terms viewport views quality sizes cache}"
+STEPS="${STEPS:-literal sizes cache sdf levels flight cone terms viewport views quality}"
 for step in $STEPS; do
   case $step in
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
@@ -50,6 +51,9 @@ for step in $STEPS; do
   viewport) log "viewport: first image, 16 samples, moving, 1920x1080"
     timeout 60 $PY -m bench viewport --resolution 1920 1080 --samples 16 --views $REPORT \
       --csv "$OUT/gpu_viewport_1920x1080.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  literal) log "bare trace: the formula's parameters from the block against literals, 1280x720"
+    timeout 90 $PY docs/research/constant_params_probe.py --views $REPORT $NEW --resolution 1280 720 --frames 10 \
+      --batch 16 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   views) log "views, bare reference, 1280x720"
     timeout 110 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 \
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
