@@ -68,10 +68,10 @@ def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=Non
     on the footprint pixel_angle x t: the render's pixel, not the sampled
     rays' spacing, since the DE underestimates the distance 2-2.5x near a
     Mandelbulb and a coarser hit stops rays bricks in front of the
-    surface. Outside the
-    fractal's bounding ball (radius `bound`, None: none) a ray steps by the
-    distance to the ball, just into it, and never hits: the GPU evaluator
-    leaves the ball out, and far out some estimates exceed the distance.
+    surface. Outside the fractal's bounding ball (radius `bound`, None:
+    none) a ray steps by the distance to the ball, just into it, and never
+    hits: the GPU evaluator leaves the ball out, and far out some estimates
+    exceed the distance.
 
     Returns (points, keys): where each ray that did not leave (past
     `limit`) ended, and where each that left came nearest the surface if it
