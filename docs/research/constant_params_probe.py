@@ -12,9 +12,9 @@ the issue measured lies in the DE's code, not in the trace around it.
 
     .venv/bin/python docs/research/constant_params_probe.py --views mandelbulb/default hall_of_pillars/default
 
-Prints per view: the bare trace with the block's parameters, with literals,
-their ratio and DE evaluations per pixel (the same in both: the same
-values). Times on llvmpipe say what LLVM folds, not what a GPU's compiler
+Prints per view: the bare trace with the block's parameters, with literals
+(all of them, the ints and enums only, the floats only), the ratios and DE
+evaluations per pixel (the same in all: the same values). Times on llvmpipe say what LLVM folds, not what a GPU's compiler
 does; on the GPU machine it runs unchanged."""
 
 import argparse
@@ -26,17 +26,23 @@ import measure  # noqa: E402
 import bare  # noqa: E402
 
 
-def literal_glue(ft, settings):
-    """fractals.glsl_glue with each parameter macro the literal value of
-    `settings` (fractals.pack's), not a read of P.formula."""
+def literal_glue(ft, settings, kinds=("int", "float")):
+    """fractals.glsl_glue with each parameter macro of `kinds` ("int": ints
+    and enums, "float": scalars and vectors) the literal value of
+    `settings` (fractals.pack's), the others a read of P.formula."""
     fr = ft.fractals
     reg = fr.registry()
     formula = reg.of(settings)
     packed = fr.pack(reg, formula, settings)
     lines = ["/* Literal parameters (docs/research/constant_params_probe.py). */"]
+    swz = "xyzw"
     for f, p, slot, comp in fr.layout(reg, formula):
         vals = packed[slot * 4 + comp:slot * 4 + comp + p.size]
-        if p.type in ('INT', 'ENUM'):
+        is_int = p.type in ('INT', 'ENUM')
+        if ("int" if is_int else "float") not in kinds:
+            access = "P.formula[%d].%s" % (slot, swz[comp:comp + p.size])
+            lines.append("#define %s (%s)" % (f.macro(p), "int(%s)" % access if is_int else access))
+        elif is_int:
             lines.append("#define %s (%d)" % (f.macro(p), int(vals[0])))
         elif p.size == 1:
             lines.append("#define %s (%r)" % (f.macro(p), float(vals[0])))
@@ -64,10 +70,11 @@ def main():
         bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer
         out = {}
-        for mode in ("block", "literal", "block again"):
+        kinds = {"literal": ("int", "float"), "ints": ("int",), "floats": ("float",)}
+        for mode in ("block", "literal", "ints", "floats", "block again"):
             bare._shaders.clear()
-            if mode == "literal":
-                ft.fractals.glsl_glue = lambda reg, formula: literal_glue(ft, s)
+            if mode in kinds:
+                ft.fractals.glsl_glue = lambda reg, formula, k=kinds[mode]: literal_glue(ft, s, k)
             try:
                 bare.time_view(bpy, ft, scene, w, h, 1, args.batch)  # compile, warm
                 out[mode] = bare.time_view(bpy, ft, scene, w, h, args.frames, args.batch)
@@ -75,8 +82,10 @@ def main():
                 ft.fractals.glsl_glue = glue
         b, lit, b2 = out["block"], out["literal"], out["block again"]
         block_ms = min(b[1], b2[1])
-        print("%-36s %dx%d  block %8.3f ms (again %8.3f)  literal %8.3f ms  block/literal x%.2f  DE/px %.1f / %.1f"
-              % (view, w, h, b[1], b2[1], lit[1], block_ms / lit[1], b[3], lit[3]))
+        print("%-36s %dx%d  block %8.3f ms (again %8.3f)  literal %8.3f ms  block/literal x%.2f  "
+              "ints only x%.2f  floats only x%.2f  DE/px %.1f / %.1f"
+              % (view, w, h, b[1], b2[1], lit[1], block_ms / lit[1], block_ms / out["ints"][1],
+                 block_ms / out["floats"][1], b[3], lit[3]))
     bare._shaders.clear()
 
 
