@@ -26,31 +26,31 @@ import measure  # noqa: E402
 import bare  # noqa: E402
 
 
-def literal_glue(ft, settings, kinds=("int", "float")):
-    """fractals.glsl_glue with each parameter macro of `kinds` ("int": ints
-    and enums, "float": scalars and vectors) the literal value of
-    `settings` (fractals.pack's), the others a read of P.formula."""
+def literal_glue(ft, glue, settings, kinds=("int", "float")):
+    """The engine's parameter macros (glue: fractals.glsl_glue) with each
+    parameter of `kinds` ("int": ints and enums, "float": scalars and
+    vectors) the literal value of `settings` (fractals.pack's) in place of
+    its read of P.formula."""
     fr = ft.fractals
     reg = fr.registry()
     formula = reg.of(settings)
     packed = fr.pack(reg, formula, settings)
-    lines = ["/* Literal parameters (docs/research/constant_params_probe.py). */"]
-    swz = "xyzw"
+    literal = {}
     for f, p, slot, comp in fr.layout(reg, formula):
         vals = packed[slot * 4 + comp:slot * 4 + comp + p.size]
         is_int = p.type in ('INT', 'ENUM')
         if ("int" if is_int else "float") not in kinds:
-            access = "P.formula[%d].%s" % (slot, swz[comp:comp + p.size])
-            lines.append("#define %s (%s)" % (f.macro(p), "int(%s)" % access if is_int else access))
-        elif is_int:
-            lines.append("#define %s (%d)" % (f.macro(p), int(vals[0])))
+            continue
+        if is_int:
+            literal[f.macro(p)] = "%d" % int(vals[0])
         elif p.size == 1:
-            lines.append("#define %s (%r)" % (f.macro(p), float(vals[0])))
+            literal[f.macro(p)] = repr(float(vals[0]))
         else:
-            lines.append("#define %s (vec%d(%s))" % (f.macro(p), p.size, ", ".join(repr(float(x)) for x in vals)))
-    if formula.members:
-        for i, m in enumerate(reg.members()):
-            lines.append("#define FT_MEMBER_%s %d" % (m.prefix.upper(), i))
+            literal[f.macro(p)] = "vec%d(%s)" % (p.size, ", ".join(repr(float(x)) for x in vals))
+    lines = []
+    for line in glue(reg, formula).splitlines():
+        name = line.split()[1] if line.startswith("#define ") else None
+        lines.append("#define %s (%s)" % (name, literal[name]) if name in literal else line)
     return "\n".join(lines) + "\n"
 
 
@@ -74,7 +74,7 @@ def main():
         for mode in ("block", "literal", "ints", "floats", "block again"):
             bare._shaders.clear()
             if mode in kinds:
-                ft.fractals.glsl_glue = lambda reg, formula, k=kinds[mode]: literal_glue(ft, s, k)
+                ft.fractals.glsl_glue = lambda reg, formula, k=kinds[mode]: literal_glue(ft, glue, s, k)
             try:
                 bare.time_view(bpy, ft, scene, w, h, 1, args.batch)  # compile, warm
                 out[mode] = bare.time_view(bpy, ft, scene, w, h, args.frames, args.batch)
