@@ -174,6 +174,7 @@ def test_visible_rays_reach_the_bricks_of_the_surface_an_underestimating_de_hide
     ball's formula, not from the march."""
     visibility = importlib.import_module(FT.__name__ + ".sdf.visibility")
     region = importlib.import_module(FT.__name__ + ".sdf.region")
+    scene_region = importlib.import_module(FT.__name__ + ".sdf.scene_region")
     eye = np.array([0.0, 0.0, -3.0])
     a = np.linspace(-0.3, 0.3, 15)
     dirs = np.stack([*np.meshgrid(a, a), np.ones((15, 15))], -1).reshape(-1, 3)
@@ -182,7 +183,7 @@ def test_visible_rays_reach_the_bricks_of_the_surface_an_underestimating_de_hide
     angle = 0.004
     voxel = angle * 2.0  # Voxels per Footprint 1 where the ball is nearest
     cell, lo = region.BRICK * voxel, np.array([-1.5, -1.5, -3.5])
-    near = (4 * region.HALF_DIAGONAL * region.BRICK + 3.0) * voxel
+    near = (scene_region._REACHED_VOXELS + 3.0) * voxel  # what the bake records at band 3
     _ends, keys = visibility.march(eyes, dirs, _underestimating_sphere(k), 10.0, angle,
                                    record=(lo, cell, near), max_steps=1000)
     reached = visibility.Reached(keys, lo, cell, len(dirs), 1)
