@@ -86,7 +86,7 @@ def march_steps(eyes, dirs, evaluate, limit, pixel_angle, bound=None, record=Non
     best_t = np.zeros(n)
     going = np.arange(n)
     ended = np.zeros(n, dtype=bool)
-    d_prev = np.full(n, np.inf)
+    d_prev = np.zeros(n)  # the last step's length: none yet
     refined = np.zeros(n, dtype=np.int64)
     keys = []
     for _ in range(max_steps):
