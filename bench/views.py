@@ -13,6 +13,8 @@ Prints a table with min/median/max and writes CSV."""
 import argparse
 import os
 
+import numpy as np
+
 import measure
 
 
@@ -28,10 +30,15 @@ def main(argv=None):
                     help="several sizes, as pairs (640 360 1280 720 3840 2160); overrides --resolution")
     ap.add_argument("--no-bare", action="store_true",
                     help="skip the bare reference trace (bench/bare.py) and the ratio to it")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="alternate ours and the bare trace this many times, --frames fences each, and take the "
+                         "median of the rounds' medians (a GPU whose clock moves during a view moves both)")
     ap.add_argument("--no-accuracy", action="store_true",
                     help="skip the error measures against the converged Reference render of each view")
     args = ap.parse_args(argv)
     measure.check_common(ap, args)
+    if args.rounds < 1:
+        ap.error("--rounds must be at least 1")
     sizes = [tuple(args.resolution)]
     if args.resolutions:
         if len(args.resolutions) % 2 or min(args.resolutions) <= 0:
@@ -53,17 +60,24 @@ def main(argv=None):
             for backend in args.backend:
                 scene.fractal_tracer.backend = backend
                 warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
-                ms_min, ms_med, ms_max, stats, passes = measure.fenced(bpy, ft, scene, warmup, args.frames, user,
-                                                                          args.batch)
+                ours, theirs = [], []
+                for _round in range(args.rounds):
+                    ours.append(measure.fenced(bpy, ft, scene, warmup if not ours else 0, args.frames, user,
+                                               args.batch))
+                    if not args.no_bare:
+                        theirs.append(bare.time_view(bpy, ft, scene, width, height, args.frames, args.batch))
+                ms_min, ms_max = min(o[0] for o in ours), max(o[2] for o in ours)
+                ms_med = float(np.median([o[1] for o in ours]))
+                stats, passes = ours[-1][3], ours[-1][4]
                 info = passes["info"].copy()
                 row = dict(view=view, backend=backend, width=width, height=height,
-                           frames=args.frames, batch=args.batch, ms_min=round(ms_min, 4),
+                           frames=args.frames, batch=args.batch, rounds=args.rounds, ms_min=round(ms_min, 4),
                            ms_median=round(ms_med, 4), ms_max=round(ms_max, 4),
                            de_per_pixel=round(stats.mean_evaluations, 3), renderer=measure.renderer())
                 text = ""
                 if not args.no_bare:
-                    b_min, b_med, _b_max, b_de = bare.time_view(bpy, ft, scene, width, height, args.frames,
-                                                                args.batch)
+                    b_min, b_de = min(b[0] for b in theirs), theirs[-1][3]
+                    b_med = float(np.median([b[1] for b in theirs]))
                     row.update(bare_ms_min=round(b_min, 4), bare_ms_median=round(b_med, 4),
                                bare_de_per_pixel=round(b_de, 3), ratio_to_bare=round(ms_med / b_med, 3))
                     text = "  bare %9.3f ms (%6.1f DE/px)  ours/bare x%.2f" % (b_med, b_de, row["ratio_to_bare"])

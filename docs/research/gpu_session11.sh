@@ -8,7 +8,8 @@
 # surface (Voxels per Footprint, Finish with DE) and since session 14 the
 # SDF over the seed's flythrough (step `flight`); since session 15 Finer Near
 # the Camera's levels against one level (step `levels`); since session 17 the
-# formula's parameters as literals in the bare trace (step `literal`).
+# formula's parameters as literals in the bare trace (step `literal`) and
+# ours and the bare trace alternated (step `julia`).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -19,7 +20,7 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-literal sizes cache sdf levels flight cone terms viewport views quality}"
+STEPS="${STEPS:-literal julia sizes cache sdf levels flight cone terms viewport views quality}"
 for step in $STEPS; do
   case $step in
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
@@ -54,6 +55,10 @@ for step in $STEPS; do
   literal) log "bare trace: the formula's parameters from the block against literals, 1280x720"
     timeout 90 $PY docs/research/constant_params_probe.py --views $REPORT $NEW --resolution 1280 720 --frames 10 \
       --batch 16 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  julia) log "the quaternion Julia's bimodal frames: ours and bare alternated, 1280x720"
+    timeout 60 $PY bench/views.py --views quaternion_julia/overview mandelbulb/default menger/overview \
+      --resolution 1280 720 --batch 16 --frames 6 --rounds 5 --warm-seconds 0.5 --no-accuracy \
+      --csv "$OUT/gpu_views_rounds_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   views) log "views, bare reference, 1280x720"
     timeout 110 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 \
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
@@ -65,7 +70,7 @@ for step in $STEPS; do
       | tee -a "$OUT/bench.log" ;;
   sizes) log "views, bare reference, 640x360 and 3840x2160"
     timeout 70 $PY bench/views.py --views mandelbulb/default hall_of_pillars/default hall_of_pillars/large_hall \
-      --resolutions 640 360 3840 2160 --batch 16 --frames 8 --warm-seconds 0.5 \
+      --resolutions 640 360 3840 2160 --batch 16 --frames 4 --rounds 2 --warm-seconds 0.5 \
       --csv "$OUT/gpu_views_bare_sizes.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   cache) log "temporal cache in motion, 1280x720"
     timeout 120 $PY bench/cache_bench.py --resolution 1280 720 --methods REPROJECT \
