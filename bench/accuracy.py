@@ -117,6 +117,13 @@ def main(argv=None):
     measure.check_common(ap, args)
     measure.check_candidates(ap, args.candidates)
     bpy, ft, scene, user = measure.start("ft-accuracy-")
+    # Blender clamps a value past a property's range without a word: refuse it.
+    rna = scene.fractal_tracer.bl_rna.properties
+    for option, values, prop in (("refine", args.refine, "refine_steps"), ("relax", args.relax, "relaxation")):
+        lo, hi = rna[prop].hard_min, rna[prop].hard_max
+        bad = [x for x in values if x is not None and not lo <= x <= hi]
+        if bad:
+            ap.error("--%s %s: %s takes %g to %g" % (option, " ".join("%g" % x for x in bad), rna[prop].name, lo, hi))
     views = measure.gallery_views(ft, args.views)
     w, h = args.resolution
     scene.render.resolution_x, scene.render.resolution_y = w, h
