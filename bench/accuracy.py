@@ -110,6 +110,8 @@ def main(argv=None):
                     help="quality presets (presets/quality/NAME.py) or sweep points (%s)" % ", ".join(measure.SWEEP))
     ap.add_argument("--refine", type=int, nargs="+", default=[None],
                     help="Refine Steps to try with each preset (default: the preset's)")
+    ap.add_argument("--refine-epsilon", type=float, nargs="+", default=[None],
+                    help="Refine Epsilon values (footprints) to try with each preset (default: the preset's)")
     ap.add_argument("--relax", type=float, nargs="+", default=[None],
                     help="Over-Relaxation factors to try (default: the preset's)")
     ap.add_argument("--plot", default=None, help="PNG of the measured front (matplotlib)")
@@ -119,7 +121,8 @@ def main(argv=None):
     bpy, ft, scene, user = measure.start("ft-accuracy-")
     # Blender clamps a value past a property's range without a word: refuse it.
     rna = scene.fractal_tracer.bl_rna.properties
-    for option, values, prop in (("refine", args.refine, "refine_steps"), ("relax", args.relax, "relaxation")):
+    for option, values, prop in (("refine", args.refine, "refine_steps"), ("refine-epsilon", args.refine_epsilon,
+                                 "refine_pixels"), ("relax", args.relax, "relaxation")):
         lo, hi = rna[prop].hard_min, rna[prop].hard_max
         bad = [x for x in values if x is not None and not lo <= x <= hi]
         if bad:
@@ -140,24 +143,28 @@ def main(argv=None):
         s.shading = 'LIT'
         _lo, _ms, _hi, _st, ref_passes = measure.fenced(bpy, ft, scene, 0, 1, user)
         ref_passes = {k: v_.copy() for k, v_ in ref_passes.items()}
-        for name, refine, relax in [(n, r, x) for n in args.candidates for r in args.refine for x in args.relax]:
+        for name, refine, r_eps, relax in [(n, r, e, x) for n in args.candidates for r in args.refine
+                                           for e in args.refine_epsilon for x in args.relax]:
             bpy.ops.fractal_tracer.gallery_view(view=key)
             measure.apply_candidate(bpy, scene, name)
             s.shading = 'LIT'
             if refine is not None:
                 s.refine_steps = refine
+            if r_eps is not None:
+                s.refine_pixels = r_eps
             if relax is not None:
                 s.relaxation = relax
             _lo, ms, _hi, stats, passes = measure.fenced(bpy, ft, scene, 0, 1, user)
-            row = dict(view=key, preset=name, refine_steps=s.refine_steps, relaxation=s.relaxation,
+            row = dict(view=key, preset=name, refine_steps=s.refine_steps, refine_pixels=s.refine_pixels,
+                       relaxation=s.relaxation,
                        de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
                        reference_hit_share=round(float(hit_ref.mean()), 4))
             row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, cos_ref, passes["info"], footprint).items()})
             row.update({k: round(val, 3) for k, val in image_measures(ref_passes, passes).items()})
             rows.append(row)
-            print("%-34s %-10s refine %2d relax %.2f  DE/px %7.2f  flips %5.2f%%  within a footprint %6.2f%% "
+            print("%-34s %-10s refine %3d to %.3f relax %.2f  DE/px %7.2f  flips %5.2f%%  within a footprint %6.2f%% "
                   "(of the surface %6.2f%%)  p99 %6.2f fp  PSNR %5.1f  normals %5.2f/%5.1f deg" % (
-                      key, name, s.refine_steps, s.relaxation, row["de_per_px"], 100 * row["flips"],
+                      key, name, s.refine_steps, s.refine_pixels, s.relaxation, row["de_per_px"], 100 * row["flips"],
                       100 * row["within_footprint"], 100 * row["within_surface"], row["p99_footprints"], row["psnr"],
                       row["normal_mean_deg"],
                       row["normal_p99_deg"]), flush=True)

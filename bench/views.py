@@ -11,7 +11,6 @@ against the converged Reference render (flips, hits within a footprint).
 Prints a table with min/median/max and writes CSV."""
 
 import argparse
-import os
 
 import numpy as np
 

@@ -157,7 +157,7 @@ class FractalTracerSceneSettings:
                     "never past it. 1: off. Used only for formulas whose estimate is negative inside (Hall of "
                     "Pillars, Menger, Sierpinski); not with Secant Finish or Compact Rays")
     refine_steps: IntProperty(
-        name="Refine Steps", default=0, min=0, max=64,
+        name="Refine Steps", default=0, min=0, max=256,
         description="After the hit test passes, keep stepping towards the surface (each step safe, as the trace's) "
                     "until the estimate is below Refine Epsilon, at most this many steps: where the estimate "
                     "underestimates the distance (folds, IFS) the hit then lies on the surface, not a few pixels "

@@ -39,7 +39,7 @@ GRAZE = 2.0
 # brick left out (docs/research/mandelbox_l10_probe.py).
 HIT_FOOTPRINTS = 0.25
 REFINE_FOOTPRINTS = 0.02
-REFINE_STEPS = 64
+REFINE_STEPS = 128
 
 
 def frame_rays(matrix, frame, nx, ny):

@@ -503,8 +503,12 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
   float d_prev = 0.0;
   for (int j = 0; j < P.iparams.y && m.i < P.iparams.x; j++) {
     float ahead = d0;
-    if (t_prev >= 0.0 && d_prev > d0) {
-      ahead = max(d0, d0 * (t0 - t_prev) / (d_prev - d0));
+    if (t_prev >= 0.0) {
+      /* An estimate that no longer falls is no approach to a surface: the
+       * ray passes a sliver closer than the hit test's cone (docs/accuracy.md,
+       * "Refine Hits"); step on until the pass-by test below or Refine Steps
+       * ends it. */
+      ahead = (d_prev > d0) ? max(d0, d0 * (t0 - t_prev) / (d_prev - d0)) : 1e30;
     }
     if (ahead < P.resolution.w * ft_footprint(t0) || t0 >= ray.t_max) {
       break;

@@ -76,14 +76,15 @@ def test_view_matches_the_float64_trace(scene, fid, key):
 # the hit/miss flips. The targets are 99 % and 0.1 %; these are the floors
 # measured at this size (48x27, a footprint of 1/27 radian), a little below,
 # so a change that makes depths wrong fails. Where a floor is far below the
-# target the note says why: the Hall of Pillars' and Sierpinski's estimates
-# underestimate by 10-100x near the surface, and the Mandelbox's,
+# target the note says why: the Hall of Pillars' and Sierpinski's rays pass
+# slivers closer than the hit test's cone (docs/accuracy.md: hits of the
+# pixel's cone, misses of the reference's centre ray), and the Mandelbox's,
 # pseudo-Kleinian's and the hybrids' stay below 1e-4 over long stretches
 # near the camera (the converged depth depends on the epsilon itself there).
 FINAL_FLOORS = {  # formula: (within a footprint >=, flips <=)
-    'MANDELBULB': (0.96, 0.006), 'HALL_OF_PILLARS': (0.87, 0.01), 'JULIABULB': (0.99, 0.003),
-    'MENGER': (0.99, 0.002), 'QUATERNION_JULIA': (0.94, 0.012), 'SIERPINSKI': (0.87, 0.06),
-    'MANDELBOX': (0.0, 0.11), 'PSEUDO_KLEINIAN': (0.62, 0.21), 'HYBRID': (0.48, 0.38),
+    'MANDELBULB': (0.975, 0.002), 'HALL_OF_PILLARS': (0.95, 0.008), 'JULIABULB': (0.99, 0.003),
+    'MENGER': (0.99, 0.002), 'QUATERNION_JULIA': (0.975, 0.005), 'SIERPINSKI': (0.90, 0.04),
+    'MANDELBOX': (0.01, 0.09), 'PSEUDO_KLEINIAN': (0.80, 0.18), 'HYBRID': (0.64, 0.25),
 }
 FINAL_VIEWS = [(f.id, key) for f in _registry() if f.id in FINAL_FLOORS for key in f.view_keys()]
 
@@ -119,7 +120,7 @@ def test_final_preset_against_the_converged_float64_trace(scene, fid, key):
     within = float((np.abs(gpu_depth - cpu_depth) <= cpu_depth * pixel_footprint(scene))[both].mean())
     flips = float((gpu_hit != cpu_hit).mean())
     floor, most = FINAL_FLOORS[fid]
-    assert within >= floor and flips <= most, "%s Final: %.1f%% within a footprint (floor %.0f%%), %.2f%% flips " \
+    assert within >= floor and flips <= most, "%s Final: %.1f%% within a footprint (floor %.1f%%), %.2f%% flips " \
         "(at most %.1f%%)" % (key, 100 * within, 100 * floor, 100 * flips, 100 * most)
 
 

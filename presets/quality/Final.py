@@ -1,6 +1,6 @@
 import bpy
 # Chosen on the measured front (docs/accuracy.md): a quarter footprint, then
-# up to 64 Refine Steps to a fiftieth of one; as accurate as the converged
+# up to 128 Refine Steps to a fiftieth of one; as accurate as the converged
 # Reference on the smooth formulas, at about the MSc rules' DE count.
 s = bpy.context.scene.fractal_tracer
 s.epsilon_mode = 'PIXEL'
@@ -10,6 +10,6 @@ s.step_scale = 1.0
 s.float32_guard = True
 s.secant_finish = False
 s.secant_reach = 1.0
-s.refine_steps = 64
+s.refine_steps = 128
 s.refine_pixels = 0.02
 s.relaxation = 1.0
