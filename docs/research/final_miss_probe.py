@@ -38,6 +38,10 @@ the minimum (the rest: a risen estimate gives `ahead` = d0, under 0.02).
 Not converging on a risen estimate ("rise") with Refine Epsilon 0.002 and
 128 Refine Steps brings the Pillars to 99.0-99.1 % within (DE/px +43 %) and
 the Sierpinski to 99.4 % (+11 %); "rise" alone at 0.02: 95-96.5 % / 91 %.
+Built: "rise" is ft_refine's rule since session 18 and Final takes 128
+Refine Steps (measured in the engine: docs/accuracy.md, Refine Hits). Run
+now, the probe's "final" replay no longer matches the engine (it replays
+the rule before).
 """
 
 import argparse
