@@ -123,8 +123,8 @@ def main(argv=None):
     rna = scene.fractal_tracer.bl_rna.properties
     for option, values, prop in (("refine", args.refine, "refine_steps"), ("refine-epsilon", args.refine_epsilon,
                                  "refine_pixels"), ("relax", args.relax, "relaxation")):
-        lo, hi = rna[prop].hard_min, rna[prop].hard_max
-        bad = [x for x in values if x is not None and not lo <= x <= hi]
+        lo, hi = rna[prop].hard_min, rna[prop].hard_max  # float32: 0.001 reads 0.0010000000474974513
+        bad = [x for x in values if x is not None and not lo - 1e-6 * abs(lo) <= x <= hi + 1e-6 * abs(hi)]
         if bad:
             ap.error("--%s %s: %s takes %g to %g" % (option, " ".join("%g" % x for x in bad), rna[prop].name, lo, hi))
     views = measure.gallery_views(ft, args.views)

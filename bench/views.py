@@ -61,8 +61,9 @@ def main(argv=None):
                 warmup = max(args.warmup, measure.warm_frames(bpy, ft, scene, user, args.warm_seconds))
                 ours, theirs = [], []
                 for _round in range(args.rounds):
-                    ours.append(measure.fenced(bpy, ft, scene, warmup if not ours else 0, args.frames, user,
-                                               args.batch))
+                    # A later round starts after the bare trace: one unmeasured frame first.
+                    ours.append(measure.fenced(bpy, ft, scene, warmup if not ours else max(1, args.warmup),
+                                               args.frames, user, args.batch))
                     if not args.no_bare:
                         theirs.append(bare.time_view(bpy, ft, scene, width, height, args.frames, args.batch))
                 ms_min, ms_max = min(o[0] for o in ours), max(o[2] for o in ours)

@@ -159,9 +159,9 @@ class FractalTracerSceneSettings:
     refine_steps: IntProperty(
         name="Refine Steps", default=0, min=0, max=256,
         description="After the hit test passes, keep stepping towards the surface (each step safe, as the trace's) "
-                    "until the estimate is below Refine Epsilon, at most this many steps: where the estimate "
-                    "underestimates the distance (folds, IFS) the hit then lies on the surface, not a few pixels "
-                    "in front of it. 0: off")
+                    "until the surface the last two estimates point to is within Refine Epsilon, at most this many "
+                    "steps: where the estimate underestimates the distance (folds, IFS) the hit then lies on the "
+                    "surface, not a few pixels in front of it; a ray whose estimate rises again passes by. 0: off")
     refine_pixels: FloatProperty(
         name="Refine Epsilon", default=0.02, min=0.001, max=1.0, precision=3,
         description="Refinement stops below this fraction of a pixel's width at that distance")

@@ -514,6 +514,12 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
       break;
     }
     float t1 = t0 + d0;
+    if (t1 <= t0 || t1 >= ray.t_max) {
+      /* float32 cannot step on (an equal estimate would then step on in
+       * place until Refine Steps), or the next point lies past the view
+       * distance: the hit stays where the test passed, as ft_march's. */
+      break;
+    }
     vec3 p = ray.origin + ray.dir * t1;
     float dn = fractal_de(p);
     m.steps += 1.0;

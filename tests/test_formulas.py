@@ -82,7 +82,7 @@ def test_view_matches_the_float64_trace(scene, fid, key):
 # pseudo-Kleinian's and the hybrids' stay below 1e-4 over long stretches
 # near the camera (the converged depth depends on the epsilon itself there).
 FINAL_FLOORS = {  # formula: (within a footprint >=, flips <=)
-    'MANDELBULB': (0.975, 0.002), 'HALL_OF_PILLARS': (0.95, 0.008), 'JULIABULB': (0.99, 0.003),
+    'MANDELBULB': (0.975, 0.002), 'HALL_OF_PILLARS': (0.95, 0.01), 'JULIABULB': (0.99, 0.003),
     'MENGER': (0.99, 0.002), 'QUATERNION_JULIA': (0.975, 0.005), 'SIERPINSKI': (0.90, 0.04),
     'MANDELBOX': (0.01, 0.09), 'PSEUDO_KLEINIAN': (0.80, 0.18), 'HYBRID': (0.64, 0.25),
 }

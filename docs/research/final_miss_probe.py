@@ -57,7 +57,7 @@ import measure  # noqa: E402
 
 EPS_PX, REFINE_PX, REFINE, MAX_STEPS = 0.25, 0.02, 64, 999
 # The float64 replays:
-# (rule, Refine Epsilon in footprints, Refine Steps; 128 is past the setting's maximum of 64).
+# (rule, Refine Epsilon in footprints, Refine Steps; 128 was past the setting's maximum of 64 then).
 VARIANTS = (("final", 0.02, 64), ("extra1", 0.02, 64), ("rise", 0.02, 64), ("final", 0.002, 64), ("rise", 0.002, 64),
             ("rise", 0.002, 128))
 
@@ -150,6 +150,7 @@ def main(argv=None):
         t_ref, hit_ref, _cos = accuracy.float64_trace(formula, values, view, w, h, tmax)
         t_ref, hit_ref = t_ref.ravel(), hit_ref.ravel()
         measure.apply_candidate(bpy, scene, "Final")
+        s.refine_steps = REFINE  # Final as it was when the probe was written
         s.shading = 'LIT'
         assert np.allclose((s.epsilon_pixels, s.refine_steps, s.refine_pixels, s.max_steps), (EPS_PX, REFINE, REFINE_PX, MAX_STEPS))
         _lo, _ms, _hi, _st, passes = measure.fenced(bpy, ft, scene, 0, 1, user)

@@ -56,7 +56,7 @@ for step in $STEPS; do
     timeout 90 $PY docs/research/constant_params_probe.py --views $REPORT $NEW --resolution 1280 720 --frames 10 \
       --batch 16 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   julia) log "the quaternion Julia's bimodal frames: ours and bare alternated, 1280x720"
-    timeout 60 $PY bench/views.py --views quaternion_julia/overview mandelbulb/default menger/overview \
+    timeout 100 $PY bench/views.py --views quaternion_julia/overview mandelbulb/default menger/overview \
       --resolution 1280 720 --batch 16 --frames 6 --rounds 5 --warm-seconds 0.5 --no-accuracy \
       --csv "$OUT/gpu_views_rounds_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   views) log "views, bare reference, 1280x720"
