@@ -510,14 +510,15 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
        * ends it. */
       ahead = (d_prev > d0) ? max(d0, d0 * (t0 - t_prev) / (d_prev - d0)) : 1e30;
     }
-    if (ahead < P.resolution.w * ft_footprint(t0) || t0 >= ray.t_max) {
+    if (ahead < P.resolution.w * ft_footprint(t0)) {
       break;
     }
     float t1 = t0 + d0;
     if (t1 <= t0 || t1 >= ray.t_max) {
       /* float32 cannot step on (an equal estimate would then step on in
        * place until Refine Steps), or the next point lies past the view
-       * distance: the hit stays where the test passed, as ft_march's. */
+       * distance: the hit stays where the test passed, as ft_march's. So t0
+       * stays below the view distance (ft_march starts it there). */
       break;
     }
     vec3 p = ray.origin + ray.dir * t1;

@@ -197,3 +197,16 @@ def test_visible_rays_reach_the_bricks_of_the_surface_an_underestimating_de_hide
     seen = reached.seen(np.floor((hits - lo) / cell) * cell + lo + 0.5 * cell,
                         (region.HALF_DIAGONAL + 1.0) * cell)
     assert seen.all(), "%d of %d hit bricks not reached" % ((~seen).sum(), len(seen))
+
+
+def test_visible_rays_end_by_the_final_presets_rule(scene):
+    """Visible Surface Only's rays stand for the render's under Final
+    (sdf/visibility.py keeps that rule as constants, the bake has no
+    scene preset to read): a Final that changes without them would bake
+    bricks its rays never reach, or leave out bricks they do."""
+    visibility = importlib.import_module(FT.__name__ + ".sdf.visibility")
+    assert apply_preset("Final") == {'FINISHED'}
+    s = scene.fractal_tracer
+    assert s.epsilon_mode == 'PIXEL'
+    assert (s.epsilon_pixels, s.refine_steps) == (pytest.approx(visibility.HIT_FOOTPRINTS), visibility.REFINE_STEPS)
+    assert s.refine_pixels == pytest.approx(visibility.REFINE_FOOTPRINTS)
