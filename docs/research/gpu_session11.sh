@@ -9,7 +9,8 @@
 # SDF over the seed's flythrough (step `flight`); since session 15 Finer Near
 # the Camera's levels against one level (step `levels`); since session 17 the
 # formula's parameters as literals in the bare trace (step `literal`) and
-# ours and the bare trace alternated (step `julia`).
+# ours and the bare trace alternated (step `julia`); since session 19 the
+# shipped presets alone (step `presets`, issue 23's GPU-time target).
 #   run: OUT=... bash docs/research/gpu_session11.sh   (on the lent machine, after the bundle)
 set -uo pipefail
 source "$(dirname "$0")/../../tools/gpu_env.sh"
@@ -20,7 +21,7 @@ REPORT="mandelbulb/default mandelbulb/empty_space mandelbulb/no_space mandelbulb
  hall_of_pillars/simple_geometry hall_of_pillars/parameter_animation_room"
 NEW="mandelbox/overview menger/overview quaternion_julia/overview sierpinski/overview juliabulb/overview
  pseudo_kleinian/gallery hybrid/bulb_box"
-STEPS="${STEPS:-literal julia sizes cache sdf levels flight cone terms viewport views quality}"
+STEPS="${STEPS:-presets literal julia sizes cache sdf levels flight cone terms viewport views quality}"
 for step in $STEPS; do
   case $step in
   sdf) log "Grid as Surface: Voxels per Footprint sweep against NONE, 1280x720, level 9"
@@ -62,6 +63,10 @@ for step in $STEPS; do
   views) log "views, bare reference, 1280x720"
     timeout 110 $PY bench/views.py --views $REPORT $NEW --resolution 1280 720 --batch 16 --frames 10 \
       --warm-seconds 0.5 --csv "$OUT/gpu_views_bare_1280x720.csv" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
+  presets) log "the shipped presets in GPU time against the Reference render, 1280x720"
+    timeout 150 $PY bench/quality_bench.py --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 \
+      --candidates "MSc Report" Draft Preview Final --csv "$OUT/gpu_quality_presets_1280x720.csv" \
+      --plot "$OUT/gpu_pareto_presets_1280x720.png" 2>&1 | quiet | tee -a "$OUT/bench.log" ;;
   quality) log "quality sweep, 1280x720, against the Reference render"
     timeout 200 $PY bench/quality_bench.py --views $REPORT $NEW --resolution 1280 720 --batch 8 --frames 3 \
       --candidates seed Draft Preview Final pixel0.25_refine32 pixel0.5_refine64 pixel1_refine32 pixel2_refine32 \
