@@ -115,7 +115,13 @@ def main(argv=None):
     ap.add_argument("--relax", type=float, nargs="+", default=[None],
                     help="Over-Relaxation factors to try (default: the preset's)")
     ap.add_argument("--plot", default=None, help="PNG of the measured front (matplotlib)")
+    ap.add_argument("--stability", type=float, default=None, metavar="EPS",
+                    help="trace each view again in float64 to this finer absolute epsilon (20000 steps) and "
+                         "report how much of the reference stays put (docs/accuracy.md, where no reference "
+                         "converges); slow on the dusty formulas")
     args = ap.parse_args(argv)
+    if args.stability is not None and not 0 < args.stability < 1e-5:
+        ap.error("--stability %g: a finer epsilon than the reference's 1e-5 is needed" % args.stability)
     measure.check_common(ap, args)
     measure.check_candidates(ap, args.candidates)
     bpy, ft, scene, user = measure.start("ft-accuracy-")
@@ -138,6 +144,21 @@ def main(argv=None):
         s = scene.fractal_tracer
         t_ref, hit_ref, cos_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
         footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
+        stable = {}
+        if args.stability:
+            # Where a finer epsilon moves the reference by over a footprint
+            # (or flips it), "within a footprint of it" says which sliver the
+            # reference stopped on, not how accurate a candidate is.
+            t_fine, hit_fine, _ = float64_trace(formula, formula.values(s), v, w, h, s.view_distance,
+                                                epsilon=args.stability, max_steps=20000)
+            both = hit_ref & hit_fine
+            same = (hit_ref == hit_fine)
+            same[both] = np.abs(t_fine - t_ref)[both] <= t_ref[both] * footprint
+            stable = dict(reference_stable=round(float(same.mean()), 5), stability_epsilon=args.stability,
+                          finer_hit_share=round(float(hit_fine.mean()), 4))
+            print("%-34s the reference against epsilon %g: %.2f%% of the pixels agree (hit share %.1f%% -> "
+                  "%.1f%%)" % (key, args.stability, 100 * stable["reference_stable"], 100 * hit_ref.mean(),
+                               100 * hit_fine.mean()), flush=True)
         # The converged GPU image, Lit (normals on), for the image measures.
         measure.apply_candidate(bpy, scene, "Reference")
         s.shading = 'LIT'
@@ -158,7 +179,7 @@ def main(argv=None):
             row = dict(view=key, preset=name, refine_steps=s.refine_steps, refine_pixels=s.refine_pixels,
                        relaxation=s.relaxation,
                        de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
-                       reference_hit_share=round(float(hit_ref.mean()), 4))
+                       reference_hit_share=round(float(hit_ref.mean()), 4), **stable)
             row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, cos_ref, passes["info"], footprint).items()})
             row.update({k: round(val, 3) for k, val in image_measures(ref_passes, passes).items()})
             rows.append(row)

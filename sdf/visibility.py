@@ -38,8 +38,8 @@ GRAZE = 2.0
 # margin no longer covered them, and 14 % of the pixels asked the DE in a
 # brick left out (docs/research/mandelbox_l10_probe.py).
 HIT_FOOTPRINTS = 0.25
-REFINE_FOOTPRINTS = 0.02
-REFINE_STEPS = 128
+REFINE_FOOTPRINTS = 0.002
+REFINE_STEPS = 256
 
 
 def frame_rays(matrix, frame, nx, ny):

@@ -74,18 +74,22 @@ def test_view_matches_the_float64_trace(scene, fid, key):
 # 1e-5, 5000 steps: the accuracy bench's reference, docs/accuracy.md): the
 # share of both-hit pixels whose depth lies within one pixel footprint, and
 # the hit/miss flips. The targets are 99 % and 0.1 %; these are the floors
-# measured at this size (48x27, a footprint of 1/27 radian), a little below,
-# so a change that makes depths wrong fails. Where a floor is far below the
-# target the note says why: the Hall of Pillars' and Sierpinski's rays pass
-# slivers closer than the hit test's cone (docs/accuracy.md: hits of the
-# pixel's cone, misses of the reference's centre ray), and the Mandelbox's,
-# pseudo-Kleinian's and the hybrids' stay below 1e-4 over long stretches
-# near the camera (the converged depth depends on the epsilon itself there).
+# measured at this size (48x27, a footprint of 1/27 radian, one pixel 0.08 %
+# of the image), a little below, so a change that makes depths wrong fails
+# (Final as it was in session 18, 128 Refine Steps to 0.02, fails 13 of the
+# 26 views: the Pillars', Sierpinski's and the quaternion Julia's). Where a floor is far below the
+# target, the reference itself is not converged: traced again to 1e-6 it
+# moves or flips 4-97 % of its pixels on the Mandelbox, the pseudo-Kleinian,
+# the hybrids and the Mandelbulb's close-up (docs/accuracy.md, "Where no
+# reference converges"), so those floors guard against change, not truth.
 FINAL_FLOORS = {  # formula: (within a footprint >=, flips <=)
-    'MANDELBULB': (0.975, 0.002), 'HALL_OF_PILLARS': (0.95, 0.01), 'JULIABULB': (0.99, 0.003),
-    'MENGER': (0.99, 0.002), 'QUATERNION_JULIA': (0.975, 0.005), 'SIERPINSKI': (0.90, 0.04),
-    'MANDELBOX': (0.01, 0.09), 'PSEUDO_KLEINIAN': (0.80, 0.18), 'HYBRID': (0.64, 0.25),
+    'MANDELBULB': (0.98, 0.002), 'HALL_OF_PILLARS': (0.98, 0.008), 'JULIABULB': (0.995, 0.002),
+    'MENGER': (0.995, 0.002), 'QUATERNION_JULIA': (0.99, 0.002), 'SIERPINSKI': (0.99, 0.007),
+    'MANDELBOX': (0.03, 0.085), 'PSEUDO_KLEINIAN': (0.92, 0.12), 'HYBRID': (0.87, 0.11),
 }
+# The Mandelbulb's close-up at 4 iterations: its reference moves a median 13
+# footprints at 1e-6, and Final's hits there lie deeper than the reference's.
+FINAL_VIEW_FLOORS = {'mandelbulb/bottleneck': (0.77, 0.002)}
 FINAL_VIEWS = [(f.id, key) for f in _registry() if f.id in FINAL_FLOORS for key in f.view_keys()]
 
 
@@ -119,7 +123,7 @@ def test_final_preset_against_the_converged_float64_trace(scene, fid, key):
     both = gpu_hit & cpu_hit
     within = float((np.abs(gpu_depth - cpu_depth) <= cpu_depth * pixel_footprint(scene))[both].mean())
     flips = float((gpu_hit != cpu_hit).mean())
-    floor, most = FINAL_FLOORS[fid]
+    floor, most = FINAL_VIEW_FLOORS.get(key, FINAL_FLOORS[fid])
     assert within >= floor and flips <= most, "%s Final: %.1f%% within a footprint (floor %.1f%%), %.2f%% flips " \
         "(at most %.1f%%)" % (key, 100 * within, 100 * floor, 100 * flips, 100 * most)
 

@@ -1,7 +1,8 @@
 import bpy
 # Chosen on the measured front (docs/accuracy.md): a quarter footprint, then
-# up to 128 Refine Steps to a fiftieth of one; as accurate as the converged
-# Reference on the smooth formulas, at about the MSc rules' DE count.
+# up to 256 Refine Steps to 0.002 of one: 99 % of hits within a footprint of
+# the converged float64 trace on every view that has one (a 10x finer
+# epsilon leaves it in place), at 0.6-1.0x of the MSc rules' DE count there.
 s = bpy.context.scene.fractal_tracer
 s.epsilon_mode = 'PIXEL'
 s.epsilon_pixels = 0.25
@@ -10,6 +11,6 @@ s.step_scale = 1.0
 s.float32_guard = True
 s.secant_finish = False
 s.secant_reach = 1.0
-s.refine_steps = 128
-s.refine_pixels = 0.02
+s.refine_steps = 256
+s.refine_pixels = 0.002
 s.relaxation = 1.0

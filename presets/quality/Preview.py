@@ -1,7 +1,8 @@
 import bpy
 # Chosen on the measured front (docs/accuracy.md): half a footprint, then
-# up to 64 Refine Steps to a fiftieth of one (32 kept 86.6 % of the Pillars'
-# hits within a footprint, 64 keep 94.5 % for 5 % more DE evaluations).
+# up to 128 Refine Steps to 0.002 of one: 95 % of hits within a footprint and
+# 0.5 % flips on every view that has a converged reference (64 steps to 0.02
+# kept 89.9 % of Sierpinski's and let 0.75 % of a quaternion Julia's flip).
 s = bpy.context.scene.fractal_tracer
 s.epsilon_mode = 'PIXEL'
 s.epsilon_pixels = 0.5
@@ -10,6 +11,6 @@ s.step_scale = 1.0
 s.float32_guard = True
 s.secant_finish = False
 s.secant_reach = 1.0
-s.refine_steps = 64
-s.refine_pixels = 0.02
+s.refine_steps = 128
+s.refine_pixels = 0.002
 s.relaxation = 1.0
