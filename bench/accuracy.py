@@ -119,9 +119,15 @@ def main(argv=None):
                     help="trace each view again in float64 to this finer absolute epsilon (20000 steps) and "
                          "report how much of the reference stays put (docs/accuracy.md, where no reference "
                          "converges); slow on the dusty formulas")
+    ap.add_argument("--reference-epsilon", type=float, default=1e-5, metavar="EPS",
+                    help="the float64 reference's absolute epsilon (default 1e-5, 5000 steps; finer: 20000 "
+                         "steps), to see whether a candidate moves with a finer reference where none converges")
     args = ap.parse_args(argv)
-    if args.stability is not None and not 0 < args.stability < 1e-5:
-        ap.error("--stability %g: a finer epsilon than the reference's 1e-5 is needed" % args.stability)
+    if not 0 < args.reference_epsilon <= 1e-4:
+        ap.error("--reference-epsilon %g: 1e-4 (the MSc rules') at most" % args.reference_epsilon)
+    if args.stability is not None and not 0 < args.stability < args.reference_epsilon:
+        ap.error("--stability %g: a finer epsilon than the reference's %g is needed" % (
+            args.stability, args.reference_epsilon))
     measure.check_common(ap, args)
     measure.check_candidates(ap, args.candidates)
     bpy, ft, scene, user = measure.start("ft-accuracy-")
@@ -142,7 +148,9 @@ def main(argv=None):
         formula, v = ft.fractals.registry().view(key)
         bpy.ops.fractal_tracer.gallery_view(view=key)
         s = scene.fractal_tracer
-        t_ref, hit_ref, cos_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance)
+        t_ref, hit_ref, cos_ref = float64_trace(formula, formula.values(s), v, w, h, s.view_distance,
+                                                epsilon=args.reference_epsilon,
+                                                max_steps=5000 if args.reference_epsilon >= 1e-5 else 20000)
         footprint = 1.0 / h  # the gallery camera: 2 tan(atan(0.5)) / height
         stable = {}
         if args.stability:
@@ -179,6 +187,7 @@ def main(argv=None):
             row = dict(view=key, preset=name, refine_steps=s.refine_steps, refine_pixels=s.refine_pixels,
                        relaxation=s.relaxation,
                        de_per_px=round(stats.mean_evaluations, 3), width=w, height=h, renderer=measure.renderer(),
+                       reference_epsilon=args.reference_epsilon,
                        reference_hit_share=round(float(hit_ref.mean()), 4), **stable)
             row.update({k: round(val, 5) for k, val in measures(t_ref, hit_ref, cos_ref, passes["info"], footprint).items()})
             row.update({k: round(val, 3) for k, val in image_measures(ref_passes, passes).items()})

@@ -6,7 +6,6 @@ renders finite at its parameter extremes, bakes, and keeps a still camera's
 cached frame exact. Parametrised from the registry: a new formula with a
 reference DE here is tested without editing this file."""
 
-import math
 
 import bpy
 import numpy as np
