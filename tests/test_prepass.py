@@ -45,8 +45,12 @@ def _compare(a, b, scene):
 
 
 # view: (share of both-hit pixels within a footprint of the plain trace, at
-# least; hit/miss flips, at most); the rest: (0.99, 0.005).
-FLOORS = {"mandelbulb/bottleneck": (0.5, 0.005), "hybrid/bulb_box": (0.8, 0.02), "mandelbox/corner": (0.95, 0.005)}
+# least; hit/miss flips, at most); the rest: (0.99, 0.005). The three are
+# views whose float64 reference itself moves with its epsilon
+# (docs/accuracy.md): the Mandelbox's corner moved a median 74 footprints
+# at 1e-6, and under Final's 256 Refine Steps to 0.002 (session 19) a
+# pre-passed ray creeps to another point of that band on 8.7 % of the hits.
+FLOORS = {"mandelbulb/bottleneck": (0.5, 0.005), "hybrid/bulb_box": (0.8, 0.02), "mandelbox/corner": (0.88, 0.005)}
 
 
 @pytest.mark.parametrize("key", VIEWS)
