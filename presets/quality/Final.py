@@ -2,7 +2,8 @@ import bpy
 # Chosen on the measured front (docs/accuracy.md): a quarter footprint, then
 # up to 256 Refine Steps to 0.002 of one: 99 % of hits within a footprint of
 # the converged float64 trace on every view that has one (a 10x finer
-# epsilon leaves it in place), at 0.6-1.0x of the MSc rules' DE count there.
+# epsilon leaves it in place) but where float32 holds the Mandelbulb at 94 %,
+# at 0.7-1.1x of the MSc rules' DE count there.
 s = bpy.context.scene.fractal_tracer
 s.epsilon_mode = 'PIXEL'
 s.epsilon_pixels = 0.25

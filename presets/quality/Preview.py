@@ -1,8 +1,9 @@
 import bpy
 # Chosen on the measured front (docs/accuracy.md): half a footprint, then
 # up to 128 Refine Steps to 0.002 of one: 95 % of hits within a footprint and
-# 0.5 % flips on every view that has a converged reference (64 steps to 0.02
-# kept 89.9 % of Sierpinski's and let 0.75 % of a quaternion Julia's flip).
+# 0.5 % flips on every view that has a converged reference, float32's 94 % on
+# the Mandelbulb aside (64 steps to 0.02 kept 89.9 % of a Sierpinski view's
+# hits and let 0.75 % of a quaternion Julia's pixels flip).
 s = bpy.context.scene.fractal_tracer
 s.epsilon_mode = 'PIXEL'
 s.epsilon_pixels = 0.5
