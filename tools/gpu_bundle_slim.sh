@@ -28,4 +28,6 @@ for i in 0 1 2 3 4; do
   mkdir -p "$ROOT/.c$i"; rm -f "$ROOT/.c$i"/part*; mv "$W/part$i" "$ROOT/.c$i/"
 done
 rm -rf "$ROOT/.c4/debs"; cp -r "$B/debs" "$ROOT/.c4/debs"
+# the old seven-part layout's .c5 and .c6 would add stale parts to the stream
+rm -f "$ROOT"/.c5/part* "$ROOT"/.c6/part*; rm -rf "$ROOT/.c6/debs"
 du -sh "$ROOT"/.c[0-4]
