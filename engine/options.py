@@ -32,6 +32,17 @@ class TraceOptions:
     # hits within a footprint of it (the DE trace: 94.6 %) for 5.8 / 6.3 /
     # 6.6 DE evaluations a pixel (docs/engineering.md).
     sdf_finish_reach: float = 1.0
+    # Finish with DE starts the DE that reach before where the grid's values
+    # first came within this many voxels of its surface, when that lies in
+    # front of the crossing (shaders/trace_lib.glsl ft_sdf_near), and hands a
+    # ray that came so near without crossing to the DE too: there it may pass
+    # a sliver thinner than a voxel that the trilinear values smooth away.
+    # Mandelbulb, 12 iterations, 320x180, levels 8 / 9: flips against the
+    # converged trace 0.064 / 0.052 -> 0.019 / 0.012 % (the DE trace's 0.012),
+    # hits within a footprint of it 97.9 / 97.7 -> 99.4 / 99.4 % (99.6), for
+    # 13.9 / 11.9 -> 15.1 / 13.4 DE a pixel (the DE trace's 22.5;
+    # docs/engineering.md).
+    sdf_finish_graze: float = 0.1
     # DE steps per ray in each round but the last when Compact Rays is on
     # (engine/rounds.py says why these).
     round_budgets: tuple = (16, 16, 32, 64)

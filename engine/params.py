@@ -206,7 +206,8 @@ def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0
             'sdf_info': (sdf.lipschitz, options.current.sdf_handover_voxels,
                          1.0 if sdf.levels[-1].region.contains_fractal else 0.0, float(len(sdf.levels))),
             'sdf_surface': (settings.sdf_voxels_per_footprint, options.current.sdf_surface_level, 0.0, 0.0),
-            'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach, 0.0, 0.0),
+            'sdf_finish': (1.0 if settings.sdf_de_finish else 0.0, options.current.sdf_finish_reach,
+                           options.current.sdf_finish_graze, 0.0),
         })
     else:
         slots = sdf_level_slots()

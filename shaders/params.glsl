@@ -43,7 +43,7 @@ struct FractalParams {
   vec4 sdf_reach;          /* per level: the ray distance up to which it is traced (the last: beyond any) */
   vec4 sdf_info;   /* x: lipschitz, y: hand-over distance in voxels, z: 1 if the coarsest level holds the whole fractal, w: levels */
   vec4 sdf_surface; /* x: Voxels per Footprint (the grid is the surface where a pixel's footprint spans that many of its voxels), y: the value the surface is at, in voxels, zw: unused */
-  vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over, in voxels, zw: unused */
+  vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over, in voxels, z how near a ray passing it is handed over too, in voxels, w: unused */
   /* The formula's parameters, packed from its spec (fractals/__init__.py
    * layout; read through the generated macros, e.g. MANDELBULB_POWER). */
   vec4 formula[16];

@@ -214,6 +214,16 @@ vec3 ft_shade(vec3 p, float hit_eps, float t, vec3 albedo, vec3 n, vec3 dir, flo
  * w 1 if it has one; the DE's normal otherwise. */
 vec4 ft_grid_normal = vec4(0.0);
 
+/* Where the grid's values first came within P.sdf_finish.z voxels of its
+ * surface along the ray (x; 1e30: nowhere), and that level's voxel (y).
+ * Finish with DE hands the ray to the DE a little before it, not before
+ * the crossing: there the ray may pass a sliver thinner than a voxel, which
+ * the trilinear values smooth away and the DE hits. At 64x36 and level 6,
+ * 5 of the 14 pixels the finish got wrong were such passing misses and 5
+ * more were hits up to 6 footprints behind such a sliver (the DE trace had
+ * them right). */
+vec2 ft_sdf_near = vec2(1e30, 0.0);
+
 /* A hit test passed at t with value v: on to the interpolated zero
  * crossing. Where the ray is already past it (v < 0: a step crossed it,
  * e.g. into a voxel inside the set), false position between the last
@@ -292,6 +302,7 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
   float v = 0.0, t_prev = t, v_prev = -1.0;
   vec3 gradient;
   int refined = 0;
+  ft_sdf_near = vec2(1e30, 0.0);
 #endif
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
     /* Past the level's reach, on with the next (coarser) level: its own
@@ -306,6 +317,9 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
     if (last.origin.x >= 0 && ft_sdf_in_box(q) && ft_footprint(t) >= P.sdf_surface.x * ft_sdf_o.w) {
       v = ft_sdf_value_fast(q, last);
       grid_steps += 1.0;
+      if (ft_sdf_near.x > 1e29 && v < P.sdf_finish.z * ft_sdf_o.w) {
+        ft_sdf_near = vec2(t, ft_sdf_o.w);
+      }
       if (v < ft_hit_epsilon(ray.origin + ray.dir * t, t)) {
 #ifdef FT_REFINE
         /* Refine Steps, as the DE's (ft_refine): the values underestimate
@@ -352,6 +366,11 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
     bool known;
     v = ft_sdf_value_at(r, t, last, known, gradient);
     return ft_sdf_settle(ray, r, t, v, gradient, t_prev, v_prev, last);
+  }
+  /* Finish with DE: a ray whose values came near the grid's surface
+   * without crossing it may be passing a sliver the DE hits (below). */
+  if (P.sdf_finish.x > 0.5 && ft_sdf_near.x < 1e29) {
+    t = min(t, max(ft_sdf_near.x - P.sdf_finish.y * ft_sdf_near.y, ray.t_min));
   }
 #endif
   return min(t, ray.t_max);
@@ -420,9 +439,12 @@ struct FtMarch {
  * 91.5 % of hits within a footprint against 94.0 % at level 8). */
 float ft_sdf_finish(FtRay ray, float t, inout FtMarch m)
 {
+  /* From the crossing, or where the values first came near the surface
+   * before it (ft_sdf_near). */
+  vec2 from = (ft_sdf_near.x < t) ? ft_sdf_near : vec2(t, ft_sdf_o.w);
   float ta = t, d = 0.0;
   for (int k = 0; k < 3; k++) {
-    ta = max(t - P.sdf_finish.y * ft_sdf_o.w * float((2 << k) - 1), ray.t_min);
+    ta = max(from.x - P.sdf_finish.y * from.y * float((2 << k) - 1), ray.t_min);
     vec3 p = ray.origin + ray.dir * ta;
     d = fractal_de(p);
     m.steps += 1.0;

@@ -93,9 +93,10 @@ def test_finish_with_de_ends_the_grids_rays_as_the_de_does(scene, tmp_path):
     """Final's rules, the grid ending every ray (as above), then Finish with
     DE: the rays end on the DE's surface by the DE trace's own rules, so
     against the converged float64 trace the hit/miss and the depths are the
-    DE trace's (within a footprint as often, give or take a point), where the
-    grid's own surface kept fewer; and it costs a share of the DE trace's
-    evaluations, not all of them."""
+    DE trace's (within a footprint as often, give or take a point; as many
+    flips, the grid's passing misses included), where the grid's own surface
+    kept fewer; and it costs a share of the DE trace's evaluations, not all
+    of them."""
     _bake(scene, tmp_path)
     apply_preset("Final")
     depth_ref, hit_ref = _float64_depth(W, H)
@@ -115,15 +116,17 @@ def test_finish_with_de_ends_the_grids_rays_as_the_de_does(scene, tmp_path):
         return ((depth < 1e9) != hit_ref).mean()
     # Measured at 64x36, level 6 (a voxel about a footprint), 4 iterations,
     # Final since session 19 (256 Refine Steps to 0.002): within a footprint
-    # 0.976 (DE trace), 0.918 (grid), 0.968 (finished); flips 0.39 %, 0.74 %,
-    # 0.61 % (14 pixels of 2304; the DE trace's fell from 0.52 % with the new
-    # Final, the finished rays' did not: where the grid's surface ends a ray
-    # at a sliver the DE trace now passes, the finish starts behind it); 10.0
-    # DE evaluations a hit against the DE trace's 19.9 (level 8 and 12
-    # iterations at 320x180: 6.3 against 14.6 a pixel, docs/engineering.md).
-    assert within(finished) >= within(none) - 0.01, (within(finished), within(none), within(grid))
+    # 0.976 (DE trace), 0.918 (grid), 0.977 (finished); flips 0.39 %, 0.74 %,
+    # 0.39 % (9 pixels of 2304, the DE trace's own 9). Before the finish
+    # started where the grid's values first come within a tenth of a voxel
+    # of its surface (shaders/trace_lib.glsl ft_sdf_near), 0.968 and 14
+    # flips: 5 slivers the DE hits and the grid passed, 5 hits up to 6
+    # footprints behind one. 12.3 DE evaluations a hit against the DE
+    # trace's 19.9 (level 8 and 12 iterations at 320x180: 15.1 against 22.5
+    # a pixel, docs/engineering.md).
+    assert within(finished) >= within(none) - 0.005, (within(finished), within(none), within(grid))
     assert within(finished) > within(grid), (within(finished), within(grid))
-    assert flips(finished) <= flips(none) + 0.0025, (flips(finished), flips(none))
+    assert flips(finished) <= flips(none) + 0.001, (flips(finished), flips(none))
     hits = finished < 1e9
     assert 0 < finished_de[hits].mean() < 0.8 * none_de[hits].mean(), (finished_de[hits].mean(), none_de[hits].mean())
 
