@@ -323,9 +323,10 @@ class FractalTracerSceneSettings:
                     "more is more exact (nearer pixels go to the DE), fewer is faster")
     sdf_de_finish: BoolProperty(
         name="Finish with DE", default=True, options=set(),
-        description="Where the grid's surface ends a ray, the DE takes over about a voxel before it and ends the "
-                    "ray on the fractal's own surface, as without a grid: a few DE evaluations a pixel for the "
-                    "DE's accuracy. Off, the grid's surface is the hit (up to about a voxel off the fractal's)")
+        description="Where a ray comes near the grid's surface, the DE takes over about a voxel before and ends "
+                    "the ray on the fractal's own surface, as without a grid, thin parts the grid smooths away "
+                    "included: a few DE evaluations a pixel for the DE's accuracy. Off, the grid's surface is the "
+                    "hit (up to about a voxel off the fractal's)")
     sdf_distance_limit: FloatProperty(
         name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
         description="How far from the camera the Camera View region reaches")

@@ -428,8 +428,9 @@ struct FtMarch {
  * and its crossing lies within about a voxel of the DE's surface (the
  * field's error, not the march's: 90 % within 1.4 voxels), so the DE takes
  * over a little before it (P.sdf_finish.y voxels of the level the march
- * ended on) and the ray ends as the DE
- * trace's does, by the same rules. Where that point is inside (a DE of 0
+ * ended on, before the crossing or before where the values first came near
+ * it, ft_sdf_near) and the ray ends as the DE trace's does, by the same
+ * rules. Where that point is inside (a DE of 0
  * or less), the grid's surface was late: it looks 3 and then 7 times as far
  * back. Looking back wherever the DE there is under the hit epsilon cost
  * 6.8 DE evaluations a pixel at level 9 against 4.6, for the same depths.
