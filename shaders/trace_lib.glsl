@@ -368,7 +368,7 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
     return ft_sdf_settle(ray, r, t, v, gradient, t_prev, v_prev, last);
   }
   /* Finish with DE: a ray whose values came near the grid's surface
-   * without crossing it may be passing a sliver the DE hits (below). */
+   * without crossing it may be passing a sliver the DE hits (ft_sdf_near). */
   if (P.sdf_finish.x > 0.5 && ft_sdf_near.x < 1e29) {
     t = min(t, max(ft_sdf_near.x - P.sdf_finish.y * ft_sdf_near.y, ray.t_min));
   }
@@ -430,9 +430,8 @@ struct FtMarch {
  * over a little before it (P.sdf_finish.y voxels of the level the march
  * ended on, before the crossing or before where the values first came near
  * it, ft_sdf_near) and the ray ends as the DE trace's does, by the same
- * rules. Where that point is inside (a DE of 0
- * or less), the grid's surface was late: it looks 3 and then 7 times as far
- * back. Looking back wherever the DE there is under the hit epsilon cost
+ * rules. Where that point is inside (a DE of 0 or less), the grid's surface
+ * was late: it looks 3 and then 7 times as far back. Looking back wherever the DE there is under the hit epsilon cost
  * 6.8 DE evaluations a pixel at level 9 against 4.6, for the same depths.
  * Tried and dropped: false position on the DE's zero between points before
  * and behind t (the Mandelbulb's DE is positive inside where an orbit stays
