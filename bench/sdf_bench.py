@@ -100,6 +100,8 @@ def main(argv=None):
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
                          "seed's termination rules, as the seed view sets them")
+    ap.add_argument("--plot", default=None,
+                    help="PNG of the speed-accuracy front (bench/sdf_pareto.py; matplotlib)")
     ap.add_argument("--floor", action="store_true",
                     help="also time the floor under any hand-over to the DE (a warm still temporal cache)")
     args = ap.parse_args(argv)
@@ -297,6 +299,9 @@ def main(argv=None):
 
     measure.write_csv(args.csv, rows, FIELDS)
     print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
+    if args.plot:
+        import sdf_pareto
+        sdf_pareto.plot(rows, args.plot, "%dx%d, %s" % (args.resolution[0], args.resolution[1], measure.renderer()))
 
 
 if __name__ == "__main__":
