@@ -3,6 +3,7 @@
     .venv/bin/python -m bench views   [--resolution W H --frames N --batch N --views ... --csv F]
     .venv/bin/python -m bench cache   [...]   temporal cache: still views and the report's animations
     .venv/bin/python -m bench sdf     [...]   baked SDF against the DE
+    .venv/bin/python -m bench sdf-pareto CSV... --plot PNG   the baked grid's speed-accuracy front
     .venv/bin/python -m bench quality [...]   termination rules: cost against error
     .venv/bin/python -m bench accuracy [...]  each preset against a converged float64 trace
     .venv/bin/python -m bench samples [...]   anti-aliasing noise against a 256-sample render
@@ -19,7 +20,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-COMMANDS = {"views": "views", "cache": "cache_bench", "sdf": "sdf_bench", "quality": "quality_bench",
+COMMANDS = {"views": "views", "cache": "cache_bench", "sdf": "sdf_bench", "sdf-pareto": "sdf_pareto", "quality": "quality_bench",
             "accuracy": "accuracy", "samples": "samples_bench", "terms": "terms_bench", "viewport": "viewport_bench",
             "report": "report"}
 
