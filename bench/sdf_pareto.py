@@ -60,9 +60,10 @@ def plot(rows, path, title):
     nrows = (len(grouped) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(4.4 * cols, 3.4 * nrows), squeeze=False)
     for ax, (key, rs) in zip(axes.ravel(), grouped.items()):
-        none_within = [100 * _float(r, "none_within") for r in rs]
-        ax.scatter([1.0], [sum(none_within) / len(none_within)], c="tab:red", s=24, zorder=3)
-        ax.annotate("NONE", (1.0, none_within[0]), fontsize=6)
+        # NONE is measured again beside each variant: its mean accuracy.
+        none_within = sum(100 * _float(r, "none_within") for r in rs) / len(rs)
+        ax.scatter([1.0], [none_within], c="tab:red", s=24, zorder=3)
+        ax.annotate("NONE", (1.0, none_within), fontsize=6)
         for r in rs:
             cost = _float(r, "sdf_gpu_ms") / _float(r, "none_gpu_ms")
             within = 100 * _float(r, "sdf_within")
