@@ -208,19 +208,13 @@ def plot_front(rows, path, title):
     """The measured front: per formula, each candidate's DE evaluations
     against the MSc rules' (mean over its views) and the worst view's share
     of hits within a footprint."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
+    plt = measure.pyplot()
+    if plt is None:
         return
     msc = {r["view"]: r["de_per_px"] for r in rows if r["preset"] == "MSc Report"}
     families = sorted({r["view"].split("/")[0] for r in rows})
-    cols = min(len(families), 3)
-    fig, axes = plt.subplots((len(families) + cols - 1) // cols, cols, figsize=(4.2 * cols, 3.2 * len(families) / cols + 1),
-                             squeeze=False)
-    for ax, fam in zip(axes.ravel(), families):
+    fig, axes = measure.panels(plt, len(families), 3, 4.2, 3.4)
+    for ax, fam in zip(axes, families):
         for name in dict.fromkeys(r["preset"] for r in rows):
             vr = [r for r in rows if r["preset"] == name and r["view"].split("/")[0] == fam]
             cost = np.mean([r["de_per_px"] / msc[r["view"]] if msc else r["de_per_px"] for r in vr])
@@ -231,8 +225,6 @@ def plot_front(rows, path, title):
         ax.set_title(fam, fontsize=8)
         ax.set_xlabel("DE evaluations / MSc rules'" if msc else "DE evaluations / pixel", fontsize=7)
         ax.set_ylabel("worst view: % within a footprint", fontsize=7)
-    for ax in axes.ravel()[len(families):]:
-        ax.axis("off")
     fig.suptitle("Accuracy against float64, " + title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)

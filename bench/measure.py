@@ -171,6 +171,31 @@ def renderer():
     return gpu_info.renderer
 
 
+def pyplot():
+    """matplotlib's pyplot drawing to files (Agg), or None with a message:
+    the plots are optional (bench/requirements.txt; the GPU machine's bundle
+    has none), the CSVs are the results."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
+        return None
+    return plt
+
+
+def panels(plt, n, cols, width, height):
+    """A figure of n panels, cols a row (at most), each width x height
+    inches; the unused ones switched off. Returns the figure and the n axes."""
+    cols = max(1, min(n, cols))
+    nrows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(width * cols, height * nrows), squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    return fig, list(axes.ravel()[:n])
+
+
 def write_csv(path, rows, fields=None):
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(path, "w", newline="") as f:

@@ -80,15 +80,10 @@ def main(argv=None):
                       flush=True)
 
     measure.write_csv(args.csv, rows)
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        n = len(views)
-        cols = min(n, 5)
-        fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(4 * cols, 3.4 * ((n + cols - 1) // cols)),
-                                 squeeze=False)
-        for ax, view in zip(axes.ravel(), views):
+    plt = measure.pyplot()
+    if plt is not None:
+        fig, axes = measure.panels(plt, len(views), 5, 4, 3.4)
+        for ax, view in zip(axes, views):
             vr = [r for r in rows if r["view"] == view]
             for r in vr:
                 ax.scatter(r["de_per_px"], 100 * r["hit_flip_rate"] + 1e-3,
@@ -99,15 +94,11 @@ def main(argv=None):
             ax.set_title(view, fontsize=8)
             ax.set_xlabel("DE evaluations / pixel")
             ax.set_ylabel("hit/miss flips % (vs Reference)")
-        for ax in axes.ravel()[n:]:
-            ax.axis("off")
         fig.suptitle("Speed vs accuracy, %dx%d, %s" % (args.resolution[0], args.resolution[1], measure.renderer()),
                      fontsize=9)
         fig.tight_layout()
         fig.savefig(args.plot, dpi=110)
         print("wrote", args.plot)
-    except ImportError:
-        print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
     print("renderer: %s\nwrote %s" % (measure.renderer(), args.csv))
 
 

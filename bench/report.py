@@ -16,6 +16,8 @@ import statistics
 
 import numpy as np
 
+import measure
+
 
 def read(path):
     return list(csv.DictReader(open(path))) if os.path.exists(path) else []
@@ -110,12 +112,8 @@ def main(argv=None):
 
 
 def make_plots(res, seed_dir):
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib missing (pip install -r bench/requirements.txt): no plots")
+    plt = measure.pyplot()
+    if plt is None:
         return []
     made = []
     frames = read(os.path.join(res, "temporal_cache_frames.csv"))

@@ -3,7 +3,7 @@ iterations), each measured variant (level, Voxels per Footprint, Finish with
 DE) as GPU work relative to NONE's in the same run against the share of hit
 pixels within a footprint of the converged trace, NONE itself at 1.
 
-    .venv/bin/python bench/sdf_pareto.py docs/results/llvmpipe_sdf_surface_320x180.csv --plot vpf.png
+    .venv/bin/python bench/sdf_pareto.py docs/results/llvmpipe_sdf_vpf_sweep_320x180.csv --plot vpf.png
 
 bench/sdf_bench.py --plot draws it after its run; this draws it again from
 CSVs written elsewhere (the GPU machine's bundle has no matplotlib). Only
@@ -12,6 +12,8 @@ side by side."""
 
 import argparse
 import csv
+
+import measure
 
 
 def _float(row, key):
@@ -45,21 +47,15 @@ def label(r):
 
 
 def plot(rows, path, title):
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib missing (pip install -r bench/requirements.txt): no plot")
+    plt = measure.pyplot()
+    if plt is None:
         return False
     grouped = cases(rows)
     if not grouped:
         print("no row with GPU times and accuracy: no plot")
         return False
-    cols = min(len(grouped), 3)
-    nrows = (len(grouped) + cols - 1) // cols
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.4 * cols, 3.4 * nrows), squeeze=False)
-    for ax, (key, rs) in zip(axes.ravel(), grouped.items()):
+    fig, axes = measure.panels(plt, len(grouped), 3, 4.4, 3.4)
+    for ax, (key, rs) in zip(axes, grouped.items()):
         # NONE is measured again beside each variant: its mean accuracy.
         none_within = sum(100 * _float(r, "none_within") for r in rs) / len(rs)
         ax.scatter([1.0], [none_within], c="tab:red", s=24, zorder=3)
@@ -82,8 +78,6 @@ def plot(rows, path, title):
         ax.set_xlabel("GPU work / NONE's (same run)", fontsize=7)
         ax.set_ylabel("% of hits within a footprint", fontsize=7)
         ax.tick_params(labelsize=6)
-    for ax in axes.ravel()[len(grouped):]:
-        ax.axis("off")
     fig.suptitle("Baked grid as the surface: speed against accuracy, " + title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
