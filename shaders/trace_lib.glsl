@@ -431,8 +431,9 @@ struct FtMarch {
  * ended on, before the crossing or before where the values first came near
  * it, ft_sdf_near) and the ray ends as the DE trace's does, by the same
  * rules. Where that point is inside (a DE of 0 or less), the grid's surface
- * was late: it looks 3 and then 7 times as far back. Looking back wherever the DE there is under the hit epsilon cost
- * 6.8 DE evaluations a pixel at level 9 against 4.6, for the same depths.
+ * was late: it looks 3 and then 7 times as far back. Looking back wherever
+ * the DE there is under the hit epsilon cost 6.8 DE evaluations a pixel at
+ * level 9 against 4.6, for the same depths.
  * Tried and dropped: false position on the DE's zero between points before
  * and behind t (the Mandelbulb's DE is positive inside where an orbit stays
  * bounded beyond radius 1, so the zero it finds lies behind the surface:
