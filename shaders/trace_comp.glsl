@@ -107,11 +107,14 @@ void main()
     m.t = uintBitsToFloat(a.y);
     m.d_prev = uintBitsToFloat(a.z);
     m.t_prev = uintBitsToFloat(a.w);
-    m.i = int(b.x);
+    /* The loop index (at most Max Steps + 1 < 2^16), and above it a paused
+     * refinement's steps + 1 (ft_refine). */
+    m.i = int(b.x & 0xffffu);
+    m.refined = int(b.x >> 16u) - 1;
     m.steps = uintBitsToFloat(b.y);
     m.grid_steps = uintBitsToFloat(b.z);
     m.t_last = uintBitsToFloat(b.w);
-    m.status = 0.0; /* a ray on the list has not hit yet */
+    m.status = 0.0; /* a ray on the list has not hit yet (a paused refinement's test has: ft_march) */
     m.grid_hit = 0.0;
     m.settled = 0.0;
   }
@@ -143,7 +146,7 @@ void main()
     imageStore(round_out, ft_round_slot(e, 0),
                uvec4(uint(px.y * w + px.x), floatBitsToUint(m.t), floatBitsToUint(m.d_prev), floatBitsToUint(m.t_prev)));
     imageStore(round_out, ft_round_slot(e, 1),
-               uvec4(uint(m.i), floatBitsToUint(m.steps), floatBitsToUint(m.grid_steps), floatBitsToUint(m.t_last)));
+               uvec4(uint(m.i) | (uint(m.refined + 1) << 16u), floatBitsToUint(m.steps), floatBitsToUint(m.grid_steps), floatBitsToUint(m.t_last)));
   }
 }
 #elif defined(FT_COLD_PASS)

@@ -421,6 +421,8 @@ struct FtMarch {
   float grid_hit;   /* 1 when the baked grid made the hit (the grid as the surface): no DE step follows */
   float settled;    /* 1 when the hit at t_last is final (Refine Steps or a secant jump ended it): a still
                      * camera's restart there takes it as it is, not one plain step on */
+  int refined;      /* -1; Refine Steps under way: the steps it took so far. A round that ends there keeps
+                     * the refinement's own state in t (the step on), t_last, t_prev and d_prev */
 };
 
 #if defined(ACCEL_SDF) && defined(FT_SDF_SURFACE)
@@ -488,6 +490,7 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
   m.steps = 0.0;
   m.i = steps_before;
   m.settled = 0.0;
+  m.refined = -1;
 #if defined(ACCEL_SDF) && defined(FT_SDF_SURFACE)
   if (m.grid_hit > 0.5 && P.sdf_finish.x > 0.5) {
     m.t = ft_sdf_finish(ray, m.t, m);
@@ -518,13 +521,23 @@ FtMarch ft_march_begin(FtRay ray, float t_start, int steps_before)
  * extrapolation passed through pillars thinner than a footprint (5 % of
  * hits behind the surface at 48x27). Each step counts against Max Steps too.
  * Out of Refine Steps, the hit stands. */
-bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
+const int FT_REFINE_HIT = 0;
+const int FT_REFINE_PASSED = 1;
+const int FT_REFINE_PAUSED = 2;
+
+/* From the hit test's point (m.t_last, its step on m.t, m.refined 0) or a
+ * refinement a round paused (the same fields, m.refined its steps so far):
+ * FT_REFINE_HIT (the hit at m.t_last), FT_REFINE_PASSED (the march goes on
+ * from m) or, where the loop index reaches i_stop, FT_REFINE_PAUSED: a
+ * refining ray keeps to Compact Rays' round budget like a marching one (it
+ * overran it by up to Refine Steps), and resumes exactly where it stopped. */
+int ft_refine(FtRay ray, inout FtMarch m, float step_scale, int i_stop)
 {
   float t0 = m.t_last;
-  float d0 = max(d, 0.0) * step_scale;
-  float t_prev = -1.0;
-  float d_prev = 0.0;
-  for (int j = 0; j < P.iparams.y && m.i < P.iparams.x; j++) {
+  float d0 = m.t;
+  float t_prev = m.t_prev;
+  float d_prev = m.d_prev;
+  for (; m.refined < P.iparams.y && m.i < P.iparams.x; m.refined++) {
     float ahead = d0;
     if (t_prev >= 0.0) {
       /* An estimate that no longer falls is no approach to a surface: the
@@ -544,6 +557,13 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
        * stays below the view distance (ft_march starts it there). */
       break;
     }
+    if (m.i >= i_stop) {
+      m.t = d0;
+      m.t_last = t0;
+      m.t_prev = t_prev;
+      m.d_prev = d_prev;
+      return FT_REFINE_PAUSED;
+    }
     vec3 p = ray.origin + ray.dir * t1;
     float dn = fractal_de(p);
     m.steps += 1.0;
@@ -552,6 +572,7 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
     if (dn >= ft_hit_epsilon(p, t1)) {
       /* Passing by: go on marching from this (safe) point. */
       m.status = 0.0;
+      m.refined = -1;
       m.t_last = t1;
       m.t = t1 + dn_step;
       m.t_prev = t1;
@@ -560,16 +581,17 @@ bool ft_refine(FtRay ray, inout FtMarch m, float d, float step_scale)
 #else
       m.d_prev = dn;
 #endif
-      return false;
+      return FT_REFINE_PASSED;
     }
     t_prev = t0;
     d_prev = d0;
     t0 = t1;
     d0 = dn_step;
   }
+  m.refined = -1;
   m.t = t0;
   m.t_last = t0;
-  return true;
+  return FT_REFINE_HIT;
 }
 #endif
 
@@ -586,6 +608,25 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
 #ifdef FT_SDF_SURFACE
   if (m.grid_hit > 0.5) {
     return true;
+  }
+#endif
+#if defined(FT_REFINE)
+  if (m.refined >= 0) {
+    /* A refinement the last round paused: on with it, then (passing by)
+     * with the loop's step after the one whose hit test started it. */
+    m.status = 1.0;
+    int r = ft_refine(ray, m, step_scale, i_stop);
+    if (r == FT_REFINE_PAUSED) {
+      return false;
+    }
+    if (r == FT_REFINE_HIT) {
+      m.settled = 1.0;
+      return true;
+    }
+    if (m.t >= ray.t_max) {
+      return true;
+    }
+    m.i++;
   }
 #endif
   /* A start at or past the view distance (the baked grid's miss); after
@@ -630,7 +671,15 @@ bool ft_march(FtRay ray, inout FtMarch m, int i_stop)
       m.t = t_here + d * step_scale; /* the hit as a plain step reports it */
 #endif
 #ifdef FT_REFINE
-      if (!ft_refine(ray, m, d, step_scale)) {
+      m.refined = 0;
+      m.t = max(d, 0.0) * step_scale;
+      m.t_prev = -1.0;
+      m.d_prev = 0.0;
+      int r = ft_refine(ray, m, step_scale, i_stop);
+      if (r == FT_REFINE_PAUSED) {
+        return false;
+      }
+      if (r == FT_REFINE_PASSED) {
         if (m.t >= ray.t_max) {
           return true;
         }

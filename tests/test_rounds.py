@@ -26,6 +26,8 @@ def _trace(ft, scene, budgets):
 @pytest.mark.parametrize("view, preset, acceleration", [
     ("mandelbulb/default", "MSc Report", 'NONE'),
     ("hall_of_pillars/default", "MSc Report", 'SECANT_LIT'),  # secant finish, normals
+    # Refine Steps (256): a refinement longer than a round pauses and resumes
+    ("hall_of_pillars/default", "Final", 'NONE'),
     pytest.param("mandelbulb/default", "Final", 'SDF', marks=needs_openvdb),  # pixel epsilon
 ])
 def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, view, preset, acceleration):
