@@ -261,6 +261,19 @@ def bands(result):
     return "/".join("%g" % r.band for r in result.levels)
 
 
+def pixel_rays(view, xs, ys):
+    """(eye, unit directions) in float64 of the perspective rays through the
+    centres of pixels (xs, ys), rows bottom first as GL's: the rays of
+    shaders/camera_lib.glsl ft_ray, for the probes that follow a frame's
+    rays on the CPU."""
+    import numpy as np
+    sx, sy, ox, oy = view.frustum
+    px = ((np.asarray(xs) + 0.5) / view.width * 2 - 1) * sx + ox
+    py = ((np.asarray(ys) + 0.5) / view.height * 2 - 1) * sy + oy
+    d = view.forward + px[:, None] * view.right + py[:, None] * view.up
+    return np.asarray(view.eye, dtype=float), d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
 def sdf_view(bpy, scene, view, preset, resolution, levels, band=None, limit=None):
     """Set the scene up for a bake-and-trace count of a seed view: the view,
     a quality preset (presets/quality/NAME.py), the size, the seed's unlit

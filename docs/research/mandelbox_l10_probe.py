@@ -39,7 +39,7 @@ level-10 hits handed over in an unstored brick 14.0 % -> 1.6 % of pixels.
 What sdf/visibility.py keeps instead of the fixed 2 bricks is the render's
 own rule (Final's quarter footprint, then Refine Steps to Refine Epsilon),
 which the bench measures the same: docs/engineering.md, "An expensive
-formula".
+formula"."""
 
 import argparse
 import os

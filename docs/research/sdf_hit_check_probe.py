@@ -76,15 +76,8 @@ def main():
     fp_all = view.footprint() * ref[..., 1]
     grid = (alone[..., 2] > 0) & (alone[..., 0] == 0)
 
-    # The rays, float64, as engine/params.py View makes them (rows bottom first).
-    w, hh = args.resolution
     ys, xs = np.nonzero(grid)
-    sx, sy, ox, oy = view.frustum
-    px = ((xs + 0.5) / w * 2 - 1) * sx + ox
-    py = ((ys + 0.5) / hh * 2 - 1) * sy + oy
-    d = view.forward + px[:, None] * view.right + py[:, None] * view.up
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    o = np.asarray(view.eye, dtype=float)
+    o, d = measure.pixel_rays(view, xs, ys)
     t_grid = alone[ys, xs, 1].astype(float)
     fp = view.footprint() * t_grid
 

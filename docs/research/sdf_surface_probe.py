@@ -65,10 +65,10 @@ def main():
                       100 * (err <= fp).mean() if grid.any() else 0, q[0], q[1], q[2], 100 * (signed < -1).mean(), 100 * (signed > 1).mean(),
                       100 * (hit != hit_r).mean()), flush=True)
             if args.crossings:
-                crossing_report(ft, s, voxel, view, info, ref, grid, args.resolution, level)
+                crossing_report(ft, s, voxel, view, info, ref, grid, level)
 
 
-def crossing_report(ft, s, voxel, view, info, ref, grid, resolution, level):
+def crossing_report(ft, s, voxel, view, info, ref, grid, level):
     """Split the grid's error: shader hit against the field's own first
     crossing (float64), and that crossing against the converged surface."""
     import numpy as np
@@ -93,16 +93,9 @@ def crossing_report(ft, s, voxel, view, info, ref, grid, resolution, level):
                     out += w * dense[base[:, 2] + cz, base[:, 1] + cy, base[:, 0] + cx]
         return out - level * voxel
 
-    w, h = resolution
-    # The pixels' rays as the engine makes them (engine/params.py View), float64.
     ys, xs = np.nonzero(grid)
-    # shaders/camera_lib.glsl ft_ray (perspective); rows bottom first, as GL's.
-    sx, sy, ox, oy = view.frustum
-    px = ((xs + 0.5) / w * 2 - 1) * sx + ox
-    py = ((ys + 0.5) / h * 2 - 1) * sy + oy
-    d = view.forward + px[:, None] * view.right + py[:, None] * view.up
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    o = np.broadcast_to(view.eye, d.shape)
+    eye, d = measure.pixel_rays(view, xs, ys)
+    o = np.broadcast_to(eye, d.shape)
     t_shader, t_ref = info[ys, xs, 1], ref[ys, xs, 1]
     t_cross = np.full(len(xs), np.nan)
     for t in np.arange(voxel / 8, 6.0, voxel / 8):
