@@ -54,3 +54,19 @@ def test_sdf_has_no_import_circle():
 
     for m in graph:
         visit(m)
+
+
+def test_every_script_parses():
+    """The scripts outside the add-on (bench/, tools/, docs/research/, farm/)
+    run only when someone runs them, so no other test imports them: a
+    research probe once sat here with its docstring unclosed."""
+    bad = []
+    for folder in ("bench", "tools", "farm", os.path.join("docs", "research")):
+        for base, _dirs, files in os.walk(os.path.join(ROOT, folder)):
+            for name in sorted(f for f in files if f.endswith(".py")):
+                path = os.path.join(base, name)
+                try:
+                    ast.parse(open(path, encoding="utf-8").read(), filename=path)
+                except SyntaxError as e:
+                    bad.append("%s:%s: %s" % (os.path.relpath(path, ROOT), e.lineno, e.msg))
+    assert not bad, "\n".join(bad)
