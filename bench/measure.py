@@ -274,6 +274,24 @@ def pixel_rays(view, xs, ys):
     return np.asarray(view.eye, dtype=float), d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
+def trilinear(q, at):
+    """Trilinear interpolation at points q (n, 3: x y z, in voxels, voxel
+    centres at integers) of the values at(v) at integer voxels v (n, 3): the
+    baked grid as shaders/sdf_lib.glsl reads it, for the probes that follow
+    it on the CPU."""
+    import numpy as np
+    base = np.floor(q).astype(np.int64)
+    f = q - base
+    out = np.zeros(len(q))
+    for cx in (0, 1):
+        for cy in (0, 1):
+            for cz in (0, 1):
+                w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
+                    (f[:, 2] if cz else 1 - f[:, 2])
+                out += w * at(base + np.array([cx, cy, cz]))
+    return out
+
+
 def sdf_view(bpy, scene, view, preset, resolution, levels, band=None, limit=None):
     """Set the scene up for a bake-and-trace count of a seed view: the view,
     a quality preset (presets/quality/NAME.py), the size, the seed's unlit

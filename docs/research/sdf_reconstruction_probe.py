@@ -138,17 +138,7 @@ def main():
         return np.where(ins, folded, base)
 
     def trilinear(p, at=lambda v: gather(v, de)):
-        q = (p - lo) / h - 0.5  # voxel centres at integers
-        base = np.floor(q).astype(np.int64)
-        f = q - base
-        out = np.zeros(len(p))
-        for cx in (0, 1):
-            for cy in (0, 1):
-                for cz in (0, 1):
-                    w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
-                        (f[:, 2] if cz else 1 - f[:, 2])
-                    out += w * at(base + np.array([cx, cy, cz]))
-        return out
+        return measure.trilinear((p - lo) / h - 0.5, at)  # voxel centres at integers
 
     def tricubic(p):
         q = (p - lo) / h - 0.5

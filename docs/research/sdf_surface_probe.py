@@ -1,10 +1,12 @@
 """Probe (issue 19): how far the grid's surface lies from the converged
 surface, in voxels and in pixel footprints, for the Mandelbulb's seed view.
 
-    .venv/bin/python docs/research/sdf_surface_probe.py --levels 8 --resolution 320 180 --vpf 1 2 4
+    .venv/bin/python docs/research/sdf_surface_probe.py --levels 8 --resolution 320 180 --vpf 0.25 0.5
 
 Bakes the view at each level, traces the converged Reference (no grid),
-then Final with the grid as the surface at each Voxels per Footprint, and
+then Final with the grid as the surface (Finish with DE off) at each Voxels
+per Footprint (at 2 and above a level-8 voxel is too coarse for the view's
+footprints: no ray ends on the grid), and
 prints, over the pixels both hit whose ray the grid ended (no DE step):
 the share within a footprint, the depth error's quantiles in voxels, and
 the hit/miss flips."""
@@ -46,6 +48,7 @@ def main():
         for vpf, level in ((a, b) for a in args.vpf for b in args.surface_level):
             s.acceleration = 'SDF'
             s.sdf_surface = True
+            s.sdf_de_finish = False  # the grid's own surface (the finish, on by default, ends every ray with the DE)
             s.sdf_voxels_per_footprint = vpf
             with ft.engine.options.using(sdf_surface_level=level):
                 bpy.ops.render.render()
@@ -80,18 +83,12 @@ def crossing_report(ft, s, voxel, view, info, ref, grid, level):
     for (bx, by, bz), v in values.items():
         dense[1 + bz * 8:1 + (bz + 1) * 8, 1 + by * 8:1 + (by + 1) * 8, 1 + bx * 8:1 + (bx + 1) * 8] = v
 
+    def at(v):
+        v = np.clip(v, 0, np.array([dx, dy, dz]) + 1)  # the NaN padding beyond the region
+        return dense[v[:, 2], v[:, 1], v[:, 0]]
+
     def sample(p):
-        q = (p - r.lo) / r.voxel + 0.5
-        base = np.clip(np.floor(q).astype(int), 0, np.array([dx, dy, dz]))
-        f = q - base
-        out = np.zeros(len(p))
-        for cx in (0, 1):
-            for cy in (0, 1):
-                for cz in (0, 1):
-                    w = (f[:, 0] if cx else 1 - f[:, 0]) * (f[:, 1] if cy else 1 - f[:, 1]) * \
-                        (f[:, 2] if cz else 1 - f[:, 2])
-                    out += w * dense[base[:, 2] + cz, base[:, 1] + cy, base[:, 0] + cx]
-        return out - level * voxel
+        return measure.trilinear((p - r.lo) / r.voxel + 0.5, at) - level * voxel  # +1 - 0.5: padded centres
 
     ys, xs = np.nonzero(grid)
     eye, d = measure.pixel_rays(view, xs, ys)
