@@ -30,7 +30,7 @@ import statistics
 
 import measure
 
-FIELDS = ("scenario", "method", "frames", "de_per_px", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
+FIELDS = ("scenario", "method", "frames", "de_per_px", "warp_de", "none_de_per_px", "de_ratio", "ms_median", "ms_min",
           "ms_max", "none_ms_median", "gain_percent", "artefact_rate_mean", "artefact_rate_max", "warm_share",
           "converged_frames", "none_flips", "none_within", "cache_flips", "cache_within", "bake_s", "active_bricks",
           "sdf_levels", "sdf_finer", "grid_levels", "sdf_band", "sdf_bands", "sdf_vpf", "sdf_visible", "width", "height", "renderer")
