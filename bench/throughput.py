@@ -18,7 +18,13 @@ compiles the shaders, is run but not counted):
   frame-buffer reads, every read_color: the fences and read-backs), which
   on llvmpipe is where the work is done and on a GPU where it is waited for;
 - overhead: wall - gpu, everything outside those calls (our Python and
-  Blender's).
+  Blender's);
+- floor: the same frames rendered again by a bench engine that only hands
+  Blender the passes our engine wrote for that view (one foreach_set a
+  pass, as ours), to the same format: what Blender itself takes for a
+  frame of this size whatever draws it (the render result, the view
+  transform, the image encoder and write, the frame change);
+- ours: overhead - floor, what our engine adds outside the GPU calls.
 The performance log's split of the same frames is in docs/speed.md."""
 
 import argparse
@@ -29,7 +35,8 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FIELDS = ("scene", "width", "height", "samples", "frames", "format", "wall_ms", "gpu_ms", "overhead_ms", "renderer")
+FIELDS = ("scene", "width", "height", "samples", "frames", "format", "wall_ms", "gpu_ms", "overhead_ms", "floor_ms",
+          "ours_ms", "renderer")
 SCENES = ("flythrough", "parameter", "empty")
 
 
@@ -102,12 +109,60 @@ def _child(args):
     n = len(counted) - 1
     wall = (counted[-1][0] - counted[0][0]) / n * 1000.0
     gpu_ms = (counted[-1][1] - counted[0][1]) / n * 1000.0
+    floor = _floor(bpy, ft, scene)
     print("THROUGHPUT " + json.dumps(dict(scene=args.scene, width=w, height=h, samples=args.samples, frames=n,
                                           format=args.format,
                                           wall_ms=round(wall, 2), gpu_ms=round(gpu_ms, 2),
-                                          overhead_ms=round(wall - gpu_ms, 2), renderer=measure.renderer())),
+                                          overhead_ms=round(wall - gpu_ms, 2), floor_ms=round(floor, 2),
+                                          ours_ms=round(wall - gpu_ms - floor, 2), renderer=measure.renderer())),
           flush=True)
     return 0
+
+
+def _floor(bpy, ft, scene):
+    """Blender's own ms a frame for the job's frames: the passes of its
+    first frame (rendered again by our engine, kept) handed over by a bench
+    engine that does nothing else, over the same frames and format."""
+    import time
+    import numpy as np
+    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=True)
+    scene.frame_set(scene.frame_start)
+    bpy.ops.render.render(write_still=False)
+    _frame, _stats, passes = ft.engine.final.last_frame
+    ft.engine.options.current = ft.engine.options.TraceOptions()
+    steps_name = ft.engine.final.STEPS_PASS
+    layer = scene.view_layers[0]
+    flat = {"Combined": passes["colour"], steps_name: passes["info"][..., 0]}
+    if layer.use_pass_z:
+        flat["Depth"] = passes["geom"][..., 3]
+    if layer.use_pass_normal:
+        flat["Normal"] = passes["geom"][..., :3]
+    flat = {k: np.ascontiguousarray(v, dtype=np.float32).reshape(-1) for k, v in flat.items()}
+
+    class Floor(bpy.types.RenderEngine):
+        bl_idname = "FT_BENCH_FLOOR"
+        bl_label = "Blender's floor (bench)"
+
+        def render(self, depsgraph):
+            r = depsgraph.scene.render
+            self.add_pass(steps_name, 1, "X")
+            result = self.begin_result(0, 0, r.resolution_x, r.resolution_y)
+            for name, values in flat.items():
+                result.layers[0].passes[name].rect.foreach_set(values)
+            self.end_result(result)
+
+    bpy.utils.register_class(Floor)
+    engine = scene.render.engine
+    scene.render.engine = Floor.bl_idname
+    marks = []
+    bpy.app.handlers.render_pre.append(lambda *_a: marks.append(time.perf_counter()))
+    try:
+        bpy.ops.render.render(animation=True)
+    finally:
+        scene.render.engine = engine
+        bpy.utils.unregister_class(Floor)
+    counted = marks[1:]
+    return (counted[-1] - counted[0]) / (len(counted) - 1) * 1000.0
 
 
 def _resolution(text):
@@ -142,8 +197,8 @@ def main(argv=None):
         args.samples = args.samples[0]
         return _child(args)
     rows = []
-    print("%-11s %10s %7s %7s %10s %10s %12s" % ("scene", "resolution", "samples", "frames", "wall ms",
-                                                 "gpu ms", "overhead ms"), flush=True)
+    print("%-11s %10s %7s %7s %10s %10s %12s %10s %9s" % ("scene", "resolution", "samples", "frames", "wall ms",
+                                                          "gpu ms", "overhead ms", "floor ms", "ours ms"), flush=True)
     for scene in args.scenes:
         for w, h in args.resolutions:
             for n in args.samples:
@@ -157,9 +212,9 @@ def main(argv=None):
                     return 1
                 row = json.loads(line[len("THROUGHPUT "):])
                 rows.append(row)
-                print("%-11s %10s %7d %7d %10.1f %10.1f %12.1f" % (
-                    scene, "%dx%d" % (w, h), n, row["frames"], row["wall_ms"], row["gpu_ms"], row["overhead_ms"]),
-                    flush=True)
+                print("%-11s %10s %7d %7d %10.1f %10.1f %12.1f %10.1f %9.1f" % (
+                    scene, "%dx%d" % (w, h), n, row["frames"], row["wall_ms"], row["gpu_ms"], row["overhead_ms"],
+                    row["floor_ms"], row["ours_ms"]), flush=True)
     folder = os.path.dirname(os.path.abspath(args.csv))
     os.makedirs(folder, exist_ok=True)
     import csv

@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .. import fractals
-from . import frame_plan, gpu_resources, lighting, options
+from . import frame_plan, gpu_resources, lighting, metrics, options
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -27,8 +27,10 @@ class FrameStats:
     """What one traced frame cost."""
 
     def __init__(self, ms, mean_evaluations, width, height, backend, cache=None, gpu_bytes=0, sdf=None,
-                 grid_bytes=0, rounds=1, batch=1, tiles=1):
+                 grid_bytes=0, rounds=1, batch=1, tiles=1, counts=None):
         self.ms = ms
+        # (pixels, rays that hit or ran out of steps, rays out of steps): the frame's warnings (metrics)
+        self.counts = counts
         self.tiles = tiles  # final frames past options.tile_size are traced in tiles
         self.batch = batch  # traces per fence: ms is one trace's share of them
         self.rounds = rounds  # dispatches of the trace (engine/rounds.py)
@@ -168,13 +170,15 @@ def accumulate(texture, accum, weight):
     gpu.compute.dispatch(sh, (accum.width + 7) // 8, (accum.height + 7) // 8, 1)
 
 
-def read_texture(fb, slot, w, h, clock=None):
-    """(H, W, 4) float32 of colour slot `slot` of frame buffer fb, one read."""
+def read_texture(fb, slot, w, h, clock=None, channels=4):
+    """(H, W, 4) float32 of colour slot `slot` of frame buffer fb, one read;
+    channels=1: its x alone, (H, W), a quarter of the bytes."""
     import gpu
     t0 = time.perf_counter()
-    arr = np.empty((h, w, 4), dtype=np.float32)
+    arr = np.empty((h, w, channels) if channels > 1 else (h, w), dtype=np.float32)
     with fb.bind():
-        fb.read_color(0, 0, w, h, 4, slot, 'FLOAT', data=gpu.types.Buffer('FLOAT', arr.size, arr.reshape(-1)))
+        fb.read_color(0, 0, w, h, channels, slot, 'FLOAT',
+                      data=gpu.types.Buffer('FLOAT', arr.size, arr.reshape(-1)))
     if clock is not None:
         clock.add('readback', time.perf_counter() - t0)
     return arr
@@ -198,6 +202,7 @@ class DrawCore:
         self._ubo = None
         self._fb = None
         self._info = None
+        self._steps = None
         self._sums = None
         self.cache = None
         self.rounds = None
@@ -268,6 +273,15 @@ class DrawCore:
         info, self._info = self._info, None
         return info
 
+    def take_steps(self):
+        """The last trace's DE evaluations per pixel (the info pass's x,
+        (H, W) float32: the Steps pass), no longer held here; from a
+        trace(read_info='steps') it is all that was read."""
+        if self._info is not None:
+            return np.ascontiguousarray(self.take_info()[..., 0])
+        steps, self._steps = self._steps, None
+        return steps
+
     @property
     def colour_texture(self):
         return self._textures[0] if self._textures else None
@@ -282,9 +296,11 @@ class DrawCore:
         """Trace `view` with `settings` into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
-        that waits for the GPU) and mean DE evaluations per pixel. With
-        read_info=False (the viewport) the mean comes from per-tile sums on
-        the GPU and the info pass stays there. batch > 1 submits that many
+        that waits for the GPU), mean DE evaluations per pixel and the ray
+        counts. read_info: True reads the whole info pass (self.info);
+        'steps' (a final frame) only its DE evaluations (take_steps), and
+        False (the viewport) nothing: there the mean and counts come from
+        per-tile sums on the GPU. batch > 1 submits that many
         identical traces before the fence and times one of them: the GPU's
         work alone (engine/frame_plan.py says when a temporal cache may).
         light_pass: also write the AO, Shadow and Mist passes (read_pass('light'))."""
@@ -346,17 +362,20 @@ class DrawCore:
         ms = spent * 1000.0 / plan.batch
         if frame is not None:
             self.cache.end()
-        if read_info:
+        self._info = self._steps = None
+        if read_info is True:
             # The info pass is read once per trace: for the stats and the result.
             self._info = self.read_pass('info')
             mean_evaluations = float(self._info[..., 0].mean())
+            counts = metrics.status_counts(self._info)
         else:
-            self._info = None
-            mean_evaluations = self._mean_on_gpu(w, h)
+            mean_evaluations, counts = self._sums_on_gpu(w, h)
+            if read_info == 'steps':
+                self._steps = read_texture(fb, PASS_SLOTS['info'], w, h, self.clock, channels=1)
         cache_state = None if frame is None else "%s %s" % (mode.lower(), "warm" if frame.warm else "cold")
         stats = FrameStats(ms, mean_evaluations, w, h, plan.backend, cache_state,
                            self.gpu_bytes() + (grid.gpu_bytes if grid is not None else 0), sdf_note,
-                           grid.gpu_bytes if grid is not None else 0, plan.rounds, plan.batch)
+                           grid.gpu_bytes if grid is not None else 0, plan.rounds, plan.batch, counts=counts)
         self.last_stats = stats
         return stats
 
@@ -435,21 +454,21 @@ class DrawCore:
                     shader.image('cold_list', self.cache.cold_list)
                     shader.image('cold_count', self.cache.cold_count)
 
-    def _mean_on_gpu(self, w, h):
+    def _sums_on_gpu(self, w, h):
+        """(mean DE evaluations, metrics.status_counts) of the info pass
+        from its 16x16 tiles' sums on the GPU (shaders/reduce_comp.glsl)."""
         import gpu
         tw, th = (w + 15) // 16, (h + 15) // 16
         if self._sums is None or (self._sums.width, self._sums.height) != (tw, th):
-            self._sums = gpu.types.GPUTexture((tw, th), format='R32F')
+            self._sums = gpu.types.GPUTexture((tw, th), format='RGBA32F')
         sh = gpu_resources.reduce_shader()
         sh.bind()
         sh.uniform_sampler('info_pass', self._textures[PASS_SLOTS['info']])
         sh.image('out_sums', self._sums)
         gpu.compute.dispatch(sh, (tw + 7) // 8, (th + 7) // 8, 1)
-        sums = np.empty(tw * th, dtype=np.float32)
         fb = gpu.types.GPUFrameBuffer(color_slots=(self._sums,))
-        with fb.bind():
-            fb.read_color(0, 0, tw, th, 1, 0, 'FLOAT', data=gpu.types.Buffer('FLOAT', sums.size, sums))
-        return float(sums.sum(dtype=np.float64) / (w * h))
+        sums = read_texture(fb, 0, tw, th, self.clock).reshape(-1, 4).sum(axis=0, dtype=np.float64)
+        return float(sums[0] / (w * h)), (w * h, int(sums[1]), int(sums[2]))
 
     def read_pass(self, name):
         """(H, W, 4) float32 array of one pass image of the last trace

@@ -158,6 +158,10 @@ class FinalRender:
         # (a still camera, warm): the log records what it did.
         batch = settings.log_batch if self.log else 1
         keep = options.current.keep_last_frame and len(tiles) == 1
+        # The whole info pass only where something reads more than Steps (the
+        # kept frame, the log's artefact rate): else its x alone, a quarter
+        # of the bytes, and the stats from sums on the GPU.
+        read_info = True if keep or (self.log is not None and settings.log_reference) else 'steps'
         self._blender(engine.add_pass, STEPS_PASS, 1, "X")
         n_samples = settings.render_samples
         lens = samples.lens_from_camera(scene.camera) if scene.camera is not None else None
@@ -166,12 +170,14 @@ class FinalRender:
         warp, warp_pixels = 0.0, 0
         for n, (x0, y0, w, h) in enumerate(tiles):
             tile = view if len(tiles) == 1 else view.tile(x0, y0, w, h)
-            repeats = [self.core.trace(settings, tile, need_normals=need_normals, batch=batch, light_pass=light)
+            repeats = [self.core.trace(settings, tile, need_normals=need_normals, read_info=read_info, batch=batch,
+                                       light_pass=light)
                        for _ in range(count)]
             stats = repeats[-1]
             if cancelled(engine):
                 return None
             info = self.core.take_info()
+            steps = self.core.take_steps() if info is None else np.ascontiguousarray(info[..., 0])
             if self.log is not None and settings.log_reference:
                 if self.reference is None:
                     self.reference = DrawCore()
@@ -179,10 +185,10 @@ class FinalRender:
                 reference = self.reference.trace(metrics.WithoutAcceleration(settings), tile,
                                                  need_normals=need_normals, batch=stats.batch)
                 artefacts = metrics.artefact_rate(self.reference.info, info, view.footprint(), view.ortho)
-            counts = [a + b for a, b in zip(counts, metrics.status_counts(info))]
+            counts = [a + b for a, b in zip(counts, stats.counts)]
             evaluations += stats.mean_evaluations * w * h
             if self.log is not None:
-                warp += metrics.warp_de(info[..., 0]) * w * h
+                warp += metrics.warp_de(steps) * w * h
                 warp_pixels += w * h
             ms += stats.ms
             means = None
@@ -194,14 +200,15 @@ class FinalRender:
                     return None
             result = self._blender(engine.begin_result, x0, y0, w, h)
             try:
-                self._write(result.layers[0], view_layer, info, means, passes if keep else None)
+                self._write(result.layers[0], view_layer, steps, info, means, passes if keep else None)
             finally:
                 self._blender(engine.end_result, result)
-            del info, means
+            del steps, info, means
             self._progress(engine, (n + 1) / len(tiles))
         if len(tiles) > 1:
             stats = FrameStats(ms, evaluations / (width * height), width, height, stats.backend, stats.cache,
-                               stats.gpu_bytes, stats.sdf, stats.grid_bytes, stats.rounds, 1, tiles=len(tiles))
+                               stats.gpu_bytes, stats.sdf, stats.grid_bytes, stats.rounds, 1, tiles=len(tiles),
+                               counts=tuple(counts))
         global last_frame
         # A tiled frame keeps its stats, not its passes (the point of tiles).
         last_frame = (scene.frame_current, stats, passes) if options.current.keep_last_frame else None
@@ -298,17 +305,18 @@ class FinalRender:
             means['light'] = read_texture(acc_fb, 1, w, h, self.clock)
         return means
 
-    def _write(self, layer, view_layer, info, means, keep):
+    def _write(self, layer, view_layer, steps, info, means, keep):
         """The passes of the last trace into a render result's layer, one
-        foreach_set each from a contiguous float32 array. The info pass
-        goes into Steps first and is let go; then the image passes are read
-        one at a time, so a frame (or tile) holds about one pass beside
-        Blender's own result. means: the samples' means of Combined and the
+        foreach_set each from a contiguous float32 array. Steps goes first
+        and is let go; then the image passes are read one at a time, so a
+        frame (or tile) holds about one pass beside Blender's own result.
+        steps: the DE evaluations (H, W); info: the whole info pass where it
+        was read (else None); means: the samples' means of Combined and the
         light passes ('colour', 'light'; None: the trace's own); keep: a
         dict to keep them in (tests)."""
         means = means or {}
         put = self._put
-        put(layer, STEPS_PASS, info[..., 0])
+        put(layer, STEPS_PASS, steps)
         if keep is not None:
             keep['info'] = info
         colour = means.pop('colour', None)

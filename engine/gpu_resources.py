@@ -154,12 +154,12 @@ def reproject_shader():
 
 @_compiled_once
 def reduce_shader():
-    """Per-tile sums of the DE evaluations (viewport stats)."""
+    """Per-tile sums of the DE evaluations, hits and rays out of steps (a frame's stats)."""
     import gpu
     assembled = shaders.reduce_source()
     info = gpu.types.GPUShaderCreateInfo()
     info.sampler(0, 'FLOAT_2D', 'info_pass')
-    info.image(0, 'R32F', 'FLOAT_2D', 'out_sums', qualifiers={'WRITE'})
+    info.image(0, 'RGBA32F', 'FLOAT_2D', 'out_sums', qualifiers={'WRITE'})
     info.local_group_size(8, 8)
     info.compute_source(assembled.source)
     return info, assembled

@@ -170,3 +170,53 @@ def test_no_import_circle_between_lighting_samples_and_params():
         return any(d == goal or (d not in seen and reaches(d, goal, seen + (d,))) for d in graph.get(start, ()))
     for name in ("lighting", "samples", "params"):
         assert not reaches(name, name), name
+
+
+def test_stats_from_gpu_sums_equal_the_read_info_pass(ft, scene):
+    """trace(read_info='steps'), a final frame's path: the mean DE count and
+    the ray counts from the GPU's tile sums equal numpy's over the whole
+    info pass read back, and its Steps image is that pass's x, bit for bit.
+    The view has hits, misses and (Max Steps 12) rays out of steps; 333x187
+    leaves partial 16x16 tiles at the top and right edges."""
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    s = scene.fractal_tracer
+    s.max_steps = 12
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 333, 187, 100
+    view = _view(ft, scene)
+    core = ft.engine.core.DrawCore()
+    try:
+        full = core.trace(s, view, read_info=True)
+        info = core.take_info()
+        sums = core.trace(s, view, read_info='steps')
+        steps = core.take_steps()
+    finally:
+        core.free()
+    status = info[..., 2].astype(np.int64)
+    expected = (status.size, int((status > 0).sum()), int((status == 2).sum()))
+    assert 0 < expected[2] < expected[1] < expected[0], "the view must have misses, hits and rays out of steps"
+    assert full.counts == expected
+    assert sums.counts == expected
+    assert sums.mean_evaluations == pytest.approx(float(info[..., 0].astype(np.float64).mean()), rel=1e-12)
+    assert steps.shape == info.shape[:2] and steps.flags.c_contiguous
+    assert np.array_equal(steps, info[..., 0])
+
+
+def test_a_frame_not_kept_writes_the_same_steps_pass(ft, scene, tmp_path):
+    """A user's render (no frame kept: the Steps pass read alone, the stats
+    from the GPU's sums) writes the same passes as one that reads the whole
+    info pass (the tests' and benches' kept frame)."""
+    from helpers import render_passes
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 96, 64, 100
+    scene.view_layers[0].use_pass_z = True
+    scene.render.filepath = str(tmp_path / "x")
+    kept = render_passes(scene, "kept")
+    was = ft.engine.options.current
+    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=False)
+    try:
+        user = render_passes(scene, "user")
+    finally:
+        ft.engine.options.current = was
+    assert (kept["Steps"] > 0).any()
+    for name in ("Combined", "Depth", "Steps"):
+        assert np.array_equal(kept[name], user[name]), name
