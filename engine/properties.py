@@ -22,8 +22,8 @@ from .. import fractals
 ACCELERATION_ITEMS = (
     ('NONE', "None", "Sphere trace every pixel from the camera with the distance estimator"),
     ('TEMPORAL_CACHE', "Temporal Cache", "Start rays where the previous frames found the surface (compute only). "
-     "A still camera costs one estimate a pixel; a moving one pays with Compact Rays (the MSc flythrough: 2.5x "
-     "fewer steps per GPU warp than no cache, 1.16x without; llvmpipe, GPU time not yet measured)"),
+     "A still camera costs one estimate a pixel; in motion use it with Compact Rays (the MSc flythrough on an "
+     "H100: 1.6x faster than no cache; without Compact Rays 1.18x slower)"),
     ('SDF', "Baked SDF", "Step through a baked sparse distance grid (.vdb) far from the surface, then the DE "
      "(0-7 % faster on an H100: bake it to inspect or export the distance field)"),
 )

@@ -174,7 +174,7 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
                 col.prop(s, "reproject_margin")
                 col.prop(s, "reproject_dilation")
             # What it measured (docs/speed.md): alone it pays on a still camera.
-            col.label(text="In motion, use with Compact Rays (2.5x fewer steps per GPU warp)", icon='INFO')
+            col.label(text="In motion, use with Compact Rays (1.6x faster; without, slower than none)", icon='INFO')
         layout.prop(s, "viewport_pixel_size")
         layout.prop(s, "backend")
         row = layout.row()
