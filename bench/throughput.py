@@ -19,12 +19,16 @@ compiles the shaders, is run but not counted):
   on llvmpipe is where the work is done and on a GPU where it is waited for;
 - overhead: wall - gpu, everything outside those calls (our Python and
   Blender's);
+- python: our own Python, timed inside the engine's render(): its time
+  less the GPU calls and the calls into Blender it makes (begin_result,
+  foreach_set, end_result, progress: the engine's clock);
+- blender: overhead - python, Blender's own time a frame (the render
+  result, the passes handed over, the view transform, the image encoder
+  and write, the frame change);
 - floor: the same frames rendered again by a bench engine that only hands
   Blender the passes our engine wrote for that view (one foreach_set a
-  pass, as ours), to the same format: what Blender itself takes for a
-  frame of this size whatever draws it (the render result, the view
-  transform, the image encoder and write, the frame change);
-- ours: overhead - floor, what our engine adds outside the GPU calls.
+  pass, as ours), to the same format: what Blender takes for a frame of
+  this size whatever draws it, to set `blender` against.
 The performance log's split of the same frames is in docs/speed.md."""
 
 import argparse
@@ -35,8 +39,8 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FIELDS = ("scene", "width", "height", "samples", "frames", "format", "wall_ms", "gpu_ms", "overhead_ms", "floor_ms",
-          "ours_ms", "renderer")
+FIELDS = ("scene", "width", "height", "samples", "frames", "format", "wall_ms", "gpu_ms", "overhead_ms", "python_ms",
+          "blender_ms", "floor_ms", "renderer")
 SCENES = ("flythrough", "parameter", "empty")
 
 
@@ -79,6 +83,18 @@ def _child(args):
             return getattr(self._fb, name)
 
     gpu.types.GPUFrameBuffer = TimedFrameBuffer
+    final = ft.engine.final.FinalRender
+    render, python = final.render, []
+
+    def timed_render(self, engine, depsgraph):
+        t0, gpu0 = time.perf_counter(), spent[0]
+        try:
+            return render(self, engine, depsgraph)
+        finally:
+            # The engine's clock holds this frame's calls into Blender (taken at its start).
+            python.append(time.perf_counter() - t0 - (spent[0] - gpu0) - self.clock.spent['blender'])
+
+    final.render = timed_render
     w, h = args.resolution
     s = scene.fractal_tracer
     if args.scene == "flythrough":
@@ -109,12 +125,15 @@ def _child(args):
     n = len(counted) - 1
     wall = (counted[-1][0] - counted[0][0]) / n * 1000.0
     gpu_ms = (counted[-1][1] - counted[0][1]) / n * 1000.0
+    python_ms = sum(python[1:]) / (len(python) - 1) * 1000.0
+    final.render = render
     floor = _floor(bpy, ft, scene)
     print("THROUGHPUT " + json.dumps(dict(scene=args.scene, width=w, height=h, samples=args.samples, frames=n,
                                           format=args.format,
                                           wall_ms=round(wall, 2), gpu_ms=round(gpu_ms, 2),
-                                          overhead_ms=round(wall - gpu_ms, 2), floor_ms=round(floor, 2),
-                                          ours_ms=round(wall - gpu_ms - floor, 2), renderer=measure.renderer())),
+                                          overhead_ms=round(wall - gpu_ms, 2), python_ms=round(python_ms, 2),
+                                          blender_ms=round(wall - gpu_ms - python_ms, 2), floor_ms=round(floor, 2),
+                                          renderer=measure.renderer())),
           flush=True)
     return 0
 
@@ -197,8 +216,9 @@ def main(argv=None):
         args.samples = args.samples[0]
         return _child(args)
     rows = []
-    print("%-11s %10s %7s %7s %10s %10s %12s %10s %9s" % ("scene", "resolution", "samples", "frames", "wall ms",
-                                                          "gpu ms", "overhead ms", "floor ms", "ours ms"), flush=True)
+    print("%-11s %10s %7s %7s %10s %10s %12s %10s %11s %9s" % (
+        "scene", "resolution", "samples", "frames", "wall ms", "gpu ms", "overhead ms", "python ms", "blender ms",
+        "floor ms"), flush=True)
     for scene in args.scenes:
         for w, h in args.resolutions:
             for n in args.samples:
@@ -212,9 +232,9 @@ def main(argv=None):
                     return 1
                 row = json.loads(line[len("THROUGHPUT "):])
                 rows.append(row)
-                print("%-11s %10s %7d %7d %10.1f %10.1f %12.1f %10.1f %9.1f" % (
+                print("%-11s %10s %7d %7d %10.1f %10.1f %12.1f %10.1f %11.1f %9.1f" % (
                     scene, "%dx%d" % (w, h), n, row["frames"], row["wall_ms"], row["gpu_ms"], row["overhead_ms"],
-                    row["floor_ms"], row["ours_ms"]), flush=True)
+                    row["python_ms"], row["blender_ms"], row["floor_ms"]), flush=True)
     folder = os.path.dirname(os.path.abspath(args.csv))
     os.makedirs(folder, exist_ok=True)
     import csv

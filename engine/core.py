@@ -275,10 +275,11 @@ class DrawCore:
 
     def take_steps(self):
         """The last trace's DE evaluations per pixel (the info pass's x,
-        (H, W) float32: the Steps pass), no longer held here; from a
-        trace(read_info='steps') it is all that was read."""
-        if self._info is not None:
-            return np.ascontiguousarray(self.take_info()[..., 0])
+        (H, W) float32, contiguous: the Steps pass), no longer held here;
+        from a trace(read_info='steps') it is all that was read, from one
+        that read the whole info pass a copy of its x (the pass stays)."""
+        if self._steps is None and self._info is not None:
+            return np.ascontiguousarray(self._info[..., 0])
         steps, self._steps = self._steps, None
         return steps
 

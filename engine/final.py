@@ -176,8 +176,7 @@ class FinalRender:
             stats = repeats[-1]
             if cancelled(engine):
                 return None
-            info = self.core.take_info()
-            steps = self.core.take_steps() if info is None else np.ascontiguousarray(info[..., 0])
+            steps, info = self.core.take_steps(), self.core.take_info()
             if self.log is not None and settings.log_reference:
                 if self.reference is None:
                     self.reference = DrawCore()

@@ -46,5 +46,18 @@ c)
     --compact-rays --csv "$OUT/cache_flythrough_rounds.csv" 2>&1 | q | tee -a "$OUT/run.log"
   timeout 90 $PY -m bench cache-passes --resolution 1280 720 --frames 60 --compact-rays \
     --csv "$OUT/cache_passes_rounds.csv" 2>&1 | q | tee -a "$OUT/run.log" ;;
+d)
+  log "throughput: python, blender and floor columns"
+  timeout 260 $PY -m bench throughput --frames 24 --scenes parameter empty flythrough --resolutions 1280x720 \
+    1920x1080 --samples 1 16 --csv "$OUT/throughput.csv" 2>&1 | q | tee -a "$OUT/run.log"
+  log "throughput, BMP frames"
+  timeout 100 $PY -m bench throughput --frames 24 --scenes empty --resolutions 1280x720 1920x1080 --samples 1 16 \
+    --format BMP --csv "$OUT/throughput_bmp.csv" 2>&1 | q | tee -a "$OUT/run.log"
+  log "the issue's 48 frames of the default scene (tools/render.py, Blender's start and the compile included)"
+  for r in "1280 720" "1920 1080"; do
+    t0=$(date +%s.%N); timeout 120 $PY tools/render.py --resolution $r --frames 1 48 -o /tmp/f48/f_####.png \
+      > /dev/null 2>&1; echo "48 frames at $r: $(awk "BEGIN{print $(date +%s.%N) - $t0}") s" | tee -a "$OUT/run.log"
+  done
+  log "prof"; timeout 120 $PY $Y/prof.py 2>&1 | q | tee "$OUT/prof.txt" ;;
 esac
 ls "$OUT"
