@@ -24,17 +24,23 @@ float juliabulb_de(vec3 p)
   vec3 z = p;
   float dr = 1.0;
   float r = length(z);
+  float r_last = 0.0; /* the last iterate inside the escape radius, and its dr */
+  float dr_last = 1.0;
   for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
     r = length(z);
     if (r > JULIABULB_ESCAPE_RADIUS) {
       break;
     }
+    r_last = r;
+    dr_last = dr;
     dr = k * pow(max(r, 1e-30), k - 1.0) * dr;
     z = juliabulb_power(z, r, k) + JULIABULB_JULIA;
   }
   /* Inside, dr shrinks (no +1) and d would reach -1e11: 0 is a hit, and a
    * ray never steps backwards (docs/formulas.md). */
   float d = max(0.5 * log(max(r, 1e-30)) * r / max(dr, 1e-30), 0.0);
+  /* Past float32 in the escaping step: the step before's estimate (mandelbulb.glsl). */
+  d = ft_finite_or(d, max(ft_escaped_de(r_last, max(dr_last, 1e-30)), 0.0));
   return ft_finite_or(d, 0.5 * max(length(p) - 1.2, 0.0));
 }
 

@@ -10,6 +10,14 @@ float ft_finite_or(float x, float fallback)
   return (isnan(x) || isinf(x)) ? fallback : x;
 }
 
+/* A power formula's DE, 0.5 log(r) r / dr, from the last iterate inside its
+ * escape radius: what a DE whose escaping step left float32 falls back on
+ * (the step r -> r^p, dr -> p r^(p-1) dr leaves the estimate as it was). */
+float ft_escaped_de(float r_last, float dr_last)
+{
+  return 0.5 * log(max(r_last, 1e-30)) * r_last / dr_last;
+}
+
 vec3 ft_palette(float t, vec3 a, vec3 b, vec3 c, vec3 d)
 {
   /* Inigo Quilez's cosine palette: smooth bands from one scalar. */

@@ -6,7 +6,7 @@ import math
 import bpy
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings as hsettings, strategies as st
+from hypothesis import HealthCheck, given, settings as hsettings, strategies as st
 
 import cpu_reference as ref
 from helpers import render_passes
@@ -296,8 +296,6 @@ def test_fuzz_hit_mask_agrees_with_the_float64_trace(scene, case):
     s = scene.fractal_tracer
     for name, value in values.items():
         setattr(s, formula.prop(next(p for p in formula.params if p.name == name)), value)
-    # Known and tested on its own (test_hybrid_orbit_past_float32_is_no_hit, xfail).
-    assume(not _power_orbit_overflows(formula, s))
     s.float32_guard = True
     p = render_passes(scene, "fuzz")
     _finite(p)
@@ -359,15 +357,15 @@ OVERFLOW_CASES = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="found by the fuzz (issue 45): past the escape test one more power step takes "
-                                       "the orbit beyond float32's range, the DE is not finite and its fallback is "
-                                       "0, a hit (fractals/hybrid.glsl ft_finite_or(d, 0.0); fractals/mandelbulb.glsl "
-                                       "0.5 max(|p| - 1.2, 0), 0 inside the ball)")
 @pytest.mark.parametrize("view,settings", OVERFLOW_CASES, ids=[c[0].split("/")[0] for c in OVERFLOW_CASES])
 def test_power_orbit_past_float32_is_no_false_hit(scene, view, settings):
-    """Where the fuzz's hit masks parted most: an orbit that passes float32's
-    range. The GPU's hit mask must still agree with the float64 trace of
-    the tests' own DE (at 75 %, as in the fuzz)."""
+    """Where the fuzz's hit masks parted most (issue 45): past the escape
+    test one more power step takes the orbit beyond float32's range and the
+    DE was not finite; its fallback (0 in the hybrid, 0 inside the ball in
+    the Mandelbulb) read as a hit. The DEs now take the step before's
+    estimate there (common_lib.glsl ft_escaped_de). The GPU's hit mask must
+    agree with the float64 trace of the tests' own DE (at 75 %, as in the
+    fuzz)."""
     import importlib
     reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
     w, h = 12, 8
