@@ -18,30 +18,43 @@ void juliabulb_iterate(inout vec3 z, inout float dr, vec3 c)
   z = juliabulb_power(z, r, k) + JULIABULB_JULIA;
 }
 
-float juliabulb_de(vec3 p)
+/* The DE's orbit, as mandelbulb_run: the last iterate inside the escape
+ * radius only with keep_last (a constant at each call). */
+void juliabulb_run(vec3 p, bool keep_last, out float r, out float dr, out float r_last, out float dr_last)
 {
   float k = JULIABULB_POWER;
   vec3 z = p;
-  float dr = 1.0;
-  float r = length(z);
-  float r_last = 0.0; /* the last iterate inside the escape radius, and its dr */
-  float dr_last = 1.0;
+  dr = 1.0;
+  r = length(z);
+  r_last = 0.0;
+  dr_last = 1.0;
   for (int i = 0; i < JULIABULB_ITERATIONS; i++) {
     r = length(z);
     if (r > JULIABULB_ESCAPE_RADIUS) {
       break;
     }
-    r_last = r;
-    dr_last = dr;
+    if (keep_last) {
+      r_last = r;
+      dr_last = dr;
+    }
     dr = k * pow(max(r, 1e-30), k - 1.0) * dr;
     z = juliabulb_power(z, r, k) + JULIABULB_JULIA;
   }
+}
+
+float juliabulb_de(vec3 p)
+{
+  float r, dr, r_last, dr_last;
+  juliabulb_run(p, false, r, dr, r_last, dr_last);
   /* Inside, dr shrinks (no +1) and d would reach -1e11: 0 is a hit, and a
    * ray never steps backwards (docs/formulas.md). */
   float d = max(0.5 * log(max(r, 1e-30)) * r / max(dr, 1e-30), 0.0);
-  /* Past float32 in the escaping step: the step before's estimate (mandelbulb.glsl). */
-  d = ft_finite_or(d, max(ft_escaped_de(r_last, max(dr_last, 1e-30)), 0.0));
-  return ft_finite_or(d, 0.5 * max(length(p) - 1.2, 0.0));
+  if (isnan(d) || isinf(d)) {
+    /* Past float32 in the escaping step: the step before's estimate (mandelbulb_de). */
+    juliabulb_run(p, true, r, dr, r_last, dr_last);
+    d = max(ft_escaped_de_or(r_last, max(dr_last, 1e-30), 0.5 * max(length(p) - 1.2, 0.0)), 0.0);
+  }
+  return d;
 }
 
 bool juliabulb_bounded(vec3 p)

@@ -2,23 +2,29 @@
 /* The seed's Mandelbulb (its figure 4.2), guarded against NaN/Inf.
  * Fulfils the formula contract (fractals/__init__.py), iterate() included. */
 
-float mandelbulb_de(vec3 pos)
+/* The DE's orbit: r and dr where it escaped (or after every iteration);
+ * with keep_last (a constant at each call) also the last iterate inside the
+ * escape radius and its dr, which only a DE past float32 needs: the plain
+ * call's loop carries nothing more (2-9 % on an H100 when it did). */
+void mandelbulb_run(vec3 pos, bool keep_last, out float r, out float dr, out float r_last, out float dr_last)
 {
   float power = MANDELBULB_POWER;
   float escape = MANDELBULB_ESCAPE_RADIUS;
   int iterations = MANDELBULB_ITERATIONS;
   vec3 z = pos;
-  float dr = 1.0;
-  float r = 0.0;
-  float r_last = 0.0; /* the last iterate inside the escape radius, and its dr */
-  float dr_last = 1.0;
+  dr = 1.0;
+  r = 0.0;
+  r_last = 0.0;
+  dr_last = 1.0;
   for (int i = 0; i < iterations; i++) {
     r = length(z);
     if (r > escape) {
       break;
     }
-    r_last = r;
-    dr_last = dr;
+    if (keep_last) {
+      r_last = r;
+      dr_last = dr;
+    }
     float rs = max(r, 1e-30);
     /* atan2 instead of the seed's acos(z.z / r): the same angle, but acos
      * loses half its digits near +-1, which showed in deep zooms (20% depth
@@ -32,14 +38,24 @@ float mandelbulb_de(vec3 pos)
     phi *= power;
     z = zr * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
   }
+}
+
+float mandelbulb_de(vec3 pos)
+{
+  float r, dr, r_last, dr_last;
+  mandelbulb_run(pos, false, r, dr, r_last, dr_last);
   /* log of r <= 1 is <= 0: the point is inside, the (negative) value says hit. */
   float d = 0.5 * log(max(r, 1e-30)) * r / dr;
-  /* A high power's escaping step can leave float32 (|z|^2 or dr past
-   * 3.4e38): the same estimate from the step before, since r -> r^p and
-   * dr -> p r^(p-1) dr give 0.5 log(r^p) r^p / (p r^(p-1) dr) = 0.5 log(r) r / dr
-   * (ft_escaped_de). Where that fails too, the point is far away: step by r. */
-  d = ft_finite_or(d, ft_escaped_de(r_last, dr_last));
-  return ft_finite_or(d, 0.5 * max(length(pos) - 1.2, 0.0));
+  if (isnan(d) || isinf(d)) {
+    /* A high power's escaping step left float32 (|z|^2 or dr past 3.4e38):
+     * the orbit again, for the same estimate from the step before, since
+     * r -> r^p and dr -> p r^(p-1) dr give 0.5 log(r^p) r^p / (p r^(p-1) dr)
+     * = 0.5 log(r) r / dr (ft_escaped_de_or). Where that fails too, the point is
+     * far away: step by r. */
+    mandelbulb_run(pos, true, r, dr, r_last, dr_last);
+    d = ft_escaped_de_or(r_last, dr_last, 0.5 * max(length(pos) - 1.2, 0.0));
+  }
+  return d;
 }
 
 /* Inside the set: the orbit never escapes (the DE is no distance there). */

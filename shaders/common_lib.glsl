@@ -12,10 +12,12 @@ float ft_finite_or(float x, float fallback)
 
 /* A power formula's DE, 0.5 log(r) r / dr, from the last iterate inside its
  * escape radius: what a DE whose escaping step left float32 falls back on
- * (the step r -> r^p, dr -> p r^(p-1) dr leaves the estimate as it was). */
-float ft_escaped_de(float r_last, float dr_last)
+ * (the step r -> r^p, dr -> p r^(p-1) dr leaves the estimate as it was).
+ * An iterate at r <= 1 cannot have left float32 in one power step (none was
+ * kept: the first already had): `fallback` then, and where it is not finite. */
+float ft_escaped_de_or(float r_last, float dr_last, float fallback)
 {
-  return 0.5 * log(max(r_last, 1e-30)) * r_last / dr_last;
+  return (r_last > 1.0) ? ft_finite_or(0.5 * log(r_last) * r_last / dr_last, fallback) : fallback;
 }
 
 vec3 ft_palette(float t, vec3 a, vec3 b, vec3 c, vec3 d)
