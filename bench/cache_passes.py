@@ -101,7 +101,7 @@ def warp_sum(steps):
     return float(pad.reshape(pad.shape[0] // 4, 4, pad.shape[1] // 8, 8).max(axis=(1, 3)).sum())
 
 
-def read_list(cache, w, h):
+def read_list(ft, cache, w, h):
     """(count, entries (count, 2) int64: pixel index, DE evaluations spent)."""
     import gpu
     if not _copy:
@@ -113,7 +113,7 @@ def read_list(cache, w, h):
         info.compute_source(_COPY)
         _copy.append(gpu.shader.create_from_info(info))
     sh = _copy[0]
-    out = gpu.types.GPUTexture((w, h), format='RGBA32F')
+    out = ft.engine.gpu_textures.new((w, h), 'RGBA32F')
     sh.bind()
     sh.image('cold_list', cache.cold_list)
     sh.image('cold_count', cache.cold_count)
@@ -133,7 +133,7 @@ def frame_passes(ft, core, frame_ms, moving, budgets):
     warm = steps.copy()
     cold = np.zeros(0)
     cache = core.cache
-    count, entries = read_list(cache, w, h) if moving else (0, None)
+    count, entries = read_list(ft, cache, w, h) if moving else (0, None)
     if count:
         pix, spent = entries[:, 0], entries[:, 1].astype(np.float64)
         flat = warm.reshape(-1)

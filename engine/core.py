@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .. import fractals
-from . import frame_plan, gpu_resources, lighting, metrics, options
+from . import frame_plan, gpu_resources, gpu_textures, lighting, metrics, options
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -221,13 +221,12 @@ class DrawCore:
                              "the resolution or its %% scale" % (width, height, limit))
 
     def _ensure(self, width, height, light_pass):
-        import gpu
         if self._size != (width, height):
-            self._textures = tuple(gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in PASS_SLOTS)
+            self._textures = tuple(gpu_textures.new((width, height), 'RGBA32F') for _ in PASS_SLOTS)
             self._light = None
             self._size = (width, height)
         if light_pass and self._light is None:
-            self._light = gpu.types.GPUTexture((width, height), format='RGBA32F')
+            self._light = gpu_textures.new((width, height), 'RGBA32F')
 
     def _upload(self, block):
         import gpu
@@ -461,7 +460,7 @@ class DrawCore:
         import gpu
         tw, th = (w + 15) // 16, (h + 15) // 16
         if self._sums is None or (self._sums.width, self._sums.height) != (tw, th):
-            self._sums = gpu.types.GPUTexture((tw, th), format='RGBA32F')
+            self._sums = gpu_textures.new((tw, th), 'RGBA32F')
         sh = gpu_resources.reduce_shader()
         sh.bind()
         sh.uniform_sampler('info_pass', self._textures[PASS_SLOTS['info']])

@@ -7,7 +7,7 @@ import numpy as np
 
 from . import camera, metrics, perf_log, samples
 from .. import fractals
-from . import frame_plan, options
+from . import frame_plan, gpu_textures, options
 from .core import Clock, DrawCore, FrameStats, accumulate, fence, read_texture
 
 STEPS_PASS = "Steps"
@@ -232,8 +232,8 @@ class FinalRender:
         import gpu
         acc = self._accum
         if acc is None or (acc[0].width, acc[0].height) != (w, h) or (light and acc[1] is None):
-            colour = gpu.types.GPUTexture((w, h), format='RGBA32F')
-            light_tex = gpu.types.GPUTexture((w, h), format='RGBA32F') if light else None
+            colour = gpu_textures.new((w, h), 'RGBA32F')
+            light_tex = gpu_textures.new((w, h), 'RGBA32F') if light else None
             acc = self._accum = (colour, light_tex, None)
         # Frame buffers belong to one GL context (each render call's): made here, kept for its reads.
         slots = (acc[0],) + ((acc[1],) if light else ())

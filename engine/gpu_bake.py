@@ -5,6 +5,8 @@ Blender with a UI, or inside RenderEngine.render()."""
 
 import numpy as np
 
+from . import gpu_textures
+
 
 def gpu_available():
     try:
@@ -32,9 +34,9 @@ def gpu_point_evaluator(settings):
         rows = -(-n // _POINTS_WIDTH)
         data = np.zeros((rows * _POINTS_WIDTH, 4), dtype=np.float32)
         data[:n, :3] = points
-        tex = gpu.types.GPUTexture((_POINTS_WIDTH, rows), format='RGBA32F',
-                                   data=gpu.types.Buffer('FLOAT', data.size, data.ravel()))
-        out = gpu.types.GPUTexture((_POINTS_WIDTH, rows), format='RG32F')
+        tex = gpu_textures.new((_POINTS_WIDTH, rows), 'RGBA32F',
+                               data=gpu.types.Buffer('FLOAT', data.size, data.ravel()))
+        out = gpu_textures.new((_POINTS_WIDTH, rows), 'RG32F')
         view = params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.0, 1.0, False,
                            _POINTS_WIDTH, rows)
         # bake_voxel > 0: the block as the bake sets it (no bounding ball).

@@ -18,6 +18,8 @@ past the count return at once."""
 # pay at all: every dispatch costs ~0.1 ms, fewer won. bench/sdf_bench.py
 # --rounds measures others.
 
+from . import gpu_textures
+
 
 def parse(text):
     """'8,4,4' -> (8, 4, 4); 'off' or '' -> () (one pass)."""
@@ -51,10 +53,9 @@ class RoundLists:
         self.counts = None  # 3x1 R32UI: the counts take turns (shaders/trace_comp.glsl)
 
     def ensure(self, width, height):
-        import gpu
         if self.size != (width, height):
-            self.lists = [gpu.types.GPUTexture((width, 2 * height), format='RGBA32UI') for _ in range(2)]
-            self.counts = gpu.types.GPUTexture((3, 1), format='R32UI')
+            self.lists = [gpu_textures.new((width, 2 * height), 'RGBA32UI') for _ in range(2)]
+            self.counts = gpu_textures.new((3, 1), 'R32UI')
             self.size = (width, height)
 
     def gpu_bytes(self):

@@ -10,6 +10,7 @@ image of scattered nearest distances."""
 import numpy as np
 
 from .. import fractals
+from . import gpu_textures
 
 # Settings that change where rays stop: a change invalidates the cache (the
 # next frame starts cold), as does any parameter of the current formula
@@ -64,13 +65,13 @@ class TemporalCache:
 
     def _allocate(self, width, height, mode):
         import gpu
-        self.images = [gpu.types.GPUTexture((width, height), format='RGBA32F') for _ in range(2)]
+        self.images = [gpu_textures.new((width, height), 'RGBA32F') for _ in range(2)]
         self.reproj = self.cold_list = self.cold_count = None
         if mode == 'REPROJECT':
-            self.reproj = gpu.types.GPUTexture((width, height), format='R32UI')
+            self.reproj = gpu_textures.new((width, height), 'R32UI')
             # Pixels deferred to the packed second pass, and how many.
-            self.cold_list = gpu.types.GPUTexture((width, height), format='RG32UI')
-            self.cold_count = gpu.types.GPUTexture((1, 1), format='R32UI')
+            self.cold_list = gpu_textures.new((width, height), 'RG32UI')
+            self.cold_count = gpu_textures.new((1, 1), 'R32UI')
         self.size = (width, height)
         self.mode = mode
         self.prev_view = None

@@ -3,7 +3,7 @@ drawing core and show the Combined image through the display shader."""
 
 from .. import fractals
 from . import camera, lighting, samples
-from . import gpu_resources
+from . import gpu_resources, gpu_textures
 from . import params as params_mod
 from .core import DrawCore, accumulate, eye_inside
 
@@ -135,7 +135,7 @@ class ViewportRender:
     def _ensure_accum(self, w, h):
         import gpu
         if self.accum is None or (self.accum.width, self.accum.height) != (w, h):
-            self.accum = gpu.types.GPUTexture((w, h), format='RGBA32F')
+            self.accum = gpu_textures.new((w, h), 'RGBA32F')
 
     def _accumulate(self, texture, weight):
         accumulate(texture, self.accum, weight)

@@ -28,6 +28,8 @@ import math
 
 import numpy as np
 
+from . import gpu_textures
+
 LEVELS = 4          # blurred specular levels: Roughness 0.25, 0.5, 0.75, 1 (0: the background)
 LEVEL_SIZE = (64, 32)
 MAX_BACKGROUND = (1024, 512)
@@ -196,7 +198,7 @@ def textures(bake):
         made = []
         for a in (bake.background, bake.levels):
             buf = gpu.types.Buffer('FLOAT', a.size, a.ravel())
-            made.append(gpu.types.GPUTexture((a.shape[1], a.shape[0]), format='RGBA32F', data=buf))
+            made.append(gpu_textures.new((a.shape[1], a.shape[0]), 'RGBA32F', data=buf))
         bake.textures = tuple(made)
     return bake.textures
 

@@ -7,6 +7,7 @@ import os
 import numpy as np
 
 from .. import fractals
+from ..engine import gpu_textures
 from . import distance
 from .region import BRICK
 
@@ -150,10 +151,10 @@ class GPUGrid:
         # float buffers only: the driver's unorm conversion rounds code / 255
         # back to the code (tests/test_sdf.py).
         codes = atlas.ravel().astype(np.float32) / np.float32(255)
-        self.atlas = gpu.types.GPUTexture((ax * BRICK, ay * BRICK, az * BRICK), format='R8',
-                                          data=gpu.types.Buffer('FLOAT', codes.size, codes))
-        self.index = gpu.types.GPUTexture((width, height, depth), format='RGBA32F',
-                                          data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
+        self.atlas = gpu_textures.new((ax * BRICK, ay * BRICK, az * BRICK), 'R8',
+                                      data=gpu.types.Buffer('FLOAT', codes.size, codes))
+        self.index = gpu_textures.new((width, height, depth), 'RGBA32F',
+                                      data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
         self.atlas_bricks = (ax, ay)
         self.region = result.region
         # The steepest level's: the DE's slope over every level's bake.
@@ -200,10 +201,10 @@ class GPUGrid:
                            sx * PADDED:(sx + 1) * PADDED] = padded
                     index[level.index_z + key[2], key[1], key[0], 3] = slope_bound(padded, level.region.voxel)
                     slot += 1
-            self._values = gpu.types.GPUTexture((ax * PADDED, ay * PADDED, az * PADDED), format='R16F',
-                                                data=gpu.types.Buffer('FLOAT', values.size, values.ravel()))
-            self.index = gpu.types.GPUTexture(index.shape[2::-1], format='RGBA32F',
-                                              data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
+            self._values = gpu_textures.new((ax * PADDED, ay * PADDED, az * PADDED), 'R16F',
+                                            data=gpu.types.Buffer('FLOAT', values.size, values.ravel()))
+            self.index = gpu_textures.new(index.shape[2::-1], 'RGBA32F',
+                                          data=gpu.types.Buffer('FLOAT', index.size, index.ravel()))
             self.gpu_bytes += values.size * 2
         return self._values
 

@@ -1,0 +1,52 @@
+"""The one way the add-on makes a GPUTexture, so that none starts undefined.
+
+A GPUTexture made without data holds whatever that GPU memory held before:
+zeros on llvmpipe, the last owner's texels on NVIDIA, AMD or Apple GPUs. A
+texture made here without data is cleared at once, so a texel no pass wrote
+reads the same on every GPU. Code that needs particular first contents (a
+cache's "no previous frame", a counter's zero) writes them itself after
+`new`; it never leans on this clear.
+
+With FRACTAL_TRACER_POISON_TEXTURES=1 in the environment the clear fills
+what reused memory may hold instead: NaN in float formats, 0xDEADBEEF in
+integer ones. The CI's poisoned stage runs the whole suite that way, so a
+read of a texel that no pass wrote fails on llvmpipe too.
+tests/test_gpu_textures.py holds that no other GPUTexture( call is in the
+product."""
+
+import os
+
+POISON_ENV = "FRACTAL_TRACER_POISON_TEXTURES"
+POISON_UINT = 0xDEADBEEF
+
+# format -> (the clear's data format, components)
+_FORMATS = {
+    'RGBA32F': ('FLOAT', 4), 'RGBA16F': ('FLOAT', 4), 'RG32F': ('FLOAT', 2), 'R32F': ('FLOAT', 1),
+    'R16F': ('FLOAT', 1), 'R8': ('FLOAT', 1), 'RGBA8': ('FLOAT', 4),
+    'RGBA32UI': ('UINT', 4), 'RG32UI': ('UINT', 2), 'R32UI': ('UINT', 1),
+}
+
+
+def poisoned():
+    """Whether new textures are filled with NaN / 0xDEADBEEF (POISON_ENV)."""
+    return os.environ.get(POISON_ENV, "") not in ("", "0")
+
+
+def new(size, format, data=None):
+    """A GPUTexture of `size` ((w, h) or (w, h, d)) and `format`, holding
+    `data` (a gpu.types.Buffer) or, without data, zeros (poison under
+    POISON_ENV). Needs a GPU context."""
+    import gpu
+    if format not in _FORMATS:
+        raise ValueError("gpu_textures.new: format %r has no clear value here" % format)
+    if data is not None:
+        return gpu.types.GPUTexture(size, format=format, data=data)
+    tex = gpu.types.GPUTexture(size, format=format)
+    kind, components = _FORMATS[format]
+    if poisoned():
+        # Blender reads a UINT clear's values as C ints: the same 32 bits, signed.
+        value = float('nan') if kind == 'FLOAT' else POISON_UINT - (1 << 32)
+    else:
+        value = 0.0 if kind == 'FLOAT' else 0
+    tex.clear(format=kind, value=(value,) * components)
+    return tex
