@@ -64,7 +64,6 @@ class TemporalCache:
         self.warm_frames = 0
 
     def _allocate(self, width, height, mode):
-        import gpu
         self.images = [gpu_textures.new((width, height), 'RGBA32F') for _ in range(2)]
         self.reproj = self.cold_list = self.cold_count = None
         if mode == 'REPROJECT':

@@ -133,7 +133,6 @@ class ViewportRender:
         return self.accum, self.first_stats, " | sample %d/%d" % (self.samples_done, settings.viewport_samples)
 
     def _ensure_accum(self, w, h):
-        import gpu
         if self.accum is None or (self.accum.width, self.accum.height) != (w, h):
             self.accum = gpu_textures.new((w, h), 'RGBA32F')
 
