@@ -81,7 +81,7 @@ def time_view(bpy, ft, scene, width, height, frames, batch, literal=False):
     settings = scene.fractal_tracer
     view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
     ubo = gpu.types.GPUUniformBuf(ft.engine.params.build(settings, view))
-    image = ft.engine.gpu_textures.new((width, height), 'RGBA32F')
+    image = ft.gpu_textures.new((width, height), 'RGBA32F')
     fb = gpu.types.GPUFrameBuffer(color_slots=(image,))
     reg = ft.fractals.registry()
     sh = shader(ft, settings.fractal,

@@ -113,7 +113,7 @@ def read_list(ft, cache, w, h):
         info.compute_source(_COPY)
         _copy.append(gpu.shader.create_from_info(info))
     sh = _copy[0]
-    out = ft.engine.gpu_textures.new((w, h), 'RGBA32F')
+    out = ft.gpu_textures.new((w, h), 'RGBA32F')
     sh.bind()
     sh.image('cold_list', cache.cold_list)
     sh.image('cold_count', cache.cold_count)

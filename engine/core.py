@@ -12,7 +12,8 @@ import time
 import numpy as np
 
 from .. import fractals
-from . import frame_plan, gpu_resources, gpu_textures, lighting, metrics, options
+from .. import gpu_textures
+from . import frame_plan, gpu_resources, lighting, metrics, options
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -164,7 +165,7 @@ def accumulate(texture, accum, weight):
     import gpu
     sh = gpu_resources.accumulate_shader()
     sh.bind()
-    sh.uniform_sampler('sample_in', texture)
+    gpu_textures.bind_sampler(sh, 'sample_in', texture)
     sh.image('accum', accum)
     sh.uniform_float('weight', weight)
     gpu.compute.dispatch(sh, (accum.width + 7) // 8, (accum.height + 7) // 8, 1)
@@ -388,7 +389,7 @@ class DrawCore:
         scatter = gpu_resources.reproject_shader()
         scatter.bind()
         scatter.uniform_block('P', self._ubo)
-        scatter.uniform_sampler('cache_in', self.cache.images[0])
+        gpu_textures.bind_sampler(scatter, 'cache_in', self.cache.images[0])
         scatter.image('reproj', self.cache.reproj)
         gpu.compute.dispatch(scatter, *groups)
 
@@ -435,7 +436,7 @@ class DrawCore:
             gpu_resources.bind_environment(shader)
         if grid is not None:
             for name, texture in grid.textures(surface).items():
-                shader.uniform_sampler(name, texture)
+                gpu_textures.bind_sampler(shader, name, texture)
 
     def _bind_compute(self, shader, grid, frame, mode, light=False, surface=False, rounds=False):
         shader.bind()
@@ -446,7 +447,7 @@ class DrawCore:
         if light:
             shader.image('out_light', self._light)
         if frame is not None:
-            shader.uniform_sampler('cache_in', self.cache.images[0])
+            gpu_textures.bind_sampler(shader, 'cache_in', self.cache.images[0])
             shader.image('cache_out', self.cache.images[1])
             if mode == 'REPROJECT':
                 shader.image('reproj', self.cache.reproj)
@@ -463,7 +464,7 @@ class DrawCore:
             self._sums = gpu_textures.new((tw, th), 'RGBA32F')
         sh = gpu_resources.reduce_shader()
         sh.bind()
-        sh.uniform_sampler('info_pass', self._textures[PASS_SLOTS['info']])
+        gpu_textures.bind_sampler(sh, 'info_pass', self._textures[PASS_SLOTS['info']])
         sh.image('out_sums', self._sums)
         gpu.compute.dispatch(sh, (tw + 7) // 8, (th + 7) // 8, 1)
         fb = gpu.types.GPUFrameBuffer(color_slots=(self._sums,))

@@ -7,7 +7,8 @@ import numpy as np
 
 from . import camera, metrics, perf_log, samples
 from .. import fractals
-from . import frame_plan, gpu_textures, options
+from .. import gpu_textures
+from . import frame_plan, options
 from .core import Clock, DrawCore, FrameStats, accumulate, fence, read_texture
 
 STEPS_PASS = "Steps"

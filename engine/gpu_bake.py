@@ -5,7 +5,7 @@ Blender with a UI, or inside RenderEngine.render()."""
 
 import numpy as np
 
-from . import gpu_textures
+from .. import gpu_textures
 
 
 def gpu_available():
@@ -43,7 +43,7 @@ def gpu_point_evaluator(settings):
         ubo = gpu.types.GPUUniformBuf(params.build(settings, view, bake_voxel=1.0))
         shader.bind()
         shader.uniform_block('P', ubo)
-        shader.uniform_sampler('points', tex)
+        gpu_textures.bind_sampler(shader, 'points', tex)
         shader.image('out_points', out)
         gpu.compute.dispatch(shader, _POINTS_WIDTH // 64, rows, 1)
         res = np.empty((rows * _POINTS_WIDTH, 2), dtype=np.float32)

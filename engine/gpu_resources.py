@@ -7,6 +7,7 @@ import dataclasses
 
 from .. import shaders
 from ..sdf import grid as sdf_grid
+from .. import gpu_textures
 from . import world
 
 _shaders = {}
@@ -136,8 +137,8 @@ def bind_environment(shader):
     if bake is None:
         raise RuntimeError("the World's Environment Texture was not prepared for this frame")
     background, levels = world.textures(bake)
-    shader.uniform_sampler('ft_env', background)
-    shader.uniform_sampler('ft_env_levels', levels)
+    gpu_textures.bind_sampler(shader, 'ft_env', background)
+    gpu_textures.bind_sampler(shader, 'ft_env_levels', levels)
 
 
 @_compiled_once
@@ -211,19 +212,20 @@ def display_shader():
 
 
 def fullscreen_batch(shader):
-    """A 4-vertex strip covering NDC, per shader (its vertex format)."""
-    key = id(shader)
-    b = _batch.get(key)
-    if b is None:
+    """A 4-vertex strip covering NDC, per shader (its vertex format). The
+    entry holds its shader, so the id() it is found by stays that shader's."""
+    entry = _batch.get(id(shader))
+    if entry is None or entry[0] is not shader:
         from gpu_extras.batch import batch_for_shader
-        b = batch_for_shader(shader, 'TRI_STRIP', {"pos": ((-1, -1), (1, -1), (-1, 1), (1, 1))})
-        _batch[key] = b
-    return b
+        entry = _batch[id(shader)] = (shader, batch_for_shader(shader, 'TRI_STRIP',
+                                                               {"pos": ((-1, -1), (1, -1), (-1, 1), (1, 1))}))
+    return entry[1]
 
 
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
     sdf_grid.free()
     world.free()
+    gpu_textures.free()
     _batch.clear()
     _shaders.clear()

@@ -18,7 +18,7 @@ past the count return at once."""
 # pay at all: every dispatch costs ~0.1 ms, fewer won. bench/sdf_bench.py
 # --rounds measures others.
 
-from . import gpu_textures
+from .. import gpu_textures
 
 
 def parse(text):

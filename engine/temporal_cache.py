@@ -9,8 +9,7 @@ image of scattered nearest distances."""
 
 import numpy as np
 
-from .. import fractals
-from . import gpu_textures
+from .. import fractals, gpu_textures
 
 # Settings that change where rays stop: a change invalidates the cache (the
 # next frame starts cold), as does any parameter of the current formula

@@ -3,7 +3,8 @@ drawing core and show the Combined image through the display shader."""
 
 from .. import fractals
 from . import camera, lighting, samples
-from . import gpu_resources, gpu_textures
+from .. import gpu_textures
+from . import gpu_resources
 from . import params as params_mod
 from .core import DrawCore, accumulate, eye_inside
 
@@ -80,7 +81,7 @@ class ViewportRender:
         gpu.state.blend_set('ALPHA_PREMULT')
         engine.bind_display_space_shader(scene)
         shader.bind()
-        shader.uniform_sampler("image", texture)
+        gpu_textures.bind_sampler(shader, "image", texture)
         gpu_resources.fullscreen_batch(shader).draw(shader)
         engine.unbind_display_space_shader()
         gpu.state.blend_set('NONE')

@@ -19,16 +19,20 @@ Strength are read through Blender's own API (Image.pixels, the node tree);
 a Mapping node or other nodes between them are not followed (then the
 World's colour lights, as before).
 
-The bake is kept per (World, image, its size and file, Strength): a frame
-that finds the same pays nothing. The GPU textures are made in the drawing
+The bake is kept per (the image's pixels, Strength): a frame that finds
+the same pays nothing. The pixels are read, and digested, only when the
+image may have changed (a new image, a reload, an edit: _state), never
+keyed on where the World or the image lives: Blender hands a new image the
+memory of one just freed. The GPU textures are made in the drawing
 context on first use (engine/gpu_resources.trace_shader binds them) and
 freed with the shaders."""
 
+import hashlib
 import math
 
 import numpy as np
 
-from . import gpu_textures
+from .. import gpu_textures
 
 LEVELS = 4          # blurred specular levels: Roughness 0.25, 0.5, 0.75, 1 (0: the background)
 LEVEL_SIZE = (64, 32)
@@ -68,10 +72,42 @@ def environment_node(world):
     return tex, float(bg.inputs["Strength"].default_value)
 
 
-def _key(world, tex, strength):
-    image = tex.image
-    return (world.as_pointer(), image.as_pointer(), image.name, image.filepath, tuple(image.size), strength,
-            bool(image.is_dirty))
+# Image -> (its state when last read, the digest of its pixels then):
+# engine/world.py reads an image's pixels only when it may have changed.
+_digests = {}
+
+
+def _state(image):
+    """What says an image is the one last read: its session-wide unique id
+    (a new image in a freed one's memory gets a new one, where as_pointer()
+    repeats), its file and size. Blender frees a reloaded image's pixels
+    (has_data goes False) and marks an edited one dirty: either reads the
+    pixels again."""
+    uid = getattr(image, "session_uid", None)
+    return (uid if uid is not None else image.as_pointer(), image.filepath, tuple(image.size), image.channels)
+
+
+def _pixels_and_digest(image):
+    """(the image's pixels as read now or None if the last read still holds,
+    the digest of its pixels): what the bake is keyed on."""
+    state = _state(image)
+    known = _digests.get(state[0])
+    if known is not None and known[0] == state and image.has_data and not image.is_dirty:
+        return None, known[1]
+    w, h = image.size
+    if w < 2 or h < 1:
+        raise ValueError("World Environment Texture %r has no pixels (size %dx%d)" % (image.name, w, h))
+    pixels = np.empty(w * h * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    digest = (w, h, image.channels, hashlib.blake2b(pixels, digest_size=16).digest())
+    _digests[state[0]] = (state, digest)
+    return pixels, digest
+
+
+def _key(pixels_digest, strength):
+    """The bake's key: what the light is made of (the image's pixels and
+    Strength), never where the World or the image lives."""
+    return pixels_digest + (strength,)
 
 
 def prepare(world):
@@ -85,15 +121,15 @@ def prepare(world):
     tex, strength = found
     if not math.isfinite(strength) or strength < 0.0:
         raise ValueError("World Background Strength must be finite and >= 0, got %r" % strength)
-    key = _key(world, tex, strength)
+    image = tex.image
+    pixels, digest = _pixels_and_digest(image)
+    key = _key(digest, strength)
     bake = _baked.get(key)
     if bake is None:
-        image = tex.image
+        if pixels is None:
+            pixels = np.empty(image.size[0] * image.size[1] * image.channels, dtype=np.float32)
+            image.pixels.foreach_get(pixels)
         w, h = image.size
-        if w < 2 or h < 1:
-            raise ValueError("World Environment Texture %r has no pixels (size %dx%d)" % (image.name, w, h))
-        pixels = np.empty(w * h * image.channels, dtype=np.float32)
-        image.pixels.foreach_get(pixels)
         rgb = pixels.reshape(h, w, image.channels)[..., :3].astype(np.float64) * strength
         if not np.isfinite(rgb).all():
             raise ValueError("World Environment Texture %r has pixels that are not finite" % image.name)
@@ -213,5 +249,6 @@ def free():
     """Drop every bake and its textures (unregister, gpu_resources.free)."""
     global _current
     _current = None
+    _digests.clear()
     for key in list(_baked):
         _drop(key)

@@ -6,8 +6,7 @@ import os
 
 import numpy as np
 
-from .. import fractals
-from ..engine import gpu_textures
+from .. import fractals, gpu_textures
 from . import distance
 from .region import BRICK
 

@@ -214,3 +214,75 @@ class LayoutRecorder:
             self.__dict__.setdefault("enabled_values", []).append(value)
         object.__setattr__(self, name, value)
 
+
+
+def on_llvmpipe():
+    """Whether Blender draws through Mesa's llvmpipe, the GPU the stored
+    baselines (tests/data/*.npz) were rendered on: there a render repeats
+    them bit for bit. Call after a render (the GPU is set up by then)."""
+    import gpu
+    return "llvmpipe" in gpu.platform.renderer_get().lower()
+
+
+def _near(mask, r=1):
+    """Pixels within r pixels (Chebyshev) of a set pixel of mask."""
+    out = mask.copy()
+    h, w = mask.shape
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            shifted = np.zeros_like(mask)
+            shifted[max(dy, 0):h + min(dy, 0), max(dx, 0):w + min(dx, 0)] = \
+                mask[max(-dy, 0):h + min(-dy, 0), max(-dx, 0):w + min(-dx, 0)]
+            out |= shifted
+    return out
+
+
+def assert_same_trace(now, base, steps, depth, colours=(), label="", exact=None):
+    """A render `now` traces what the stored `base` traced. now, base: dicts
+    of (H, W[, C]) arrays; steps, depth: their DE-count and depth keys;
+    colours: keys of colour-like passes (Combined, Normal).
+    On llvmpipe, where the baseline was rendered, bit for bit in Steps and
+    within float32 rounding elsewhere, as always. On another GPU a float32
+    implementation of its own (fused multiply-adds, other sqrt and pow
+    roundings) may move a ray's last step across the hit threshold, so:
+    - the hit masks differ only on silhouettes (a pixel whose hit differs
+      has a pixel of the other kind within one pixel in the baseline), on
+      at most 1 % of the pixels;
+    - the DE counts are equal on at least 99 % of the pixels, and no
+      pixel's count moves by more than a quarter of its own (a rounding
+      moves a ray by a step or a few, never halves its march);
+    - where the counts agree, depth within a relative 1e-4 and every colour
+      within 2e-3 (a different rounding of the same steps).
+    exact: which of the two (default: on_llvmpipe())."""
+    def plane(a):
+        return a[..., 0] if a.ndim == 3 else a
+    n_steps, b_steps = plane(now[steps]), plane(base[steps])
+    n_depth, b_depth = plane(now[depth]), plane(base[depth])
+    if exact is None:
+        exact = on_llvmpipe()
+    if exact:
+        assert np.array_equal(now[steps], base[steps]), "%s: DE counts changed" % label
+        assert np.allclose(now[depth], base[depth], rtol=1e-6, atol=0), "%s: depths changed" % label
+        for key in colours:
+            assert np.allclose(now[key], base[key], atol=1e-5), "%s: %s changed" % (label, key)
+        return
+    pixels = n_steps.size
+    n_hit, b_hit = n_depth < 1e9, b_depth < 1e9
+    differ = n_hit != b_hit
+    assert differ.sum() <= 0.01 * pixels, "%s: %d of %d pixels hit otherwise" % (label, differ.sum(), pixels)
+    inside = differ & ~_edge(b_hit)
+    assert not inside.any(), "%s: hits differ away from a silhouette at %s" % (label, np.argwhere(inside)[:5])
+    same = n_steps == b_steps
+    assert same.mean() >= 0.99, "%s: DE counts equal on %.2f %% of pixels" % (label, 100 * same.mean())
+    moved = np.abs(n_steps - b_steps) > np.maximum(0.25 * b_steps, 2)
+    assert not moved.any(), "%s: DE counts moved far at %s" % (label, np.argwhere(moved)[:5])
+    keep = same & n_hit & b_hit
+    assert np.allclose(n_depth[keep], b_depth[keep], rtol=1e-4, atol=0), "%s: depths changed" % label
+    for key in colours:
+        assert np.allclose(now[key][keep], base[key][keep], atol=2e-3), "%s: %s changed" % (label, key)
+
+
+def _edge(hit):
+    """Pixels on a silhouette: hit pixels with a missed neighbour and missed
+    pixels with a hit one."""
+    return (_near(hit) & _near(~hit))

@@ -1,4 +1,4 @@
-"""Every GPU texture the add-on makes starts defined (engine/gpu_textures.py):
+"""Every GPU texture the add-on makes starts defined (gpu_textures.py):
 made in one place, cleared at creation, or poisoned there under
 FRACTAL_TRACER_POISON_TEXTURES (the CI's poisoned stage)."""
 
@@ -28,9 +28,11 @@ def _product_sources():
                 yield os.path.join(top, name)
 
 
-def test_no_texture_is_made_outside_the_factory():
-    """gpu.types.GPUTexture( appears in gpu_textures.py alone."""
-    factory = os.path.join(ROOT, "engine", "gpu_textures.py")
+@pytest.mark.parametrize("call", ["GPUTexture", "uniform_sampler"])
+def test_no_texture_is_made_or_sampled_outside_the_factory(call):
+    """gpu.types.GPUTexture( and shader.uniform_sampler( appear in
+    gpu_textures.py alone (new, bind_sampler)."""
+    factory = os.path.join(ROOT, "gpu_textures.py")
     found = []
     sources = list(_product_sources())
     assert factory in sources and len(sources) > 40
@@ -39,9 +41,9 @@ def test_no_texture_is_made_outside_the_factory():
             continue
         with open(path, encoding="utf-8") as f:
             for n, line in enumerate(f, 1):
-                if re.search(r"GPUTexture\s*\(", line):
+                if re.search(call + r"\s*\(", line):
                     found.append("%s:%d" % (os.path.relpath(path, ROOT), n))
-    assert not found, "textures made without engine/gpu_textures.new: %s" % found
+    assert not found, "%s( outside gpu_textures.py: %s" % (call, found)
 
 
 def _read(tex, w, h):
@@ -81,7 +83,7 @@ def test_a_texture_made_without_data_is_cleared_or_poisoned(ft, scene, monkeypat
     import bpy
     from helpers import in_gpu_context
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")  # a camera to render through
-    textures = importlib.import_module(ft.__name__ + ".engine.gpu_textures")
+    textures = importlib.import_module(ft.__name__ + ".gpu_textures")
     if poison:
         monkeypatch.setenv(textures.POISON_ENV, "1")
     else:
@@ -106,6 +108,6 @@ def test_a_texture_made_without_data_is_cleared_or_poisoned(ft, scene, monkeypat
 
 
 def test_unknown_format_is_refused(ft):
-    textures = importlib.import_module(ft.__name__ + ".engine.gpu_textures")
+    textures = importlib.import_module(ft.__name__ + ".gpu_textures")
     with pytest.raises(ValueError, match="RGB9_E5"):
         textures.new((2, 2), 'RGB9_E5')

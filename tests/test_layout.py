@@ -31,7 +31,7 @@ def _imports(package):
     return graph, outside
 
 
-@pytest.mark.parametrize("package,allowed", [("sdf", {"fractals", "compat"}), ("fractals", set())])
+@pytest.mark.parametrize("package,allowed", [("sdf", {"fractals", "compat", "gpu_textures"}), ("fractals", set())])
 def test_leaf_packages_import_no_engine_or_ui(package, allowed):
     _graph, outside = _imports(package)
     assert outside <= allowed, "%s imports %s" % (package, sorted(outside - allowed))

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import port_cases
+from helpers import assert_same_trace
 
 BASELINE = port_cases.BASELINE
 VIEWS = port_cases.VIEWS
@@ -24,6 +25,6 @@ def _render(scene, view, shading):
 def test_renders_as_before_the_registry(scene, view, shading):
     base = np.load(BASELINE)
     now = _render(scene, view, shading)
-    assert np.array_equal(now["steps"], base["%s|%s|steps" % (view, shading)]), "DE counts changed"
-    assert np.allclose(now["depth"], base["%s|%s|depth" % (view, shading)], rtol=1e-6, atol=0)
-    assert np.allclose(now["combined"], base["%s|%s|combined" % (view, shading)], atol=1e-5)
+    key = "%s|%s|" % (view, shading)
+    assert_same_trace(now, {k: base[key + k] for k in ("steps", "depth", "combined")}, "steps", "depth",
+                      ("combined",), label=key)

@@ -195,3 +195,57 @@ def test_the_viewport_shows_the_image_as_f12_does(scene, ft):
     sky = [np.abs(shown[..., :3] - c).max(-1) < 1e-3 for c in ((0.2, 0.3, 0.4), (0.4, 0.1, 0.0))]
     assert (sky[0] | sky[1]).mean() > 0.2 and shown[..., :3].std() > 0.02
     assert np.allclose(shown[..., :3], f12[..., :3], atol=1e-3), np.abs(shown[..., :3] - f12[..., :3]).max()
+
+
+def _lit_side(scene, towards, name):
+    """(mean Combined on the sphere's side facing `towards`, on the side away)."""
+    p = render_passes(scene, name)
+    hit = p["Depth"][..., 0] < 1e9
+    facing = p["Normal"][..., :3] @ (np.asarray(towards) / np.linalg.norm(towards))
+    lum = p["Combined"][..., :3].mean(-1)
+    return lum[hit & (facing > 0.6)].mean(), lum[hit & (facing < -0.3)].mean()
+
+
+def test_a_new_image_of_the_same_name_and_size_lights_as_itself(scene):
+    """The bake is keyed on what the light is made of: an image removed and
+    made again under its name and size (Blender may hand it the freed one's
+    memory, so as_pointer() repeats), in a new World of the same name, lights
+    by its own pixels, not the first one's."""
+    _sphere(scene)
+    m = scene.camera.matrix_world
+    right = np.array(m.col[0].xyz)
+    world = _world(scene, _image("patch", 0.02, patch=right))
+    front, back = _lit_side(scene, right, "first")
+    assert front > 5.0 * back
+    image = world.node_tree.nodes["Environment Texture"].image
+    bpy.data.worlds.remove(world)
+    bpy.data.images.remove(image)
+    _world(scene, _image("patch", 0.02, patch=-right))
+    front, back = _lit_side(scene, right, "second")
+    assert back > 5.0 * front, (front, back)
+
+
+def test_a_reloaded_image_lights_as_the_file_now_is(scene, tmp_path):
+    """An HDRI whose file changes and is reloaded (Image > Reload: same
+    image, name, path and size) lights by the file's new pixels."""
+    _sphere(scene)
+    m = scene.camera.matrix_world
+    right = np.array(m.col[0].xyz)
+    path = str(tmp_path / "sky.exr")
+
+    def save(patch):
+        img = _image("sky_writer", 0.02, patch=patch)
+        img.filepath_raw = path
+        img.file_format = 'OPEN_EXR'
+        img.save()
+        bpy.data.images.remove(img)
+
+    save(right)
+    loaded = bpy.data.images.load(path)
+    _world(scene, loaded)
+    front, back = _lit_side(scene, right, "before")
+    assert front > 5.0 * back
+    save(-right)
+    loaded.reload()
+    front, back = _lit_side(scene, right, "after")
+    assert back > 5.0 * front, (front, back)

@@ -11,17 +11,20 @@ from .. import fractals
 from ..engine import animation, colour, gallery, properties
 
 
-_ITEMS = {}
+_ITEMS = []  # (registry, its items): each entry holds its registry, never an id() that could repeat
 
 
 def _gallery_items(self, context):
     # Blender keeps only pointers to these strings: hold them for as long as
-    # the registry they came from (a reload of the formulas makes new ones).
+    # the add-on runs (a reload of the formulas makes a new registry).
     reg = fractals.registry()
-    if id(reg) not in _ITEMS:
-        _ITEMS[id(reg)] = [(key, gallery.label(key), "%s, view %s" % (gallery.view(key)[1], key))
-                           for key, _f, _e, _fr in gallery.views()]
-    return _ITEMS[id(reg)]
+    for held, items in _ITEMS:
+        if held is reg:
+            return items
+    items = [(key, gallery.label(key), "%s, view %s" % (gallery.view(key)[1], key))
+             for key, _f, _e, _fr in gallery.views()]
+    _ITEMS.append((reg, items))
+    return items
 
 
 class FRACTAL_TRACER_OT_gallery_view(bpy.types.Operator):

@@ -50,3 +50,31 @@ def new(size, format, data=None):
         value = 0.0 if kind == 'FLOAT' else 0
     tex.clear(format=kind, value=(value,) * components)
     return tex
+
+
+_placeholder = []  # a 1x1 texture alive until free(): bind_sampler's first bind
+
+
+def bind_sampler(shader, name, texture):
+    """shader.uniform_sampler(name, texture), applied for certain.
+
+    Blender's GL state skips a sampler bind when the unit's record already
+    holds that texture's GL name (GLStateManager::texture_bind, "Eliminate
+    redundant binds"). A texture freed outside the context that bound it
+    (the render context outlives each render; Python frees a texture when
+    its last reference goes) leaves its name in that context's record and
+    its object bound there, and NVIDIA's driver hands the freed name to the
+    next new texture. The new texture's bind was then skipped and the shader
+    sampled the freed one: a baked SDF after another test's, in one process
+    (docs/engineering.md). Binding the placeholder first makes the record
+    differ, so the real bind reaches the driver; only the last bind before
+    a dispatch is applied, so it costs no GL call."""
+    if not _placeholder:
+        _placeholder.append(new((1, 1), 'RGBA32F'))
+    shader.uniform_sampler(name, _placeholder[0])
+    shader.uniform_sampler(name, texture)
+
+
+def free():
+    """Drop the placeholder (gpu_resources.free, on unregister)."""
+    _placeholder.clear()

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The test suite on the lent NVIDIA machine (../shared/notes/gpu-machine.md):
+# Blender from the bundle tools/gpu_env.sh unpacks, pytest, hypothesis and
+# pytest-randomly from a site-packages carried in .c5 (made here by
+#   python3.11 -m pip install --target S/site pytest==9.2.0 hypothesis==6.173.2 pytest-randomly==5.1.0
+#   tar cf - -C S site | zstd -19 -o .c5/site.tar.zst).
+# Each NAME=ARGS argument is one pytest process over tests/ with those extra
+# arguments, all run side by side (16 cores, one GPU); logs go to
+# $OUT/suite_NAME.txt and their closing lines to $OUT/suite.txt.
+#   tools/gpu_suite.sh default="-p no:randomly" random="-p randomly"
+# Left out there: tests/test_farm.py (no openjd-cli, no Node) and
+# tests/test_package.py (no extension CLI in the slimmed bundle).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
+source tools/gpu_env.sh
+if [ ! -d /root/site ]; then
+  mkdir -p /root/site.tmp && (cd /root/site.tmp && $SYS/usr/bin/zstd -d -q -c "$OLDPWD/.c5/site.tar.zst" 2>/dev/null \
+    | tar xf - || zstd -d -q -c "$OLDPWD/.c5/site.tar.zst" | tar xf -) && mv /root/site.tmp/site /root/site
+fi
+export PYTHONPATH=/root/site
+pids=()
+for spec in "$@"; do
+  name=${spec%%=*}; args=${spec#*=}
+  # shellcheck disable=SC2086
+  (timeout "${SUITE_TIMEOUT:-540}" $PY -m pytest tests -q -p no:cacheprovider -o addopts= \
+     --ignore tests/test_farm.py --ignore tests/test_package.py -rf --tb=line $args \
+     > "$OUT/suite_$name.txt" 2>&1; echo "rc=$?" >> "$OUT/suite_$name.txt") &
+  pids+=($!)
+done
+wait "${pids[@]}"
+for spec in "$@"; do
+  name=${spec%%=*}
+  { echo "== $name: ${spec#*=}"; grep -E "randomly-seed|^FAILED|^ERROR|passed|failed|rc=" "$OUT/suite_$name.txt" | tail -60; } >> "$OUT/suite.txt"
+done
+cat "$OUT/gpu.txt" "$OUT/suite.txt"
