@@ -6,7 +6,7 @@ import traceback
 
 import bpy
 
-from . import final, viewport
+from . import final, viewport, world
 
 
 class FractalTracerEngine(bpy.types.RenderEngine):
@@ -39,6 +39,7 @@ class FractalTracerEngine(bpy.types.RenderEngine):
         try:
             if self._final is None:
                 self._final = final.FinalRender()
+            world.look_again()
             self._final.render(self, depsgraph)
         except Exception as ex:  # Never let it reach Blender.
             self._fail(ex)
@@ -53,6 +54,7 @@ class FractalTracerEngine(bpy.types.RenderEngine):
     # -- viewport ----------------------------------------------------------
     def view_update(self, context, depsgraph):
         # Any change of settings, camera or frame: draw again.
+        world.look_again()
         self.tag_redraw()
 
     def view_draw(self, context, depsgraph):

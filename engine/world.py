@@ -19,16 +19,15 @@ Strength are read through Blender's own API (Image.pixels, the node tree);
 a Mapping node or other nodes between them are not followed (then the
 World's colour lights, as before).
 
-The bake is kept per (the image's pixels, Strength): a frame that finds
-the same pays nothing. The pixels are read, and digested, only when the
-image may have changed (a new image, a reload, an edit: _state), never
-keyed on where the World or the image lives: Blender hands a new image the
-memory of one just freed. The GPU textures are made in the drawing
+The bake is kept per (the image's pixels, Strength), never per where the
+World or the image lives (Blender hands a new image the memory of one just
+freed): a frame that finds the same pays a read and a digest of the image's
+pixels, once a frame (look_again). The GPU textures are made in the drawing
 context on first use (engine/gpu_resources.trace_shader binds them) and
 freed with the shaders."""
 
-import hashlib
 import math
+import zlib
 
 import numpy as np
 
@@ -72,35 +71,47 @@ def environment_node(world):
     return tex, float(bg.inputs["Strength"].default_value)
 
 
-# Image -> (its state when last read, the digest of its pixels then):
-# engine/world.py reads an image's pixels only when it may have changed.
+# Image uid -> (its state when last read, the digest of its pixels then);
+# the uids read since look_again().
 _digests = {}
+_looked = set()
+
+
+def look_again():
+    """Read each World image's pixels again at its next prepare(): called
+    once a final frame and once a viewport update (engine/render_engine.py).
+    Blender tells an add-on nothing when an image's file is reloaded (no
+    depsgraph update; has_data comes back as soon as anything draws it), so
+    a frame digests its image once; the same frame's later prepare()s (its
+    samples, the viewport's redraws) reuse that."""
+    _looked.clear()
 
 
 def _state(image):
     """What says an image is the one last read: its session-wide unique id
     (a new image in a freed one's memory gets a new one, where as_pointer()
-    repeats), its file and size. Blender frees a reloaded image's pixels
-    (has_data goes False) and marks an edited one dirty: either reads the
-    pixels again."""
+    repeats), its file and size."""
     uid = getattr(image, "session_uid", None)
     return (uid if uid is not None else image.as_pointer(), image.filepath, tuple(image.size), image.channels)
 
 
 def _pixels_and_digest(image):
-    """(the image's pixels as read now or None if the last read still holds,
-    the digest of its pixels): what the bake is keyed on."""
+    """(the image's pixels as read now, or None where this frame read them
+    already, the digest of its pixels): what the bake is keyed on. An
+    edited (dirty) or unloaded image is read every time."""
     state = _state(image)
     known = _digests.get(state[0])
-    if known is not None and known[0] == state and image.has_data and not image.is_dirty:
+    if known is not None and known[0] == state and state[0] in _looked and image.has_data and not image.is_dirty:
         return None, known[1]
     w, h = image.size
     if w < 2 or h < 1:
         raise ValueError("World Environment Texture %r has no pixels (size %dx%d)" % (image.name, w, h))
     pixels = np.empty(w * h * image.channels, dtype=np.float32)
     image.pixels.foreach_get(pixels)
-    digest = (w, h, image.channels, hashlib.blake2b(pixels, digest_size=16).digest())
+    # crc32 runs at memory speed (2048x1024 RGBA: 3 ms to read, 6 ms to digest).
+    digest = (w, h, image.channels, zlib.crc32(pixels), float(pixels[::4099].sum(dtype=np.float64)))
     _digests[state[0]] = (state, digest)
+    _looked.add(state[0])
     return pixels, digest
 
 
@@ -250,5 +261,6 @@ def free():
     global _current
     _current = None
     _digests.clear()
+    _looked.clear()
     for key in list(_baked):
         _drop(key)

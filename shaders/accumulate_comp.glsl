@@ -9,6 +9,11 @@ void main()
     return;
   }
   vec4 s = texelFetch(sample_in, px, 0);
-  vec4 a = imageLoad(accum, px);
-  imageStore(accum, px, a + (s - a) * weight);
+  /* Weight 1 is the first sample: copied, the image's texels before it (a
+   * previous frame's, or memory never written) are not read. */
+  if (weight < 1.0) {
+    vec4 a = imageLoad(accum, px);
+    s = a + (s - a) * weight;
+  }
+  imageStore(accum, px, s);
 }

@@ -260,6 +260,8 @@ def assert_same_trace(now, base, steps, depth, colours=(), label="", exact=None)
     n_depth, b_depth = plane(now[depth]), plane(base[depth])
     if exact is None:
         exact = on_llvmpipe()
+    if os.environ.get("FT_TRACE_REPORT"):
+        _report_trace(now, base, n_steps, b_steps, n_depth, b_depth, colours, label)
     if exact:
         assert np.array_equal(now[steps], base[steps]), "%s: DE counts changed" % label
         assert np.allclose(now[depth], base[depth], rtol=1e-6, atol=0), "%s: depths changed" % label
@@ -286,3 +288,28 @@ def _edge(hit):
     """Pixels on a silhouette: hit pixels with a missed neighbour and missed
     pixels with a hit one."""
     return (_near(hit) & _near(~hit))
+
+
+def _report_trace(now, base, n_steps, b_steps, n_depth, b_depth, colours, label):
+    """One JSON line of how `now` differs from `base`, appended to
+    $FT_TRACE_REPORT (what a GPU's run of the stored baselines measured:
+    docs/results)."""
+    import json
+    n_hit, b_hit = n_depth < 1e9, b_depth < 1e9
+    both = n_hit & b_hit
+    differ = n_hit != b_hit
+    rel = np.abs(n_depth[both] / b_depth[both] - 1.0) if both.any() else np.zeros(1)
+    moved = np.abs(n_steps - b_steps) / np.maximum(b_steps, 1.0)
+    row = dict(label=label, pixels=int(n_steps.size), hits=int(b_hit.sum()), hit_differ=int(differ.sum()),
+               hit_differ_off_silhouette=int((differ & ~_edge(b_hit)).sum()),
+               steps_equal=float((n_steps == b_steps).mean()),
+               mean_steps=[float(n_steps.mean()), float(b_steps.mean())],
+               steps_moved_p99=float(np.quantile(moved, 0.99)), steps_moved_max=float(moved.max()),
+               depth_rel_p50=float(np.quantile(rel, 0.5)), depth_rel_p99=float(np.quantile(rel, 0.99)),
+               depth_rel_max=float(rel.max()))
+    for key in colours:
+        d = np.abs(now[key] - base[key])[both].max(axis=-1) if both.any() else np.zeros(1)
+        row[key + "_p99"] = float(np.quantile(d, 0.99))
+        row[key + "_max"] = float(d.max())
+    with open(os.environ["FT_TRACE_REPORT"], "a") as f:
+        f.write(json.dumps(row) + "\n")

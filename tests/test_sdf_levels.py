@@ -199,7 +199,8 @@ def test_rays_read_the_coarser_levels_and_agree_with_a_float64_trace(levels_scen
     reach0 = levels[0].region.reach_t
     beyond = both & (t > reach0 * 1.05)
     assert beyond.sum() >= 20, "too few hits beyond the finest level's reach (%d)" % beyond.sum()
-    assert (de[beyond] == 0).mean() >= 0.95, "hits beyond reach %.3g took the DE" % reach0
+    assert (de[beyond] == 0).mean() >= 0.95, "hits beyond reach %.3g took the DE: %.1f %% of %d without, DE counts %s" % (
+        reach0, 100 * (de[beyond] == 0).mean(), beyond.sum(), np.unique(de[beyond], return_counts=True))
     # Each hit's error in voxels of the level its distance reads.
     voxel = np.full(t.shape, levels[-1].region.voxel)
     for r in reversed(levels[:-1]):

@@ -13,10 +13,11 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
+mkdir -p /root/debs && cp .c5/debs/*.deb /root/debs/ 2>/dev/null
 source tools/gpu_env.sh
 if [ ! -d /root/site ]; then
-  mkdir -p /root/site.tmp && (cd /root/site.tmp && $SYS/usr/bin/zstd -d -q -c "$OLDPWD/.c5/site.tar.zst" 2>/dev/null \
-    | tar xf - || zstd -d -q -c "$OLDPWD/.c5/site.tar.zst" | tar xf -) && mv /root/site.tmp/site /root/site
+  ZSTD=$(command -v zstd || echo $SYS/usr/bin/zstd)
+  $ZSTD -d -q -c .c5/site.tar.zst | tar xf - -C /root
 fi
 export PYTHONPATH=/root/site
 pids=()
