@@ -116,9 +116,13 @@ ivec2 ft_round_count(int r)
 /* The group's rays still going take one run of list entries: one atomic on
  * the list's count per group, not per ray (one counter for a million rays
  * would serialise on it), and a warp of the next round takes rays that lay
- * side by side in this one. */
-shared uint ft_round_going;
-shared uint ft_round_base;
+ * side by side in this one.
+ * Blender 5.2's shader preprocessor drops a line that declares `shared`
+ * (its own shaders declare them through create-info, which its Python API
+ * cannot reach): through a macro the declaration reaches the compiler. */
+#define FT_SHARED shared
+FT_SHARED uint ft_round_going;
+FT_SHARED uint ft_round_base;
 
 void main()
 {

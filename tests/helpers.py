@@ -241,18 +241,24 @@ def assert_same_trace(now, base, steps, depth, colours=(), label="", exact=None)
     """A render `now` traces what the stored `base` traced. now, base: dicts
     of (H, W[, C]) arrays; steps, depth: their DE-count and depth keys;
     colours: keys of colour-like passes (Combined, Normal).
-    On llvmpipe, where the baseline was rendered, bit for bit in Steps and
+    On llvmpipe, where the baselines were rendered, bit for bit in Steps and
     within float32 rounding elsewhere, as always. On another GPU a float32
-    implementation of its own (fused multiply-adds, other sqrt and pow
-    roundings) may move a ray's last step across the hit threshold, so:
+    implementation of its own (fused multiply-adds, other sqrt, pow and
+    trigonometry roundings) moves a ray's steps a little, and a long march
+    (the pillars' 80-500 steps) ends a step earlier or later on many
+    pixels, so per-pixel equality is not kept; what is kept, with the
+    margin over what an H200 measured on every stored case
+    (docs/results/gpu_h200_2026_12_24_baselines.jsonl, in brackets):
     - the hit masks differ only on silhouettes (a pixel whose hit differs
-      has a pixel of the other kind within one pixel in the baseline), on
-      at most 1 % of the pixels;
-    - the DE counts are equal on at least 99 % of the pixels, and no
-      pixel's count moves by more than a quarter of its own (a rounding
-      moves a ray by a step or a few, never halves its march);
-    - where the counts agree, depth within a relative 1e-4 and every colour
-      within 2e-3 (a different rounding of the same steps).
+      has one of the other kind within a pixel in the baseline), on at
+      most 1 % of the pixels [none differ];
+    - the mean DE count within 0.5 % [0.1 %], the 99th percentile of a
+      pixel's relative change in DE count at most 5 % [3.1 %];
+    - where both hit, the depths' relative difference: median at most 1e-4
+      [2.6e-5], 99th percentile at most 1e-3 [1.0e-4];
+    - where both hit, the 99th percentile of each colour pass's largest
+      channel difference at most 0.05 [0.021: Seed shading shades by the
+      DE count, which moves by one on some pixels].
     exact: which of the two (default: on_llvmpipe())."""
     def plane(a):
         return a[..., 0] if a.ndim == 3 else a
@@ -274,14 +280,19 @@ def assert_same_trace(now, base, steps, depth, colours=(), label="", exact=None)
     assert differ.sum() <= 0.01 * pixels, "%s: %d of %d pixels hit otherwise" % (label, differ.sum(), pixels)
     inside = differ & ~_edge(b_hit)
     assert not inside.any(), "%s: hits differ away from a silhouette at %s" % (label, np.argwhere(inside)[:5])
-    same = n_steps == b_steps
-    assert same.mean() >= 0.99, "%s: DE counts equal on %.2f %% of pixels" % (label, 100 * same.mean())
-    moved = np.abs(n_steps - b_steps) > np.maximum(0.25 * b_steps, 2)
-    assert not moved.any(), "%s: DE counts moved far at %s" % (label, np.argwhere(moved)[:5])
-    keep = same & n_hit & b_hit
-    assert np.allclose(n_depth[keep], b_depth[keep], rtol=1e-4, atol=0), "%s: depths changed" % label
-    for key in colours:
-        assert np.allclose(now[key][keep], base[key][keep], atol=2e-3), "%s: %s changed" % (label, key)
+    mean_now, mean_base = float(n_steps.mean()), float(b_steps.mean())
+    assert abs(mean_now - mean_base) <= 0.005 * mean_base, "%s: mean DE count %.3f, was %.3f" % (
+        label, mean_now, mean_base)
+    moved = np.quantile(np.abs(n_steps - b_steps) / np.maximum(b_steps, 1.0), 0.99)
+    assert moved <= 0.05, "%s: DE counts moved by %.1f %% at the 99th percentile" % (label, 100 * moved)
+    both = n_hit & b_hit
+    if both.any():
+        rel = np.abs(n_depth[both] / b_depth[both] - 1.0)
+        assert np.median(rel) <= 1e-4 and np.quantile(rel, 0.99) <= 1e-3, \
+            "%s: depths changed (median %.2g, 99th percentile %.2g)" % (label, np.median(rel), np.quantile(rel, 0.99))
+        for key in colours:
+            d = np.quantile(np.abs(now[key] - base[key])[both].max(axis=-1), 0.99)
+            assert d <= 0.05, "%s: %s changed by %.3g at the 99th percentile" % (label, key, d)
 
 
 def _edge(hit):

@@ -26,8 +26,9 @@ def test_one_loop_traces_what_the_nested_loops_traced(scene, case):
 
 def test_the_bounds_off_llvmpipe_pass_a_silhouette_and_refuse_a_change():
     """assert_same_trace's GPU bounds: a baseline against itself with one
-    silhouette pixel flipped and a few counts off by one passes; a count
-    moved far, a hit away from the silhouette, or depths moved fail."""
+    silhouette pixel flipped and a few counts off by one passes; DE counts
+    up by a tenth, a hole away from the silhouette, depths moved by 1 % or
+    a colour changed everywhere fail."""
     base = np.load(loop_cases.BASELINE)
     ref = {k: base["bulb_final|" + k].copy() for k in ("Steps", "Depth", "Normal", "Combined")}
     hit = ref["Depth"][..., 0] < 1e9
@@ -38,10 +39,10 @@ def test_the_bounds_off_llvmpipe_pass_a_silhouette_and_refuse_a_change():
     assert_same_trace(flipped, ref, "Steps", "Depth", ("Normal", "Combined"), exact=False)
     with pytest.raises(AssertionError):
         assert_same_trace(flipped, ref, "Steps", "Depth", ("Normal", "Combined"), exact=True)
-    far = {k: v.copy() for k, v in ref.items()}
-    far["Steps"][np.unravel_index(np.argmax(far["Steps"]), far["Steps"].shape)] *= 2
-    with pytest.raises(AssertionError, match="moved far"):
-        assert_same_trace(far, ref, "Steps", "Depth", exact=False)
+    more = {k: v.copy() for k, v in ref.items()}
+    more["Steps"] *= 1.1
+    with pytest.raises(AssertionError, match="mean DE count"):
+        assert_same_trace(more, ref, "Steps", "Depth", exact=False)
     deep = {k: v.copy() for k, v in ref.items()}
     deep["Depth"][hit] *= 1.01
     with pytest.raises(AssertionError, match="depths"):
@@ -51,6 +52,10 @@ def test_the_bounds_off_llvmpipe_pass_a_silhouette_and_refuse_a_change():
     hole["Depth"][tuple(inner) + (0,)] = 1e10
     with pytest.raises(AssertionError, match="silhouette"):
         assert_same_trace(hole, ref, "Steps", "Depth", exact=False)
+    tinted = {k: v.copy() for k, v in ref.items()}
+    tinted["Combined"][..., 0] += 0.1
+    with pytest.raises(AssertionError, match="Combined"):
+        assert_same_trace(tinted, ref, "Steps", "Depth", ("Normal", "Combined"), exact=False)
 
 
 def _edge_of(hit):

@@ -548,9 +548,11 @@ def test_atlas_codes_survive_the_upload(scene, tmp_path, ft):
     stored, _bounds = _sdf_module(ft, "distance").distance_bricks(result)
     ax, ay, az = ft.sdf.grid.atlas_shape(len(result.bricks))
     assert g.atlas_bricks == (ax, ay)
-    # read() gives the first z layer of a 3D texture: layer 0 of every brick
-    # in the atlas's first slab of slots.
-    assert back.size == ax * ay * 64
+    # read() gives the first z layer of a 3D texture up to Blender 5.0 and
+    # every layer from 5.2 (z outermost): layer 0 of every brick in the
+    # atlas's first slab of slots is the first ax * ay * 64 values of both.
+    assert back.size in (ax * ay * 64, ax * ay * 64 * az * 8), (back.size, ax, ay, az)
+    back = back[:ax * ay * 64]
     codes = back.reshape(ay * 8, ax * 8)  # read() of an R8 texture gives the bytes
     keys = sorted(result.bricks)
     for slot in range(min(ax * ay, len(keys))):
