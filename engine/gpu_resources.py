@@ -61,6 +61,8 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
     info = _params_info()
     for define in assembled.defines:
         info.define(define)
+    if rounds is not None:
+        info.define('FT_SHARED', 'shared')  # shaders/trace_comp.glsl says why
     if sdf:
         info.sampler(2, 'FLOAT_3D', 'sdf_atlas')
         info.sampler(3, 'FLOAT_3D', 'sdf_index')

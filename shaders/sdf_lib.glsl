@@ -37,11 +37,20 @@ bool ft_sdf_whole = false;
  * (sdf/scene_region.py octree_levels), and a point at distance t from the
  * eye lies within t of the path: so the level covers every point a ray
  * reaches before its reach. Returns whether the level changed. */
+/* Level k's reach, read by component: indexed as P.sdf_reach[k] (a vec4
+ * of the uniform block by a varying index), NVIDIA's compiler (driver 580)
+ * gave a reach that sent rays past the finest level onto the coarsest
+ * (docs/engineering.md). */
+float ft_sdf_reach_of(int k)
+{
+  return (k <= 0) ? P.sdf_reach.x : (k == 1) ? P.sdf_reach.y : (k == 2) ? P.sdf_reach.z : P.sdf_reach.w;
+}
+
 bool ft_sdf_level_at(float t)
 {
   int n = int(P.sdf_info.w);
   int k = 0;
-  while (k < n - 1 && t >= P.sdf_reach[k]) {
+  while (k < n - 1 && t >= ft_sdf_reach_of(k)) {
     k++;
   }
   if (k == ft_sdf_k) {

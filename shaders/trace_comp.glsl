@@ -119,8 +119,10 @@ ivec2 ft_round_count(int r)
  * side by side in this one.
  * Blender 5.2's shader preprocessor drops a line that declares `shared`
  * (its own shaders declare them through create-info, which its Python API
- * cannot reach): through a macro the declaration reaches the compiler. */
-#define FT_SHARED shared
+ * cannot reach): FT_SHARED, defined as `shared` by the create-info
+ * (engine/gpu_resources.py), takes the declaration past it. (A #define in
+ * this file compiled on llvmpipe, but on an H200 under Blender 5.0 the
+ * compiler met FT_SHARED undefined.) */
 FT_SHARED uint ft_round_going;
 FT_SHARED uint ft_round_base;
 

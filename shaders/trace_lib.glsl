@@ -546,7 +546,7 @@ float ft_sdf_march(FtRay ray, float t, inout float grid_steps, inout float grid_
   for (int i = 0; i < P.iparams.x && t < ray.t_max; i++) {
     /* Past the level's reach, on with the next (coarser) level: its own
      * voxel units, and no brick of it visited yet. */
-    if (t >= P.sdf_reach[ft_sdf_k] && ft_sdf_level_at(t)) {
+    if (t >= ft_sdf_reach_of(ft_sdf_k) && ft_sdf_level_at(t)) {
       r = ft_sdf_ray(ray);
       last = ft_sdf_no_brick();
     }

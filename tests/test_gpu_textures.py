@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# The product: what the extension zip ships and the tools and benches that
-# drive it; tests make their own textures, each written whole by its shader.
-_NOT_PRODUCT = {"tests", "docs", ".git"}
+# What runs in Blender's GL context: the extension, the tools and benches
+# that drive it, and the tests (a test's stale bind would meet the engine's
+# in the same context); this file alone names the calls.
+_NOT_PRODUCT = {"docs", ".git"}
 
 
 def _product_sources():
@@ -31,13 +32,13 @@ def _product_sources():
 @pytest.mark.parametrize("call", ["GPUTexture", "uniform_sampler"])
 def test_no_texture_is_made_or_sampled_outside_the_factory(call):
     """gpu.types.GPUTexture( and shader.uniform_sampler( appear in
-    gpu_textures.py alone (new, bind_sampler)."""
+    gpu_textures.py alone (new, bind_sampler), here besides."""
     factory = os.path.join(ROOT, "gpu_textures.py")
     found = []
     sources = list(_product_sources())
     assert factory in sources and len(sources) > 40
     for path in sources:
-        if path == factory:
+        if path in (factory, os.path.abspath(__file__)):
             continue
         with open(path, encoding="utf-8") as f:
             for n, line in enumerate(f, 1):

@@ -201,7 +201,7 @@ def _gpu_grid_steps(ft, scene, path, points, dirs):
     def texture(v):
         data = np.zeros((n, 4), dtype=np.float32)
         data[:, :3] = v
-        return gpu.types.GPUTexture((n, 1), format='RGBA32F', data=gpu.types.Buffer('FLOAT', data.size, data.ravel()))
+        return ft.gpu_textures.new((n, 1), 'RGBA32F', data=gpu.types.Buffer('FLOAT', data.size, data.ravel()))
 
     def run(_depsgraph):
         grid = grid_mod.GPUGrid(result, meta)
@@ -222,15 +222,15 @@ def _gpu_grid_steps(ft, scene, path, points, dirs):
         shader = gpu.shader.create_from_info(info)
         view = params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.0, 1.0, False, n, 1)
         ubo = gpu.types.GPUUniformBuf(params.build(scene.fractal_tracer, view, sdf=grid))
-        out = gpu.types.GPUTexture((n, 1), format='RGBA32F')
+        out = ft.gpu_textures.new((n, 1), 'RGBA32F')
         shader.bind()
         shader.uniform_block('P', ubo)
         # Held until the dispatch: a texture freed after binding reads as 0.
         held = texture(points), texture(dirs)
-        shader.uniform_sampler('points', held[0])
-        shader.uniform_sampler('dirs', held[1])
+        ft.gpu_textures.bind_sampler(shader, 'points', held[0])
+        ft.gpu_textures.bind_sampler(shader, 'dirs', held[1])
         for name, tex in grid.textures().items():
-            shader.uniform_sampler(name, tex)
+            ft.gpu_textures.bind_sampler(shader, name, tex)
         shader.image('out_steps', out)
         gpu.compute.dispatch(shader, -(-n // 64), 1, 1)
         res = np.empty((n, 4), dtype=np.float32)

@@ -136,7 +136,7 @@ def test_parameter_block_offsets_follow_std140(ft, scene):
         info.local_group_size(1, 1)
         info.compute_source(src)
         shader = gpu.shader.create_from_info(info)
-        out = gpu.types.GPUTexture((len(texels), 1), format='RGBA32F')
+        out = ft.gpu_textures.new((len(texels), 1), 'RGBA32F')
         ubo = gpu.types.GPUUniformBuf(bytes(block))
         shader.bind()
         shader.uniform_block('P', ubo)

@@ -117,9 +117,10 @@ def test_log_columns_add_up_to_the_frame_wall(ft, scene, tmp_path):
         parts = [float(r[k]) for k in ("gpu_ms", "readback_ms", "setup_ms", "blender_ms")]
         assert min(parts) >= 0.0 and float(r["gpu_ms"]) > 0.0
         assert abs(sum(parts) - wall) <= 0.1 * wall, r
-    # The rows account for the job: its wall time outside the frames is Blender's start and last write.
+    # The rows account for the job: its wall time outside the frames is Blender's start and last write,
+    # a few ms whatever the frames cost (a fast GPU's 17 ms job left 1.9 ms outside its frames).
     total = sum(float(r["wall_ms"]) for r in rows) / 1000.0
-    assert 0.9 * job <= total <= job, (total, job)
+    assert min(0.9 * job, job - 0.005) <= total <= job, (total, job)
     info = ft.engine.final.last_frame[2]["info"]
     assert float(rows[-1]["warp_de"]) == pytest.approx(ft.engine.metrics.warp_de(info[..., 0]), abs=1e-4)
     assert float(rows[-1]["warp_de"]) >= float(rows[-1]["de_per_pixel"])
