@@ -121,8 +121,8 @@ ivec2 ft_round_count(int r)
  * (its own shaders declare them through create-info, which its Python API
  * cannot reach): FT_SHARED, defined as `shared` by the create-info
  * (engine/gpu_resources.py), takes the declaration past it. (A #define in
- * this file compiled on llvmpipe, but on an H200 under Blender 5.0 the
- * compiler met FT_SHARED undefined.) */
+ * this file served 5.2, but under Blender 5.0 the compiler met FT_SHARED
+ * undefined, on llvmpipe and NVIDIA alike.) */
 FT_SHARED uint ft_round_going;
 FT_SHARED uint ft_round_base;
 

@@ -107,6 +107,12 @@ def test_log_columns_add_up_to_the_frame_wall(ft, scene, tmp_path):
     s.log_performance = True
     scene.render.filepath = str(tmp_path / "f_####")
     scene.frame_start, scene.frame_end = 1, 4
+    # Once first: the process's first render sets up Blender's GPU context and
+    # this formula's shaders before any frame's clock starts (0.2 s on an H200
+    # when the suite ran in an order that put this test first).
+    s.log_performance = False
+    bpy.ops.render.render()
+    s.log_performance = True
     t0 = time.perf_counter()
     bpy.ops.render.render(animation=True)
     job = time.perf_counter() - t0
@@ -117,8 +123,8 @@ def test_log_columns_add_up_to_the_frame_wall(ft, scene, tmp_path):
         parts = [float(r[k]) for k in ("gpu_ms", "readback_ms", "setup_ms", "blender_ms")]
         assert min(parts) >= 0.0 and float(r["gpu_ms"]) > 0.0
         assert abs(sum(parts) - wall) <= 0.1 * wall, r
-    # The rows account for the job: its wall time outside the frames is Blender's start and last write,
-    # a few ms whatever the frames cost (a fast GPU's 17 ms job left 1.9 ms outside its frames).
+    # The rows account for the job: its wall time outside the frames is Blender's start of the job and
+    # its last write, a few ms whatever the frames cost (an H200's 17 ms job left 1.9 ms outside).
     total = sum(float(r["wall_ms"]) for r in rows) / 1000.0
     assert min(0.9 * job, job - 0.005) <= total <= job, (total, job)
     info = ft.engine.final.last_frame[2]["info"]
