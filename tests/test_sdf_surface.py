@@ -269,3 +269,37 @@ def test_bake_with_levels_from_camera_says_what_it_chose(scene, tmp_path, capfd)
         s.sdf_levels_from_camera = False
     out = capfd.readouterr().out
     assert "levels: voxels of a footprint / 1 at" in out, out
+
+
+@needs_openvdb
+def test_a_grid_render_after_another_is_as_it_was_alone(scene, tmp_path):
+    """Renders one after the other in one process, as in an artist's long
+    session: the Mandelbulb's grid at level 6 as the surface, then another
+    bake (level 5) in the same sampler units, then both dropped from memory
+    outside any render (Python frees their textures; the render context
+    keeps its record of their GL names), then the first bake loaded again
+    from its file. Its frame is the frame it rendered alone, bit for bit.
+    On an NVIDIA GPU, binding a sampler by a GL name the driver had handed
+    on from a freed texture was skipped, and the frame sampled the freed
+    grid (gpu_textures.bind_sampler, docs/engineering.md)."""
+    import gc
+    _bake(scene, tmp_path)
+    first = scene.fractal_tracer.sdf_filepath
+    apply_preset("Final")
+    s = scene.fractal_tracer
+    s.acceleration = 'SDF'
+    s.sdf_surface = True
+    s.sdf_voxels_per_footprint = 0.5
+    alone = render_passes(scene, "alone")
+    s.sdf_levels = 5
+    s.sdf_filepath = str(tmp_path / "bulb5.vdb")
+    assert bpy.ops.fractal_tracer.bake_sdf() == {'FINISHED'}
+    other = render_passes(scene, "other")
+    assert not np.array_equal(other["Depth"], alone["Depth"])  # another grid, truly
+    FT.sdf.grid.evict([])
+    gc.collect()
+    s.sdf_levels = 6
+    s.sdf_filepath = first
+    again = render_passes(scene, "again")
+    for name in ("Depth", "Steps", "Combined"):
+        np.testing.assert_array_equal(again[name], alone[name], err_msg=name)
