@@ -9,10 +9,12 @@
 # against 378 MB (decompressed by plain `zstd -d`, whose default window limit
 # is 2^27). Checked: tools/render.py renders through the slimmed Python.
 #   usage: tools/gpu_bundle_slim.sh BUNDLE_DIR   (gpu-bundle.sh's OUT_DIR)
-# writes .c0/part0 .. .c4/part4 and .c4/debs in the repo (ignored folders:
+# writes .c0/part0 .. .c4/part4 and .c5/debs in the repo (ignored folders:
 # .git/info/exclude); on the machine tools/gpu_env.sh unpacks them after the
 # calls `mkdir -p /root/bundle /root/debs; cp .cN/part* /root/bundle/` (N = 0..4,
-# carry [".cN"]) and `cp .c4/debs/* /root/debs/`.
+# carry [".cN"]) and `cp .c5/debs/* /root/debs/`. A call moves 64 MiB with
+# the working tree (12 MB): a part and the debs do not fit in one, so the
+# debs go with .c5 (tools/gpu_suite.sh's site-packages beside them).
 set -euo pipefail
 B=${1:?usage: tools/gpu_bundle_slim.sh BUNDLE_DIR}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,7 +29,7 @@ split -n 5 -d -a 1 "$W/slim.tar.zst" "$W/part"
 for i in 0 1 2 3 4; do
   mkdir -p "$ROOT/.c$i"; rm -f "$ROOT/.c$i"/part*; mv "$W/part$i" "$ROOT/.c$i/"
 done
-rm -rf "$ROOT/.c4/debs"; cp -r "$B/debs" "$ROOT/.c4/debs"
+rm -rf "$ROOT/.c4/debs" "$ROOT/.c5/debs"; mkdir -p "$ROOT/.c5"; cp -r "$B/debs" "$ROOT/.c5/debs"
 # the old seven-part layout's .c5 and .c6 would add stale parts to the stream
 rm -f "$ROOT"/.c5/part* "$ROOT"/.c6/part*; rm -rf "$ROOT/.c6/debs"
 du -sh "$ROOT"/.c[0-4]

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The test suite on the lent NVIDIA machine (../shared/notes/gpu-machine.md):
-# Blender from the bundle tools/gpu_env.sh unpacks, pytest, hypothesis and
-# pytest-randomly from a site-packages carried in .c5 (made here by
+# Blender from the bundle tools/gpu_env.sh unpacks (parts .c0-.c4 copied to
+# /root/bundle by five calls first, tools/gpu_bundle_slim.sh), the .debs and
+# pytest, hypothesis and pytest-randomly from a site-packages carried in .c5
+# with this call (the site-packages made here by
 #   python3.11 -m pip install --target S/site pytest==9.2.0 hypothesis==6.173.2 pytest-randomly==5.1.0
 #   tar cf - -C S site | zstd -19 -o .c5/site.tar.zst).
 # Each NAME=ARGS argument is one pytest process over tests/ with those extra
