@@ -109,7 +109,7 @@ def _pixels_and_digest(image):
     pixels = np.empty(w * h * image.channels, dtype=np.float32)
     image.pixels.foreach_get(pixels)
     # crc32 runs at memory speed (2048x1024 RGBA: 3 ms to read, 6 ms to digest).
-    digest = (w, h, image.channels, zlib.crc32(pixels), float(pixels[::4099].sum(dtype=np.float64)))
+    digest = (w, h, image.channels, zlib.crc32(pixels))
     _digests[state[0]] = (state, digest)
     _looked.add(state[0])
     return pixels, digest

@@ -47,7 +47,10 @@ float sierpinski_de(vec3 p)
     sierpinski_fold(z);
     scale *= SIERPINSKI_SCALE;
   }
-  return ft_finite_or((length(z) - length(SIERPINSKI_OFFSET)) / scale, 0.0);
+  /* No escape test: every point folds n times, and far from the set |z|
+   * passes float32's square root range (at scale 4, 32 iterations, from
+   * 1 unit away): length() there was inf, the DE 0, a hit. */
+  return ft_finite_or((ft_length_wide(z) - length(SIERPINSKI_OFFSET)) / scale, 0.0);
 }
 
 /* The folds' orbit for the orbit traps (it never escapes). */

@@ -10,6 +10,16 @@ float ft_finite_or(float x, float fallback)
   return (isnan(x) || isinf(x)) ? fallback : x;
 }
 
+/* |v| where its components may pass 1.8e19, whose squares leave float32
+ * (an orbit that never escapes: the Sierpinski's z grows as scale^n, up to
+ * 4^40 x the view distance, a length of 1e26): scaled by the largest
+ * component there, length() itself elsewhere (the same bits). */
+float ft_length_wide(vec3 v)
+{
+  float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+  return (m > 1e18) ? m * length(v / m) : length(v);
+}
+
 /* A power formula's DE, 0.5 log(r) r / dr, from the last iterate inside its
  * escape radius: what a DE whose escaping step left float32 falls back on
  * (the step r -> r^p, dr -> p r^(p-1) dr leaves the estimate as it was).

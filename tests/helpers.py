@@ -215,7 +215,6 @@ class LayoutRecorder:
         object.__setattr__(self, name, value)
 
 
-
 def on_llvmpipe():
     """Whether Blender draws through Mesa's llvmpipe, the GPU the stored
     baselines (tests/data/*.npz) were rendered on: there a render repeats

@@ -6,7 +6,7 @@ import math
 import bpy
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings as hsettings, strategies as st
+from hypothesis import HealthCheck, example, given, settings as hsettings, strategies as st
 
 import cpu_reference as ref
 from helpers import render_passes
@@ -279,6 +279,11 @@ def _float64_hits(formula, s, v, reg, w, h):
 
 @hsettings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(case=formula_parameters())
+# Found by the fuzz under Blender 5.2 (any Blender had it): the Sierpinski's
+# unescaped orbit squared past float32 (common_lib.glsl ft_length_wide);
+# agreement was 0-47 %.
+@example(case=("sierpinski/overview", dict(scale=4.0, iterations=32, offset=(2.0, 2.0, 2.0))))
+@example(case=("sierpinski/overview", dict(scale=4.0, iterations=40, angle1=90.0, angle2=-45.0)))
 def test_fuzz_hit_mask_agrees_with_the_float64_trace(scene, case):
     """Any formula at any legal parameters, the reference rules: the GPU's
     hit mask agrees with the float64 trace of the tests' own DE on the rays
