@@ -1,4 +1,6 @@
-"""The one way the add-on makes a GPUTexture, so that none starts undefined.
+"""The one way the add-on makes a GPUTexture (new), so that none starts
+undefined, and binds one to a sampler (bind_sampler), so that no bind is
+lost to another texture's GL name.
 
 A GPUTexture made without data holds whatever that GPU memory held before:
 zeros on llvmpipe, the last owner's texels on NVIDIA, AMD or Apple GPUs. A
@@ -11,8 +13,8 @@ With FRACTAL_TRACER_POISON_TEXTURES=1 in the environment the clear fills
 what reused memory may hold instead: NaN in float formats, 0xDEADBEEF in
 integer ones. The CI's poisoned stage runs the whole suite that way, so a
 read of a texel that no pass wrote fails on llvmpipe too.
-tests/test_gpu_textures.py holds that no other GPUTexture( call is in the
-product."""
+tests/test_gpu_textures.py holds that no other GPUTexture( or
+uniform_sampler( call is in the product, its tools or its tests."""
 
 import os
 

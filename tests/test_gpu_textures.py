@@ -20,7 +20,7 @@ def _product_sources():
     for top, dirs, files in os.walk(ROOT):
         rel = os.path.relpath(top, ROOT)
         first = rel.split(os.sep)[0]
-        if first in _NOT_PRODUCT or first.startswith(".venv") or first.startswith("."):
+        if first in _NOT_PRODUCT or first.startswith("."):  # .git, .venv*, the GPU bundle's .c*
             if rel != ".":
                 dirs[:] = []
                 continue
