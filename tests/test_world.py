@@ -18,10 +18,10 @@ W, H = 64, 36
 IW, IH = 64, 32
 
 
-def _image(name, fill, patch=None, patch_colour=(8.0, 8.0, 8.0)):
-    """An equirectangular float image, row 0 at the bottom (-Z); patch: the
-    direction whose neighbourhood (within 25 degrees) is patch_colour."""
-    img = bpy.data.images.new(name, IW, IH, alpha=True, float_buffer=True)
+def _pixels(fill, patch=None, patch_colour=(8.0, 8.0, 8.0)):
+    """(IH, IW, 4) float32 equirectangular pixels, row 0 at the bottom (-Z);
+    patch: the direction whose neighbourhood (within 25 degrees) is
+    patch_colour."""
     u = (np.arange(IW) + 0.5) / IW
     v = (np.arange(IH) + 0.5) / IH
     phi, lat = (0.5 - u) * 2 * math.pi, (v - 0.5) * math.pi
@@ -33,7 +33,13 @@ def _image(name, fill, patch=None, patch_colour=(8.0, 8.0, 8.0)):
     if patch is not None:
         p = np.asarray(patch, float) / np.linalg.norm(patch)
         px[(d @ p) > math.cos(math.radians(25))] = tuple(patch_colour) + (1.0,)
-    img.pixels.foreach_set(px.ravel())
+    return px
+
+
+def _image(name, fill, patch=None, patch_colour=(8.0, 8.0, 8.0)):
+    """An equirectangular float image of _pixels."""
+    img = bpy.data.images.new(name, IW, IH, alpha=True, float_buffer=True)
+    img.pixels.foreach_set(_pixels(fill, patch, patch_colour).ravel())
     return img
 
 
@@ -234,11 +240,14 @@ def test_a_reloaded_image_lights_as_the_file_now_is(scene, tmp_path):
     path = str(tmp_path / "sky.exr")
 
     def save(patch):
-        img = _image("sky_writer", 0.02, patch=patch)
-        img.filepath_raw = path
-        img.file_format = 'OPEN_EXR'
-        img.save()
-        bpy.data.images.remove(img)
+        # Written by the OpenEXR package, as a file from elsewhere would be
+        # (Blender's own save applies its colour management on some
+        # versions); EXR rows run top down.
+        import OpenEXR
+        rgb = np.ascontiguousarray(_pixels(0.02, patch)[::-1, :, :3])
+        with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                          {"RGB": rgb}) as f:
+            f.write(path)
 
     save(right)
     loaded = bpy.data.images.load(path)
