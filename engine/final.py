@@ -357,8 +357,11 @@ class FinalRender:
     @staticmethod
     def warnings(settings, view, counts):
         from .core import eye_inside
-        return metrics.frame_warnings(settings, counts, eye_inside(settings, view),
-                                      fractals.registry().of(settings).label)
+        from .lighting import unused_lights
+        out = list(metrics.frame_warnings(settings, counts, eye_inside(settings, view),
+                                          fractals.registry().of(settings).label))
+        unused = unused_lights(settings)
+        return out + [unused] if unused else out
 
     def free(self):
         self._accum = None

@@ -112,6 +112,24 @@ def from_scene(settings):
     return Lighting(tuple(suns[:MAX_SUNS]) or base.suns, sky, background)
 
 
+def unused_lights(settings):
+    """What Lit shading leaves out of the scene's lights, as one line for a
+    warning, or "": it lights with Sun lights only (Point, Spot and Area
+    lights are named), the MAX_SUNS strongest of them."""
+    scene = getattr(settings, "id_data", None)
+    if scene is None or not hasattr(scene, "objects") or settings.shading != 'LIT':
+        return ""
+    lights = [ob for ob in scene.objects if ob.type == 'LIGHT' and not ob.hide_render]
+    others = sorted("%s (%s)" % (ob.name, ob.data.type.title()) for ob in lights if ob.data.type != 'SUN')
+    suns = sum(1 for ob in lights if ob.data.type == 'SUN')
+    parts = []
+    if others:
+        parts.append("Fractal Tracer lights with Suns only; not used: " + ", ".join(others))
+    if suns > MAX_SUNS:
+        parts.append("only the %d strongest of %d Suns light the fractal" % (MAX_SUNS, suns))
+    return "; ".join(parts)
+
+
 # The World's Mist Falloff as the exponent Cycles raises the mist to.
 MIST_FALLOFF = {'QUADRATIC': 2.0, 'LINEAR': 1.0, 'INVERSE_QUADRATIC': 0.5}
 

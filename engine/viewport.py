@@ -90,6 +90,9 @@ class ViewportRender:
             text += " | pixel size %d while moving" % size
         if eye_inside(scene.fractal_tracer, view):
             text += " | the camera is inside the %s: move it out" % fractals.registry().of(scene.fractal_tracer).label
+        unused = lighting.unused_lights(scene.fractal_tracer)
+        if unused:
+            text += " | " + unused
         engine.update_stats("", text)
         global draw_count, last_stats
         draw_count += 1

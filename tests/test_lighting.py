@@ -227,3 +227,41 @@ def test_light_passes_are_the_same_through_every_trace_path(scene, path):
     other = render_passes(scene, "other")
     for name in ("AO", "Shadow", "Mist"):
         assert np.abs(other[name] - plain[name]).max() < 1e-4, name
+
+
+def test_the_light_tab_draws_what_lit_shading_reads(scene):
+    """Properties > Light under this engine: the light's datablock and a
+    panel of what engine/lighting.py reads of a Sun (Color, Strength, Angle);
+    a Point, Spot or Area light is said to be unused there."""
+    from bl_ext.user_default.fractal_tracer.ui import panels
+    from helpers import LayoutRecorder
+    assert panels.ENGINE in bpy.types.DATA_PT_context_light.COMPAT_ENGINES
+    sun = bpy.data.lights.new("Key", 'SUN')
+
+    def draw(light):
+        layout = LayoutRecorder()
+        ctx = type("Ctx", (), {"scene": scene, "light": light, "engine": panels.ENGINE})()
+        assert panels.DATA_PT_fractal_tracer_light.poll(ctx)
+        panels.DATA_PT_fractal_tracer_light.draw(type("P", (), {"layout": layout})(), ctx)
+        return layout
+
+    scene.fractal_tracer.shading = 'LIT'
+    layout = draw(sun)
+    assert layout.props == ["type", "color", "energy", "angle"] and not layout.labels
+    sun.type = 'POINT'
+    layout = draw(sun)
+    assert layout.props == ["type"] and any("not used" in text for text in layout.labels)
+
+
+def test_a_light_that_is_not_a_sun_is_named_in_the_render_warning(scene, capfd):
+    """Lit shading lights with Suns only: a Point light leaves the frame as
+    it was and is named in the render's warning."""
+    _ball(scene, de_ao=False, soft_shadows=False)
+    plain = render_passes(scene, "no_lamp")
+    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", 'POINT'))
+    scene.collection.objects.link(lamp)
+    capfd.readouterr()
+    with_lamp = render_passes(scene, "lamp")
+    out = capfd.readouterr()
+    assert "not used: Lamp (Point)" in out.out + out.err
+    np.testing.assert_array_equal(with_lamp["Combined"], plain["Combined"])

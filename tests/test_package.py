@@ -109,7 +109,7 @@ def np_any_hit(passes):
 
 
 # Blender's own panels that apply to a renderer that draws the scene's
-# camera, output, colour management and World Mist, and nothing of another
+# camera, output, colour management, World Mist and light datablock, and nothing of another
 # engine's (its samples, lights, materials, passes), written out here apart
 # from ui/panels.py's prefixes. Each Blender version shows those of these it
 # has (4.2 lacks some of 5.0's sub-panels).
@@ -132,6 +132,8 @@ APPLICABLE_BUILTIN_PANELS = {
     "DATA_PT_camera_stereoscopy",
     # The view layer (its passes are ours), the World and its Mist (the Mist pass, Fog from Mist).
     "VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist",
+    # The light's datablock (our own Light panel draws what Lit shading reads of it).
+    "DATA_PT_context_light",
 }
 
 

@@ -24,7 +24,8 @@ BUILTIN_PANEL_PREFIXES = (
 # Exact names: their sub-panels (passes, light groups) belong to other engines.
 # The World's Mist settings drive the Mist pass and Fog from Mist (EEVEE's
 # panel draws exactly them).
-BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist"}
+BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist",
+                      "DATA_PT_context_light"}
 
 
 def builtin_panels():
@@ -337,6 +338,32 @@ class RENDER_PT_fractal_tracer_animation(FractalTracerPanel, bpy.types.Panel):
         layout.operator("fractal_tracer.clear_camera_path", icon='CON_DISTLIMIT')
 
 
+class DATA_PT_fractal_tracer_light(FractalTracerPanel, bpy.types.Panel):
+    """The Light tab: what Lit shading reads of a light (engine/lighting.py):
+    a Sun's color, strength and angle; other lights are said to be unused."""
+    bl_label = "Light"
+    bl_context = "data"
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES and context.light is not None
+
+    def draw(self, context):
+        layout = self.layout
+        light = context.light
+        layout.row().prop(light, "type", expand=True)
+        layout.use_property_split = True
+        if light.type != 'SUN':
+            layout.label(text="Fractal Tracer lights with Sun lights only: this one is not used", icon='INFO')
+            return
+        col = layout.column()
+        col.prop(light, "color")
+        col.prop(light, "energy", text="Strength")
+        col.prop(light, "angle")
+        if context.scene.fractal_tracer.shading != 'LIT':
+            layout.label(text="Lights show in Lit shading (Shading panel)", icon='INFO')
+
+
 class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Passes"
     bl_context = "view_layer"
@@ -365,6 +392,7 @@ classes = (
     RENDER_PT_fractal_tracer_shading,
     RENDER_PT_fractal_tracer_animation,
     RENDER_PT_fractal_tracer_log,
+    DATA_PT_fractal_tracer_light,
     VIEWLAYER_PT_fractal_tracer_passes,
 )
 
