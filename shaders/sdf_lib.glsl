@@ -32,20 +32,20 @@ vec4 ft_sdf_o = vec4(0.0, 0.0, 0.0, 1.0);
 ivec4 ft_sdf_n = ivec4(1, 1, 1, 0);
 bool ft_sdf_whole = false;
 
-/* The level for the ray distance t: the first whose reach lies beyond it.
- * Each level holds what a camera on the baked path sees within its reach
- * (sdf/scene_region.py octree_levels), and a point at distance t from the
- * eye lies within t of the path: so the level covers every point a ray
- * reaches before its reach. Returns whether the level changed. */
 /* Level k's reach, read by component: indexed as P.sdf_reach[k] (a vec4
  * of the uniform block by a varying index), NVIDIA's compiler (driver 580)
- * gave a reach that sent rays past the finest level onto the coarsest
- * (docs/engineering.md). */
+ * gave reaches that put rays past the finest level on a coarser level's
+ * voxels (docs/engineering.md). */
 float ft_sdf_reach_of(int k)
 {
   return (k <= 0) ? P.sdf_reach.x : (k == 1) ? P.sdf_reach.y : (k == 2) ? P.sdf_reach.z : P.sdf_reach.w;
 }
 
+/* The level for the ray distance t: the first whose reach lies beyond it.
+ * Each level holds what a camera on the baked path sees within its reach
+ * (sdf/scene_region.py octree_levels), and a point at distance t from the
+ * eye lies within t of the path: so the level covers every point a ray
+ * reaches before its reach. Returns whether the level changed. */
 bool ft_sdf_level_at(float t)
 {
   int n = int(P.sdf_info.w);
