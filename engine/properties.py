@@ -48,21 +48,21 @@ EPSILON_ITEMS = (
 )
 
 SHADING_ITEMS = (
-    ('SEED', "Step Occlusion", "The MSc report's colouring times step-count ambient occlusion; misses white"),
-    ('LIT', "Lit", "The formula's colouring with DE-gradient normals, a key light, ambient occlusion and distance "
+    ('SEED', "Step Occlusion", "The MSc report's coloring times step-count ambient occlusion; misses white"),
+    ('LIT', "Lit", "The formula's coloring with DE-gradient normals, a key light, ambient occlusion and distance "
      "fog"),
     ('HEATMAP', "Step Heat Map", "DE evaluations per pixel as a heat map"),
 )
 
 COLOUR_ITEMS = (
-    ('FORMULA', "Formula", "The formula's own colouring"),
+    ('FORMULA', "Formula", "The formula's own coloring"),
     ('TRAP_POINT', "Orbit Trap: Point", "The orbit's nearest approach to the Trap Point, through the gradient"),
     ('TRAP_PLANE', "Orbit Trap: Plane", "The orbit's nearest approach to the plane through the origin normal to "
      "Trap Plane, through the gradient"),
     ('TRAP_ORIGIN', "Orbit Trap: Origin", "The orbit's nearest approach to the origin, through the gradient"),
     ('ITERATIONS', "Iterations", "The share of the iterations the orbit ran before it escaped, through the "
      "gradient (formulas that fold without escaping take the gradient's end)"),
-    ('BASE', "Base Colour", "One colour over the whole surface (Base Colour)"),
+    ('BASE', "Base Color", "One color over the whole surface (Base Color)"),
 )
 
 BACKEND_ITEMS = (
@@ -114,7 +114,7 @@ def formula_property(reg, formula, param):
 
 def formula_annotations(reg):
     ann = {"fractal": EnumProperty(name="Fractal", items=[(f.id, f.label, f.description) for f in reg],
-                                   default=reg.ids()[0])}
+                                   default=reg.ids()[0], description="The formula drawn: its settings follow")}
     for f in reg:
         for p in f.params:
             ann[f.prop(p)] = formula_property(reg, f, p)
@@ -133,33 +133,23 @@ class FractalTracerSceneSettings:
     hit_epsilon: FloatProperty(
         name="Hit Epsilon", description="Absolute distance under which a ray has hit (the MSc report: 1e-4)",
         default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001)
-    epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE')
+    epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE',
+                               description="When a ray has hit: under a fixed distance, or under a share of a pixel")
     epsilon_pixels: FloatProperty(
         name="Pixel Fraction", description="With Pixel Footprint epsilon: hit below this fraction of a pixel's width",
         default=0.5, min=0.01, max=8.0)
     float32_guard: BoolProperty(
         name="Float32 Guard", default=True,
-        description="Never stop at less than a few float32 rounding steps of the position: far from the origin "
-                    "an absolute epsilon is below float32 resolution and rays stall until Max Steps "
-                    "(off in the MSc report's rules, which had this stall)")
+        description="Never stop closer than float32 can tell apart: far from the origin a tiny Hit Epsilon makes rays stall until Max Steps. Keep on unless matching the MSc report")
     secant_finish: BoolProperty(
         name="Secant Finish", default=False,
-        description="Near a surface the estimate shrinks geometrically and a ray spends most of its steps there: "
-                    "jump to where the last two estimates extrapolate to zero and take it as the hit only if the "
-                    "estimate there is below the epsilon (a hit the plain trace would also find); otherwise step "
-                    "on as usual. Same termination rule, fewer steps")
+        description="Jump to where the last two estimates meet the surface and hit there if the estimate agrees: the same hits in fewer steps near a surface")
     relaxation: FloatProperty(
         name="Over-Relaxation", default=1.0, min=1.0, max=1.95,
-        description="Step this many times the estimate while the last two unbounding spheres overlap, back to "
-                    "plain steps where they part (Keinert et al. 2014): fewer steps on the way to a surface, "
-                    "never past it. 1: off. Used only for formulas whose estimate is negative inside (Hall of "
-                    "Pillars, Menger, Sierpinski); not with Secant Finish or Compact Rays")
+        description="Take longer steps while it is safe, shorter where it is not: fewer steps to a surface, never past it. 1: off. For Hall of Pillars, Menger and Sierpinski")
     refine_steps: IntProperty(
         name="Refine Steps", default=0, min=0, max=256,
-        description="After the hit test passes, keep stepping towards the surface (each step safe, as the trace's) "
-                    "until the surface the last two estimates point to is within Refine Epsilon, at most this many "
-                    "steps: where the estimate underestimates the distance (folds, IFS) the hit then lies on the "
-                    "surface, not a few pixels in front of it; a ray whose estimate rises again passes by. 0: off")
+        description="After a hit, this many steps at most closer to the true surface, so folds and IFS sit on it rather than a few pixels in front. 0: off")
     refine_pixels: FloatProperty(
         name="Refine Epsilon", default=0.02, min=0.001, max=1.0, precision=3,
         description="Refinement stops below this fraction of a pixel's width at that distance")
@@ -174,7 +164,8 @@ class FractalTracerSceneSettings:
         name="View Distance", description="Rays stop after this distance (the MSc report: 256 / 24000)",
         default=256.0, min=1e-3, max=1e6, unit='LENGTH')
 
-    shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='LIT')
+    shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='LIT',
+                          description="How the surface is shaded: lit by the scene, by step count, or as a heat map")
     ao_strength: FloatProperty(
         name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the MSc report)",
         default=1.0, min=0.0, max=100.0, soft_max=20.0)
@@ -182,21 +173,17 @@ class FractalTracerSceneSettings:
         name="Key Light", description="Direction towards the key light (Lit shading)",
         default=(0.4, 0.8, 0.45), subtype='DIRECTION', size=3)
     ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0,
-                           description="Weight of the sky (the World's colour, else white) in Lit shading")
+                           description="Weight of the sky (the World's color, else white) in Lit shading")
     use_world: BoolProperty(
         name="World", default=True,
         description="Take the background and the ambient term's hue from the scene's World (Lit shading); off, "
                     "or without a World: the built-in sky")
     soft_shadows: BoolProperty(
         name="Shadows", default=True,
-        description="March towards each sun along the DE (Lit shading); each render sample takes its own point "
-                    "of the sun's disk, so the penumbra follows the Sun's Angle as samples add up. Costs up to 97 "
-                    "DE evaluations per lit pixel and sun; compiled out when off")
+        description="Shadows from each Sun, marched through the fractal; their softness follows the Sun's Angle as render samples add up. Costs up to a second trace a lit pixel")
     de_ao: BoolProperty(
         name="DE Occlusion", default=True,
-        description="Ambient occlusion from DE samples along the normal (Lit shading): the hit, a slope and "
-                    "Taps more, at distances each render sample draws anew, so the samples' mean is smooth; "
-                    "compiled out when off")
+        description="Ambient occlusion from distance samples along the normal: darkens crevices, smooth as samples add up (Lit shading)")
     de_ao_taps: IntProperty(
         name="Occlusion Taps", default=4, min=1, max=64,
         description="DE samples along the normal per render sample, besides the hit and the slope (4: 6 DE "
@@ -205,7 +192,8 @@ class FractalTracerSceneSettings:
         name="Occlusion Radius", default=0.02, min=1e-4, max=1.0, precision=3,
         description="How far along the normal occlusion is looked for, as a share of the hit's distance from "
                     "the camera (so it scales with the view)")
-    de_ao_strength: FloatProperty(name="Occlusion Strength", default=1.0, min=0.0, max=4.0)
+    de_ao_strength: FloatProperty(name="Occlusion Strength", default=1.0, min=0.0, max=4.0,
+                                  description="How dark DE Occlusion makes crevices (0: none)")
     fog_density: FloatProperty(
         name="Fog Density", description="Distance fog per unit of depth (Lit shading); compiled out at 0",
         default=0.0, min=0.0, max=100.0, precision=5)
@@ -214,13 +202,13 @@ class FractalTracerSceneSettings:
         description="Fog follows the World's Mist settings (Start, Depth, Falloff: World properties), as the Mist "
                     "pass does, instead of Fog Density (Lit shading)")
     colour: EnumProperty(
-        name="Colour", items=COLOUR_ITEMS, default='FORMULA',
-        description="Surface colour of the Lit and Step Occlusion shadings: the formula's own, or an orbit trap "
+        name="Color", items=COLOUR_ITEMS, default='FORMULA',
+        description="Surface color of the Lit and Step Occlusion shadings: the formula's own, or an orbit trap "
                     "through the gradient")
     gradient: PointerProperty(
         name="Gradient", type=bpy.types.NodeTree,
         poll=lambda self, tree: any(n.bl_idname == 'ShaderNodeValToRGB' for n in tree.nodes),
-        description="Node group whose ColorRamp maps the orbit trap to a colour (New makes one); none: the "
+        description="Node group whose ColorRamp maps the orbit trap to a color (New makes one); none: the "
                     "default gradient")
     trap_point: FloatVectorProperty(name="Trap Point", default=(0.25, 0.25, 0.0), size=3, subtype='TRANSLATION',
                                     description="Point of the point orbit trap, in the formula's coordinates")
@@ -234,8 +222,8 @@ class FractalTracerSceneSettings:
     gradient_repeat: BoolProperty(name="Repeat", default=False,
                                   description="Repeat the gradient (values past 1 wrap) instead of holding its ends")
     base_colour: FloatVectorProperty(
-        name="Base Colour", default=(0.8, 0.8, 0.8), size=3, subtype='COLOR', min=0.0, max=1.0,
-        description="Surface colour with Colour: Base Colour")
+        name="Base Color", default=(0.8, 0.8, 0.8), size=3, subtype='COLOR', min=0.0, max=1.0,
+        description="Surface color with Color: Base Color")
     use_specular: BoolProperty(
         name="Specular", default=False,
         description="Highlights of the suns (GGX, as Principled's), shadowed with the suns (Lit shading); "
@@ -252,18 +240,17 @@ class FractalTracerSceneSettings:
         name="Rim", default=False,
         description="A sheen of the sky at grazing angles, outlining the shapes (Lit shading); compiled out "
                     "when off")
-    rim_colour: FloatVectorProperty(name="Rim Colour", default=(0.8, 0.9, 1.0), size=3, subtype='COLOR',
-                                    min=0.0, max=1.0, description="Colour of the rim light")
+    rim_colour: FloatVectorProperty(name="Rim Color", default=(0.8, 0.9, 1.0), size=3, subtype='COLOR',
+                                    min=0.0, max=1.0, description="Color of the rim light")
     rim_strength: FloatProperty(name="Rim Strength", default=0.5, min=0.0, max=10.0,
                                 description="Brightness of the rim light")
     rim_falloff: FloatProperty(name="Rim Falloff", default=4.0, min=0.5, max=16.0,
                                description="How close to grazing the rim stays: higher, a thinner outline")
     use_glow: BoolProperty(
         name="Glow", default=False,
-        description="The classic fractal halo: rays that took many estimates (passing close to the surface, or "
-                    "into its crevices) glow, misses included (Lit shading); compiled out when off")
-    glow_colour: FloatVectorProperty(name="Glow Colour", default=(0.3, 0.6, 1.0), size=3, subtype='COLOR',
-                                     min=0.0, max=1.0, description="Colour of the glow")
+        description="The classic fractal halo: rays that pass close to the surface or into crevices glow, misses included (Lit shading)")
+    glow_colour: FloatVectorProperty(name="Glow Color", default=(0.3, 0.6, 1.0), size=3, subtype='COLOR',
+                                     min=0.0, max=1.0, description="Color of the glow")
     glow_strength: FloatProperty(name="Glow Strength", default=1.0, min=0.0, max=100.0, soft_max=10.0,
                                  description="Brightness of a full glow")
     glow_steps: FloatProperty(name="Glow Steps", default=100.0, min=1.0, max=10000.0,
@@ -271,15 +258,13 @@ class FractalTracerSceneSettings:
     use_emission: BoolProperty(
         name="Emission", default=False,
         description="Light the surface gives off itself, unshadowed (Lit shading); compiled out when off")
-    emission_colour: FloatVectorProperty(name="Emission Colour", default=(1.0, 0.5, 0.2), size=3,
-                                         subtype='COLOR', min=0.0, max=1.0, description="Colour of the emission")
+    emission_colour: FloatVectorProperty(name="Emission Color", default=(1.0, 0.5, 0.2), size=3,
+                                         subtype='COLOR', min=0.0, max=1.0, description="Color of the emission")
     emission_strength: FloatProperty(name="Emission Strength", default=0.2, min=0.0, max=100.0, soft_max=10.0,
                                      description="Brightness of the emission")
     use_reflection: BoolProperty(
         name="Reflection", default=False,
-        description="One mirror bounce: a second ray traced from each hit along the mirror direction with the "
-                    "same rules, what it meets lit simply (no shadows). Costs up to a second trace a pixel; "
-                    "compiled out when off (Lit shading)")
+        description="One mirror bounce: what each hit reflects, lit simply (no shadows). Costs up to a second trace a pixel (Lit shading)")
     reflection: FloatProperty(
         name="Reflection", default=0.2, min=0.0, max=1.0,
         description="How much of the mirror image shows facing the camera, rising to all of it at grazing "
@@ -296,23 +281,17 @@ class FractalTracerSceneSettings:
         description="Unmeasured traces before the first logged frame of a render job")
     log_reference: BoolProperty(
         name="Compare with Reference", default=False, options=set(),
-        description="Also trace every logged frame without acceleration and log its cost and the artefact rate "
-                    "(pixels whose hit/miss or distance differ by more than a pixel footprint); doubles the cost")
+        description="Also trace every logged frame without acceleration and log the share of pixels that differ (the artefact rate). Doubles the cost")
     log_repeats: IntProperty(
         name="Repeats", default=1, min=1, max=1000, options=set(),
         description="Traces per frame; the log keeps their median (the MSc report: 25)")
     log_batch: IntProperty(
         name="Frames per Fence", default=1, min=1, max=256, options=set(),
-        description="Traces submitted back to back before each wait for the GPU, the log giving the time per "
-                    "trace: above 1 it times the GPU's work (as the MSc report's GPU timer did) without each frame's "
-                    "submission and read-back wait, which on a fast GPU outweigh a millisecond's trace. A temporal "
-                    "cache is batched only on a warm frame of a still camera")
+        description="Traces sent back to back before each wait for the GPU: above 1 the log times the GPU's own work, without each frame's wait (docs/speed.md)")
 
     render_samples: IntProperty(
         name="Render Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
-        description="Samples per pixel of a final render: each jitters the ray within the pixel (and across the "
-                    "lens with the camera's Depth of Field) and Combined is their mean. Depth, Normal and Steps "
-                    "come from the first, centred sample, exact for compositing")
+        description="Samples per pixel of a final render: rays jittered in the pixel (and across the lens with Depth of Field), averaged. Depth, Normal and Steps come from the first")
     viewport_samples: IntProperty(
         name="Viewport Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
         description="Samples the viewport adds up while nothing changes, one a redraw")
@@ -324,76 +303,56 @@ class FractalTracerSceneSettings:
                ('4', "4x", "Pixels of 4x4 while the view moves"), ('8', "8x", "Pixels of 8x8 while the view moves")),
         description="Viewport resolution while the view moves (as BlendLuxCore's); full resolution once it stops")
     acceleration: EnumProperty(name="Acceleration", items=ACCELERATION_ITEMS, default='NONE',
+                               description="A faster way to the surface: reuse the last frames, or a baked grid",
                                update=lambda self, context: _bake_setting_changed())
-    backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE')
+    backend: EnumProperty(name="Trace In", items=BACKEND_ITEMS, default='COMPUTE',
+                          description="The kind of shader that traces: Compute, unless comparing the two")
     compact_rays: BoolProperty(
         name="Compact Rays", default=False,
-        description="Trace in rounds of a few steps and pack the rays still going after each, so the GPU waits "
-                    "less for the slowest ray of each group (the same image). Pays off on long traces (the "
-                    "MSc report's rules on the Hall of Pillars: 1.35-2.2x faster on an H200); a frame of a "
-                    "millisecond or two pays about 0.3 ms for the extra dispatches and gets slower. With the "
-                    "Temporal Cache (Reproject) a moving frame's rays take the rounds in place of its second pass. "
-                    "Compute only")
+        description="Trace in short rounds, packing the rays still going, so the GPU waits less for slow rays: the same image, faster on long traces (Hall of Pillars), slower on quick frames")
 
     sdf_filepath: StringProperty(
         name="SDF File", subtype='FILE_PATH', default="//fractal_sdf.vdb", options=set(),
         description="OpenVDB file the SDF is baked to and traced from",
         update=lambda self, context: _bake_setting_changed())
-    sdf_region: EnumProperty(name="Region", items=SDF_REGION_ITEMS, default='BOUNDS', options=set())
+    sdf_region: EnumProperty(name="Region", items=SDF_REGION_ITEMS, default='BOUNDS', options=set(),
+                             description="Which part of space the SDF bake covers")
     sdf_object: PointerProperty(name="Region Object", type=bpy.types.Object, options=set(),
                                 description="Object whose bounds are baked (Object Bounds region)")
     sdf_levels: IntProperty(
         name="Octree Levels", default=8, min=4, max=12, options=set(),
-        description="2^levels voxels along the region's longest side (the MSc report: 8 = 256^3, 9 = 512^3); "
-                    "above 10 only with Finer Near the Camera, whose finest level lies near the camera path alone")
+        description="Grid resolution: 2^levels voxels along the region's longest side (8: 256, 9: 512). Above 10 only with Finer Near the Camera")
     sdf_levels_from_camera: BoolProperty(
         name="Levels from Camera", default=False, options=set(),
-        description="Choose the Octree Levels from the scene camera: voxels no larger than a pixel's footprint "
-                    "at the camera's nearest approach to the fractal over the frame range, divided by Voxels per "
-                    "Footprint (levels 4-10, or up to 12 with Finer Near the Camera), or the finest level whose "
-                    "bricks fit the GPU Memory Budget")
+        description="Choose Octree Levels from the camera: voxels about a pixel wide where it comes nearest the fractal, within the GPU Memory Budget")
     sdf_finer_near_camera: BoolProperty(
         name="Finer Near the Camera", default=False, options=set(),
-        description="Camera View: bake up to 4 octree levels, each voxel twice the last's: the finest (Octree "
-                    "Levels, or Levels from Camera's, which may then go to 12) only near the camera's path, each "
-                    "coarser one further out, so that wherever the camera sees the grid a pixel's footprint "
-                    "spans about Voxels per Footprint voxels. A ray reads the finest level near its eye and the "
-                    "coarser ones further along; one grid of the .vdb each")
+        description="Camera View: fine voxels near the camera's path and coarser ones further out (up to 4 levels), so a pixel always spans about Voxels per Footprint voxels")
     sdf_memory_budget: FloatProperty(
         name="GPU Memory Budget", default=2048.0, min=16.0, max=65536.0, options=set(),
         description="Most GPU memory, in MB, that Levels from Camera may give the baked grid (estimated from "
                     "the bricks near the surface at a coarse level)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
-                            description="Least half width of the stored band around the surface, in voxels. Where the DE "
-                                        "is steeper than this band allows (finer levels measure it steeper), the "
-                                        "bake widens it, up to 16, so that the tracer can cross the empty bricks")
+                            description="Least half width, in voxels, of the band kept around the surface; the bake widens it where the fractal is steep (up to 16)")
     sdf_surface: BoolProperty(
         name="Grid as Surface", default=False, options=set(),
-        description="Where a pixel's footprint spans Voxels per Footprint voxels or more, the baked grid's "
-                    "interpolated surface ends the ray and gives its normal: no DE evaluations there, but "
-                    "the surface is the grid's, up to about a voxel off the fractal's. Off, the grid only "
-                    "skips empty space and the DE finds every hit")
+        description="Where a pixel spans enough voxels, the grid's own smooth surface ends the ray: no DE there, up to about a voxel off the fractal. Off: the grid only skips empty space")
     sdf_voxels_per_footprint: FloatProperty(
         name="Voxels per Footprint", default=1.0, min=0.25, max=64.0, options=set(),
         description="How many voxels a pixel's footprint must span before the grid is the surface there: "
                     "more is more exact (nearer pixels go to the DE), fewer is faster")
     sdf_de_finish: BoolProperty(
         name="Finish with DE", default=True, options=set(),
-        description="Where a ray comes near the grid's surface, the DE takes over about a voxel before and ends "
-                    "the ray on the fractal's own surface, as without a grid, thin parts the grid smooths away "
-                    "included: a few DE evaluations a pixel for the DE's accuracy. Off, the grid's surface is the "
-                    "hit (up to about a voxel off the fractal's)")
+        description="Near the grid's surface, hand over to the DE to end on the fractal's own surface, thin parts included: a few DE steps a pixel for full accuracy")
     sdf_distance_limit: FloatProperty(
         name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
         description="How far from the camera the Camera View region reaches")
     sdf_visible_only: BoolProperty(
         name="Visible Surface Only", default=False, options=set(),
-        description="Camera View: bake only the bricks near the surface that the camera's rays reach over the "
-                    "frame range (a ray every 4 pixels at sampled frames), not the back of the fractal or what "
-                    "lies behind it. Fewer bricks, a faster bake and finer voxels for the same memory; a ray "
-                    "that reaches a brick left out asks the DE there (slower, never wrong)")
+        description="Camera View: bake only the surface the camera's rays reach over the frame range. Fewer bricks and finer voxels for the same memory; never wrong, slower where rays leave it")
 
-    cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT')
+    cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT',
+                             description="How the Temporal Cache carries the last frames into this one")
     cache_history: IntProperty(
         name="History", description="Frames of ray distances kept per pixel (Distance History mode; the MSc report: 4)",
         default=4, min=1, max=4)

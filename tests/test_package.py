@@ -163,3 +163,16 @@ def test_openexr_reader_matches_blenders_openimageio(scene, tmp_path):
     assert set(a) == set(b) and {"Combined", "Depth", "Normal", "Steps"} <= set(a)
     for name in a:
         assert a[name].shape == b[name].shape and np.array_equal(a[name], b[name]), name
+
+
+def test_every_setting_has_a_short_tooltip_in_blenders_spelling():
+    """Every Fractal Tracer setting (formula parameters included) has a
+    tooltip of at most 180 characters that names no GPU model (figures go
+    to docs/), and its name and tooltip spell Color as Blender does."""
+    props = [p for p in bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type.properties
+             if p.identifier != "rna_type"]
+    assert len(props) > 100
+    assert not [p.identifier for p in props if not p.description.strip()]
+    assert not [(p.identifier, len(p.description)) for p in props if len(p.description) > 180]
+    assert not [p.identifier for p in props if "H100" in p.description or "H200" in p.description]
+    assert not [p.identifier for p in props if "olour" in p.name or "olour" in p.description]

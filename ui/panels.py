@@ -236,7 +236,7 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
 
 
 def draw_colour(layout, s):
-    """Colour: the formula's, or a trap through the gradient's ColorRamp."""
+    """Color: the formula's, or a trap through the gradient's ColorRamp."""
     layout.prop(s, "colour")
     if s.colour == 'BASE':
         layout.prop(s, "base_colour")
@@ -263,11 +263,11 @@ def draw_material(layout, s):
     """The material's terms (Lit): each a switch, its settings greyed out
     while it is off (then compiled out of the shader)."""
     for switch, rows in (("use_specular", (("specular", "Specular"), ("roughness", "Roughness"))),
-                         ("use_rim", (("rim_colour", "Colour"), ("rim_strength", "Strength"),
+                         ("use_rim", (("rim_colour", "Color"), ("rim_strength", "Strength"),
                                       ("rim_falloff", "Falloff"))),
-                         ("use_glow", (("glow_colour", "Colour"), ("glow_strength", "Strength"),
+                         ("use_glow", (("glow_colour", "Color"), ("glow_strength", "Strength"),
                                        ("glow_steps", "Steps"))),
-                         ("use_emission", (("emission_colour", "Colour"), ("emission_strength", "Strength"))),
+                         ("use_emission", (("emission_colour", "Color"), ("emission_strength", "Strength"))),
                          ("use_reflection", (("reflection", "Amount"),))):
         layout.prop(s, switch)
         sub = layout.column(align=True)
