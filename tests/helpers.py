@@ -143,9 +143,14 @@ def in_gpu_context(scene, fn):
         scene.render.engine = engine
     finally:
         bpy.utils.unregister_class(_CoreProbe)
-    if isinstance(_CoreProbe.result, Exception):
-        raise _CoreProbe.result
-    return _CoreProbe.result
+    # Handed over, not kept: a GPU object the callback returned (a test's
+    # GPUGrid) held by the class would live until Python's exit, and be
+    # freed after Blender's GPU module has gone (a segfault at exit, in the
+    # orders that made it the last one).
+    result, _CoreProbe.result, _CoreProbe.callback = _CoreProbe.result, None, None
+    if isinstance(result, Exception):
+        raise result
+    return result
 
 
 def seed_view(fractal, name):
