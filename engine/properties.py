@@ -128,10 +128,12 @@ class FractalTracerSceneSettings:
     # The formulas' own properties are added from the registry (register()).
 
     max_steps: IntProperty(
-        name="Max Steps", description="Sphere-tracing steps before a ray gives up (the MSc report: 999)",
+        name="Max Steps", description="Steps a ray takes before it gives up: raise it where deep "
+                                      "crevices come out black",
         default=999, min=1, max=10000)
     hit_epsilon: FloatProperty(
-        name="Hit Epsilon", description="Absolute distance under which a ray has hit (the MSc report: 1e-4)",
+        name="Hit Epsilon", description="Distance under which a ray has hit the surface: smaller "
+                                        "shows finer detail, at more steps",
         default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001)
     epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE',
                                description="When a ray has hit: under a fixed distance, or under a share of a pixel")
@@ -140,16 +142,20 @@ class FractalTracerSceneSettings:
         default=0.5, min=0.01, max=8.0)
     float32_guard: BoolProperty(
         name="Float32 Guard", default=True,
-        description="Never stop closer than float32 can tell apart: far from the origin a tiny Hit Epsilon makes rays stall until Max Steps. Keep on unless matching the MSc report")
+        description="Never stop closer than float32 can tell apart: far from the origin a tiny Hit "
+                    "Epsilon makes rays stall until Max Steps. Keep on")
     secant_finish: BoolProperty(
         name="Secant Finish", default=False,
-        description="Jump to where the last two estimates meet the surface and hit there if the estimate agrees: the same hits in fewer steps near a surface")
+        description="Jump to where the last two estimates meet the surface and hit there if the "
+                    "estimate agrees: the same hits in fewer steps near a surface")
     relaxation: FloatProperty(
         name="Over-Relaxation", default=1.0, min=1.0, max=1.95,
-        description="Take longer steps while it is safe, shorter where it is not: fewer steps to a surface, never past it. 1: off. For Hall of Pillars, Menger and Sierpinski")
+        description="Take longer steps while it is safe, shorter where it is not: fewer steps to a "
+                    "surface, never past it. 1: off. For Hall of Pillars, Menger and Sierpinski")
     refine_steps: IntProperty(
         name="Refine Steps", default=0, min=0, max=256,
-        description="After a hit, this many steps at most closer to the true surface, so folds and IFS sit on it rather than a few pixels in front. 0: off")
+        description="After a hit, this many steps at most closer to the true surface, so folds and "
+                    "IFS sit on it rather than a few pixels in front. 0: off")
     refine_pixels: FloatProperty(
         name="Refine Epsilon", default=0.02, min=0.001, max=1.0, precision=3,
         description="Refinement stops below this fraction of a pixel's width at that distance")
@@ -161,13 +167,15 @@ class FractalTracerSceneSettings:
         name="Step Scale", description="Multiplier of each step; below 1 trades speed for safety",
         default=1.0, min=0.05, max=1.0)
     view_distance: FloatProperty(
-        name="View Distance", description="Rays stop after this distance (the MSc report: 256 / 24000)",
+        name="View Distance", description="Rays that travel this far without a hit show the "
+                                          "background",
         default=256.0, min=1e-3, max=1e6, unit='LENGTH')
 
     shading: EnumProperty(name="Shading", items=SHADING_ITEMS, default='LIT',
                           description="How the surface is shaded: lit by the scene, by step count, or as a heat map")
     ao_strength: FloatProperty(
-        name="Ambient Occlusion", description="Darkening per step, relative to Max Steps (1 = the MSc report)",
+        name="Ambient Occlusion", description="How much each step a ray takes darkens it: crevices "
+                                              "that take many steps come out darker",
         default=1.0, min=0.0, max=100.0, soft_max=20.0)
     light_direction: FloatVectorProperty(
         name="Key Light", description="Direction towards the key light (Lit shading)",
@@ -180,10 +188,12 @@ class FractalTracerSceneSettings:
                     "or without a World: the built-in sky")
     soft_shadows: BoolProperty(
         name="Shadows", default=True,
-        description="Shadows from each Sun, marched through the fractal; their softness follows the Sun's Angle as render samples add up. Costs up to a second trace a lit pixel")
+        description="Shadows from each Sun, marched through the fractal; their softness follows the "
+                    "Sun's Angle as render samples add up. Costs up to a second trace a lit pixel")
     de_ao: BoolProperty(
         name="DE Occlusion", default=True,
-        description="Ambient occlusion from distance samples along the normal: darkens crevices, smooth as samples add up (Lit shading)")
+        description="Ambient occlusion from distance samples along the normal: darkens crevices, "
+                    "smooth as samples add up (Lit shading)")
     de_ao_taps: IntProperty(
         name="Occlusion Taps", default=4, min=1, max=64,
         description="DE samples along the normal per render sample, besides the hit and the slope (4: 6 DE "
@@ -195,7 +205,8 @@ class FractalTracerSceneSettings:
     de_ao_strength: FloatProperty(name="Occlusion Strength", default=1.0, min=0.0, max=4.0,
                                   description="How dark DE Occlusion makes crevices (0: none)")
     fog_density: FloatProperty(
-        name="Fog Density", description="Distance fog per unit of depth (Lit shading); compiled out at 0",
+        name="Fog Density", description="Distance fog per unit of depth (Lit shading); costs nothing "
+                                        "at 0",
         default=0.0, min=0.0, max=100.0, precision=5)
     fog_from_mist: BoolProperty(
         name="Fog from Mist", default=False,
@@ -226,8 +237,8 @@ class FractalTracerSceneSettings:
         description="Surface color with Color: Base Color")
     use_specular: BoolProperty(
         name="Specular", default=False,
-        description="Highlights of the suns (GGX, as Principled's), shadowed with the suns (Lit shading); "
-                    "compiled out when off")
+        description="Highlights of the suns (GGX, as Principled's), shadowed with the suns (Lit "
+                    "shading); costs nothing when off")
     specular: FloatProperty(
         name="Specular", default=0.5, min=0.0, max=1.0,
         description="Strength of the highlights: reflectance 0.08 x this facing the camera (0.5: 4 %, "
@@ -238,8 +249,8 @@ class FractalTracerSceneSettings:
                     "surface, no highlight")
     use_rim: BoolProperty(
         name="Rim", default=False,
-        description="A sheen of the sky at grazing angles, outlining the shapes (Lit shading); compiled out "
-                    "when off")
+        description="A sheen of the sky at grazing angles, outlining the shapes (Lit shading); costs "
+                    "nothing when off")
     rim_colour: FloatVectorProperty(name="Rim Color", default=(0.8, 0.9, 1.0), size=3, subtype='COLOR',
                                     min=0.0, max=1.0, description="Color of the rim light")
     rim_strength: FloatProperty(name="Rim Strength", default=0.5, min=0.0, max=10.0,
@@ -248,7 +259,8 @@ class FractalTracerSceneSettings:
                                description="How close to grazing the rim stays: higher, a thinner outline")
     use_glow: BoolProperty(
         name="Glow", default=False,
-        description="The classic fractal halo: rays that pass close to the surface or into crevices glow, misses included (Lit shading)")
+        description="The classic fractal halo: rays that pass close to the surface or into crevices "
+                    "glow, misses included (Lit shading)")
     glow_colour: FloatVectorProperty(name="Glow Color", default=(0.3, 0.6, 1.0), size=3, subtype='COLOR',
                                      min=0.0, max=1.0, description="Color of the glow")
     glow_strength: FloatProperty(name="Glow Strength", default=1.0, min=0.0, max=100.0, soft_max=10.0,
@@ -257,14 +269,16 @@ class FractalTracerSceneSettings:
                               description="DE evaluations of a ray for a full glow: lower, a wider halo")
     use_emission: BoolProperty(
         name="Emission", default=False,
-        description="Light the surface gives off itself, unshadowed (Lit shading); compiled out when off")
+        description="Light the surface gives off itself, unshadowed (Lit shading); costs nothing when"
+                    " off")
     emission_colour: FloatVectorProperty(name="Emission Color", default=(1.0, 0.5, 0.2), size=3,
                                          subtype='COLOR', min=0.0, max=1.0, description="Color of the emission")
     emission_strength: FloatProperty(name="Emission Strength", default=0.2, min=0.0, max=100.0, soft_max=10.0,
                                      description="Brightness of the emission")
     use_reflection: BoolProperty(
         name="Reflection", default=False,
-        description="One mirror bounce: what each hit reflects, lit simply (no shadows). Costs up to a second trace a pixel (Lit shading)")
+        description="One mirror bounce: what each hit reflects, lit simply (no shadows). Costs up to "
+                    "a second trace a pixel (Lit shading)")
     reflection: FloatProperty(
         name="Reflection", default=0.2, min=0.0, max=1.0,
         description="How much of the mirror image shows facing the camera, rising to all of it at grazing "
@@ -281,17 +295,20 @@ class FractalTracerSceneSettings:
         description="Unmeasured traces before the first logged frame of a render job")
     log_reference: BoolProperty(
         name="Compare with Reference", default=False, options=set(),
-        description="Also trace every logged frame without acceleration and log the share of pixels that differ (the artefact rate). Doubles the cost")
+        description="Also trace every logged frame without acceleration and log the share of pixels "
+                    "that differ (the artefact rate). Doubles the cost")
     log_repeats: IntProperty(
         name="Repeats", default=1, min=1, max=1000, options=set(),
-        description="Traces per frame; the log keeps their median (the MSc report: 25)")
+        description="Traces per logged frame; the log keeps their median time")
     log_batch: IntProperty(
         name="Frames per Fence", default=1, min=1, max=256, options=set(),
-        description="Traces sent back to back before each wait for the GPU: above 1 the log times the GPU's own work, without each frame's wait (docs/speed.md)")
+        description="Traces sent back to back before each wait for the GPU: above 1 the log times the"
+                    " GPU's own work, without each frame's wait (docs/speed.md)")
 
     render_samples: IntProperty(
         name="Render Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
-        description="Samples per pixel of a final render: rays jittered in the pixel (and across the lens with Depth of Field), averaged. Depth, Normal and Steps come from the first")
+        description="Samples per pixel of a final render: rays jittered in the pixel (and across the "
+                    "lens with Depth of Field), averaged. Depth, Normal and Steps come from the first")
     viewport_samples: IntProperty(
         name="Viewport Samples", default=16, min=1, max=4096, soft_max=256, options=set(),
         description="Samples the viewport adds up while nothing changes, one a redraw")
@@ -309,7 +326,9 @@ class FractalTracerSceneSettings:
                           description="The kind of shader that traces: Compute, unless comparing the two")
     compact_rays: BoolProperty(
         name="Compact Rays", default=False,
-        description="Trace in short rounds, packing the rays still going, so the GPU waits less for slow rays: the same image, faster on long traces (Hall of Pillars), slower on quick frames")
+        description="Trace in short rounds, packing the rays still going, so the GPU waits less for "
+                    "slow rays: the same image, faster on long traces (Hall of Pillars), slower on "
+                    "quick frames")
 
     sdf_filepath: StringProperty(
         name="SDF File", subtype='FILE_PATH', default="//fractal_sdf.vdb", options=set(),
@@ -321,47 +340,59 @@ class FractalTracerSceneSettings:
                                 description="Object whose bounds are baked (Object Bounds region)")
     sdf_levels: IntProperty(
         name="Octree Levels", default=8, min=4, max=12, options=set(),
-        description="Grid resolution: 2^levels voxels along the region's longest side (8: 256, 9: 512). Above 10 only with Finer Near the Camera")
+        description="Grid resolution: 2^levels voxels along the region's longest side (8: 256, 9: "
+                    "512). Above 10 only with Finer Near the Camera")
     sdf_levels_from_camera: BoolProperty(
         name="Levels from Camera", default=False, options=set(),
-        description="Choose Octree Levels from the camera: voxels about a pixel wide where it comes nearest the fractal, within the GPU Memory Budget")
+        description="Choose Octree Levels from the camera: voxels about a pixel wide where it comes "
+                    "nearest the fractal, within the GPU Memory Budget")
     sdf_finer_near_camera: BoolProperty(
         name="Finer Near the Camera", default=False, options=set(),
-        description="Camera View: fine voxels near the camera's path and coarser ones further out (up to 4 levels), so a pixel always spans about Voxels per Footprint voxels")
+        description="Camera View: fine voxels near the camera's path and coarser ones further out (up"
+                    " to 4 levels), so a pixel always spans about Voxels per Footprint voxels")
     sdf_memory_budget: FloatProperty(
         name="GPU Memory Budget", default=2048.0, min=16.0, max=65536.0, options=set(),
         description="Most GPU memory, in MB, that Levels from Camera may give the baked grid (estimated from "
                     "the bricks near the surface at a coarse level)")
     sdf_band: FloatProperty(name="Narrow Band", default=2.0, min=1.0, max=16.0, options=set(),
-                            description="Least half width, in voxels, of the band kept around the surface; the bake widens it where the fractal is steep (up to 16)")
+                            description="Least half width, in voxels, of the band kept around the "
+                                        "surface; the bake widens it where the fractal is steep (up "
+                                        "to 16)")
     sdf_surface: BoolProperty(
         name="Grid as Surface", default=False, options=set(),
-        description="Where a pixel spans enough voxels, the grid's own smooth surface ends the ray: no DE there, up to about a voxel off the fractal. Off: the grid only skips empty space")
+        description="Where a pixel spans enough voxels, the grid's own smooth surface ends the ray: "
+                    "no DE there, up to about a voxel off the fractal. Off: the grid only skips empty"
+                    " space")
     sdf_voxels_per_footprint: FloatProperty(
         name="Voxels per Footprint", default=1.0, min=0.25, max=64.0, options=set(),
         description="How many voxels a pixel's footprint must span before the grid is the surface there: "
                     "more is more exact (nearer pixels go to the DE), fewer is faster")
     sdf_de_finish: BoolProperty(
         name="Finish with DE", default=True, options=set(),
-        description="Near the grid's surface, hand over to the DE to end on the fractal's own surface, thin parts included: a few DE steps a pixel for full accuracy")
+        description="Near the grid's surface, hand over to the DE to end on the fractal's own "
+                    "surface, thin parts included: a few DE steps a pixel for full accuracy")
     sdf_distance_limit: FloatProperty(
         name="Distance Limit", default=50.0, min=1e-3, max=1e5, options=set(), unit='LENGTH',
         description="How far from the camera the Camera View region reaches")
     sdf_visible_only: BoolProperty(
         name="Visible Surface Only", default=False, options=set(),
-        description="Camera View: bake only the surface the camera's rays reach over the frame range. Fewer bricks and finer voxels for the same memory; never wrong, slower where rays leave it")
+        description="Camera View: bake only the surface the camera's rays reach over the frame range."
+                    " Fewer bricks and finer voxels for the same memory; never wrong, slower where "
+                    "rays leave it")
 
     cache_mode: EnumProperty(name="Cache Mode", items=CACHE_MODE_ITEMS, default='REPROJECT',
                              description="How the Temporal Cache carries the last frames into this one")
     cache_history: IntProperty(
-        name="History", description="Frames of ray distances kept per pixel (Distance History mode; the MSc report: 4)",
+        name="History", description="Frames of ray distances kept per pixel (Distance History mode)",
         default=4, min=1, max=4)
     cache_threshold: FloatProperty(
-        name="Invalidation Threshold", description="Recast when the kept distances differ by more than this "
-        "fraction of their minimum (Distance History mode; the MSc report: 1e-4)",
+        name="Invalidation Threshold", description="Trace from the camera again where the kept "
+                                                   "distances differ by more than this fraction of "
+                                                   "their minimum (Distance History mode)",
         default=1e-4, min=0.0, max=1.0, precision=6, step=0.001)
     cache_underestimate: FloatProperty(
-        name="Underestimate", description="Start at this fraction of the kept minimum (Distance History mode; the MSc report: 0.9)",
+        name="Underestimate", description="Start rays at this fraction of the kept minimum distance "
+                                          "(Distance History mode)",
         default=0.9, min=0.0, max=1.0)
     reproject_margin: FloatProperty(
         name="Margin", description="Start this many pixel footprints before the reprojected distance (Reproject)",

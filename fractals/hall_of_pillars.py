@@ -11,7 +11,7 @@ PREFIX = "pillars"
 DIMENSIONS = 3
 PARAMETERS = (
     dict(name="fold", label="Fold", default=2.0, min=1.0, max=3.0,
-         description="Fold scale of the pseudo-Kleinian (the report's animated parameter)"),
+         description="Fold scale of the pseudo-Kleinian"),
     dict(name="iterations", type='INT', label="DE Iterations", default=12, min=1, max=64, group="Detail",
          description="Fold iterations per distance estimate"),
 )

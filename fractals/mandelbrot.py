@@ -11,7 +11,7 @@ PREFIX = "mandelbrot"
 DIMENSIONS = 2
 PARAMETERS = (
     dict(name="start", label="Start", default=0.0, min=-2.0, max=2.0, soft_min=-0.75, soft_max=0.75,
-         description="Real start value z0 of the iteration (the report's offset parameter)"),
+         description="Real start value z0 of the iteration"),
     dict(name="iterations", type='INT', label="Iterations", default=500, min=1, max=10000,
          description="Maximum iterations; points that never escape are inside (white)"),
 )

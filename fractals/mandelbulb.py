@@ -10,7 +10,7 @@ PREFIX = "mandelbulb"
 DIMENSIONS = 3
 PARAMETERS = (
     dict(name="power", label="Power", default=8.0, min=2.0, max=32.0, soft_max=16.0,
-         description="Exponent of the Mandelbulb iteration (the report's animated parameter)"),
+         description="Exponent of the Mandelbulb iteration"),
     dict(name="iterations", type='INT', label="DE Iterations", default=4, min=1, max=64, soft_max=24,
          group="Detail", description="Iterations of the Mandelbulb formula per distance estimate"),
     dict(name="escape_radius", label="Escape Radius", default=2.0, min=1.5, max=16.0, group="Detail",

@@ -1,6 +1,7 @@
 """The extension is built by Blender's CLI and installed from its zip."""
 
 import os
+import re
 import zipfile
 
 import bpy
@@ -167,12 +168,14 @@ def test_openexr_reader_matches_blenders_openimageio(scene, tmp_path):
 
 def test_every_setting_has_a_short_tooltip_in_blenders_spelling():
     """Every Fractal Tracer setting (formula parameters included) has a
-    tooltip of at most 180 characters that names no GPU model (figures go
-    to docs/), and its name and tooltip spell Color as Blender does."""
+    tooltip of at most 180 characters that names no GPU model, report or
+    compiler (figures go to docs/), and its name and tooltip spell Color as
+    Blender does."""
     props = [p for p in bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type.properties
              if p.identifier != "rna_type"]
     assert len(props) > 100
     assert not [p.identifier for p in props if not p.description.strip()]
     assert not [(p.identifier, len(p.description)) for p in props if len(p.description) > 180]
-    assert not [p.identifier for p in props if "H100" in p.description or "H200" in p.description]
+    # An artist's words: no GPU model, no citation of the MSc report, no compiler.
+    assert not [p.identifier for p in props if re.search(r"H100|H200|MSc|report|compil", p.description)]
     assert not [p.identifier for p in props if "olour" in p.name or "olour" in p.description]
