@@ -22,9 +22,9 @@ POISON_ENV = "FRACTAL_TRACER_POISON_TEXTURES"
 POISON_UINT = 0xDEADBEEF
 
 # format -> (the clear's data format, components)
+# (the formats the add-on makes; another is refused until it is added here)
 _FORMATS = {
-    'RGBA32F': ('FLOAT', 4), 'RGBA16F': ('FLOAT', 4), 'RG32F': ('FLOAT', 2), 'R32F': ('FLOAT', 1),
-    'R16F': ('FLOAT', 1), 'R8': ('FLOAT', 1), 'RGBA8': ('FLOAT', 4),
+    'RGBA32F': ('FLOAT', 4), 'RG32F': ('FLOAT', 2), 'R16F': ('FLOAT', 1), 'R8': ('FLOAT', 1),
     'RGBA32UI': ('UINT', 4), 'RG32UI': ('UINT', 2), 'R32UI': ('UINT', 1),
 }
 

@@ -103,22 +103,21 @@ def _pixels_and_digest(image):
     known = _digests.get(state[0])
     if known is not None and known[0] == state and state[0] in _looked and image.has_data and not image.is_dirty:
         return None, known[1]
-    w, h = image.size
-    if w < 2 or h < 1:
-        raise ValueError("World Environment Texture %r has no pixels (size %dx%d)" % (image.name, w, h))
-    pixels = np.empty(w * h * image.channels, dtype=np.float32)
-    image.pixels.foreach_get(pixels)
+    pixels = _read_pixels(image)
     # crc32 runs at memory speed (2048x1024 RGBA: 3 ms to read, 6 ms to digest).
-    digest = (w, h, image.channels, zlib.crc32(pixels))
+    digest = tuple(image.size) + (image.channels, zlib.crc32(pixels))
     _digests[state[0]] = (state, digest)
     _looked.add(state[0])
     return pixels, digest
 
 
-def _key(pixels_digest, strength):
-    """The bake's key: what the light is made of (the image's pixels and
-    Strength), never where the World or the image lives."""
-    return pixels_digest + (strength,)
+def _read_pixels(image):
+    w, h = image.size
+    if w < 2 or h < 1:
+        raise ValueError("World Environment Texture %r has no pixels (size %dx%d)" % (image.name, w, h))
+    pixels = np.empty(w * h * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(pixels)
+    return pixels
 
 
 def prepare(world):
@@ -134,12 +133,12 @@ def prepare(world):
         raise ValueError("World Background Strength must be finite and >= 0, got %r" % strength)
     image = tex.image
     pixels, digest = _pixels_and_digest(image)
-    key = _key(digest, strength)
+    # What the light is made of, never where the World or the image lives.
+    key = digest + (strength,)
     bake = _baked.get(key)
     if bake is None:
         if pixels is None:
-            pixels = np.empty(image.size[0] * image.size[1] * image.channels, dtype=np.float32)
-            image.pixels.foreach_get(pixels)
+            pixels = _read_pixels(image)
         w, h = image.size
         rgb = pixels.reshape(h, w, image.channels)[..., :3].astype(np.float64) * strength
         if not np.isfinite(rgb).all():
