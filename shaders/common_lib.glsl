@@ -12,12 +12,16 @@ float ft_finite_or(float x, float fallback)
 
 /* |v| where its components may pass 1.8e19, whose squares leave float32
  * (an orbit that never escapes: the Sierpinski's z grows as scale^n, up to
- * 4^40 x the view distance, a length of 1e26): scaled by the largest
- * component there, length() itself elsewhere (the same bits). */
+ * 4^40 x the view distance, a length of 1e26): length() itself where it is
+ * finite (the same bits), else scaled by the largest component. */
 float ft_length_wide(vec3 v)
 {
+  float l = length(v);
+  if (l <= 3.0e38) {
+    return l;
+  }
   float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
-  return (m > 1e18) ? m * length(v / m) : length(v);
+  return m * length(v / m);
 }
 
 /* A power formula's DE, 0.5 log(r) r / dr, from the last iterate inside its
