@@ -6,7 +6,8 @@ Registration errors are not hidden: they reach Blender's add-on manager."""
 import bpy
 
 from . import compat  # noqa: F401  (the version shims, as ft.compat for tools and tests)
-from .engine import gpu_resources, handlers, properties, render_engine
+from .engine import handlers, properties, render_engine
+from .pipeline import gpu_resources
 from .ui import fly, operators, panels
 
 _MODULES = (properties, handlers, render_engine, operators, fly, panels)

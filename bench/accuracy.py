@@ -187,7 +187,7 @@ def main(argv=None):
             row = dict(view=key, preset=name, refine_steps=s.refine_steps, refine_pixels=s.refine_pixels,
                        relaxation=s.relaxation,
                        de_per_px=round(stats.mean_evaluations, 3),
-                       warp_de=round(ft.engine.metrics.warp_de(passes["info"][..., 0]), 3),
+                       warp_de=round(ft.pipeline.metrics.warp_de(passes["info"][..., 0]), 3),
                        width=w, height=h, renderer=measure.renderer(),
                        reference_epsilon=args.reference_epsilon,
                        reference_hit_share=round(float(hit_ref.mean()), 4), **stable)

@@ -78,9 +78,9 @@ def time_view(bpy, ft, scene, width, height, frames, batch, literal=False):
     module outside render() (measure.init_gpu)."""
     import time
     import gpu
-    settings = scene.fractal_tracer
-    view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
-    ubo = gpu.types.GPUUniformBuf(ft.engine.params.build(settings, view))
+    settings = ft.sync.read(scene).settings
+    view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
+    ubo = gpu.types.GPUUniformBuf(ft.pipeline.params.build(settings, view))
     image = ft.gpu_textures.new((width, height), 'RGBA32F')
     fb = gpu.types.GPUFrameBuffer(color_slots=(image,))
     reg = ft.fractals.registry()

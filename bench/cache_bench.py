@@ -177,7 +177,7 @@ def main(argv=None):
         errors = {"none": [], "cache": []}
         for frame, cached in sorted(kept.items()):
             scene.frame_set(frame)
-            view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+            view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                            *args.resolution)
             converged = measure.converged_info(bpy, ft, scene)
             acceleration, logging = s.acceleration, s.log_performance

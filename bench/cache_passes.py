@@ -8,14 +8,14 @@ outside render() (as the viewport does): with the Temporal Cache
 (Reproject) and without acceleration (NONE), same rules (the view's own:
 the MSc report's). A GPU warp (8x4 pixels of an 8x8 group) pays its
 slowest lane, so each pass's cost is its warps' largest DE counts summed,
-over the frame's 8x4 blocks (engine/metrics.warp_de; the passes add up):
+over the frame's 8x4 blocks (pipeline/metrics.warp_de; the passes add up):
 - warm: the cached pass over the frame's pixels, a deferred pixel costing
   what it spent there (0, or the one step that hit at once);
 - cold: the deferred pixels, packed in list order into the dispatch's
   8x8 groups (shaders/trace_comp.glsl FT_COLD_PASS: entry k at
   (k % (groups x 8), k / (groups x 8)));
 - the scatter takes no DE estimate (texture work only);
-- rounds: the same rays in Compact Rays' rounds (engine/options.py
+- rounds: the same rays in Compact Rays' rounds (pipeline/options.py
   round_budgets; a moving cache takes them in place of its cold pass and
   traces the same steps, tests/test_rounds.py), modelled on the frame's
   Steps: the first round in place over the 8x8 groups, each later one over
@@ -140,7 +140,7 @@ def frame_passes(ft, core, frame_ms, moving, budgets):
         cold = steps.reshape(-1)[pix] - spent
         flat[pix] = spent
     blocks = ((h + 3) // 4) * ((w + 7) // 8)
-    warm_warp = ft.engine.metrics.warp_de(warm)
+    warm_warp = ft.pipeline.metrics.warp_de(warm)
     cold_warp = cold_warps(cold, ((w + 7) // 8) * 8, blocks)
     return dict(warm=warm_warp, cold=cold_warp, total=warm_warp + cold_warp, de=float(steps.mean()),
                 deferred=len(cold) / float(w * h), ms=frame_ms, rounds=rounds_warp(steps, budgets))
@@ -182,21 +182,22 @@ def main(argv=None):
         s.shading = 'SEED'
         s.acceleration, s.cache_mode = 'TEMPORAL_CACHE', 'REPROJECT'
         s.compact_rays = args.compact_rays
-        cached, plain = ft.engine.core.DrawCore(), ft.engine.core.DrawCore()
+        cached, plain = ft.pipeline.core.DrawCore(), ft.pipeline.core.DrawCore()
         start = scene.frame_current if name == "still" else scene.frame_start
         frames = []
         last = None
         try:
             for f in range(start, start + args.frames):
                 scene.frame_set(f)
-                view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), w, h)
-                st = cached.trace(s, view)
-                moving = last is not None and not ft.engine.temporal_cache.same_view(last, view)
+                view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), w, h)
+                desc = ft.sync.read(scene)
+                st = cached.trace(desc, view)
+                moving = last is not None and not ft.pipeline.temporal_cache.same_view(last, view)
                 last = view
-                budgets = ft.engine.options.current.round_budgets
+                budgets = ft.pipeline.options.current.round_budgets
                 row = frame_passes(ft, cached, st.ms, moving, budgets)
-                none = plain.trace(ft.engine.metrics.WithoutAcceleration(s), view)
-                row.update(none_de=none.mean_evaluations, none_warp=ft.engine.metrics.warp_de(plain.info[..., 0]),
+                none = plain.trace(ft.pipeline.metrics.without_acceleration(desc), view)
+                row.update(none_de=none.mean_evaluations, none_warp=ft.pipeline.metrics.warp_de(plain.info[..., 0]),
                            none_ms=none.ms, none_rounds=rounds_warp(plain.info[..., 0].astype(np.float64), budgets))
                 if args.steps_npz:
                     saved["%s|%d|none" % (name, f)] = plain.info[..., 0].copy()

@@ -45,7 +45,7 @@ def gallery_views(ft, keys=None):
     """The views a benchmark runs: the given gallery keys, or every 3D view."""
     if keys:
         return keys
-    return [v[0] for v in ft.engine.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
+    return [v[0] for v in ft.ui.gallery.views() if ft.fractals.registry()[v[1]].is_3d]
 
 
 # Quality candidates the speed-accuracy benches share: the shipped presets
@@ -91,7 +91,7 @@ def converged_info(bpy, ft, scene):
     Reference preset and no acceleration, the scene's settings left as
     they were: what the benches' error measures are taken against."""
     s = scene.fractal_tracer
-    saved = {k: getattr(s, k) for k in ft.engine.temporal_cache.TRACE_SETTINGS + ("acceleration", "log_performance")}
+    saved = {k: getattr(s, k) for k in ft.pipeline.temporal_cache.TRACE_SETTINGS + ("acceleration", "log_performance")}
     try:
         s.log_performance = False
         apply_candidate(bpy, scene, "Reference")
@@ -106,8 +106,8 @@ def converged_info(bpy, ft, scene):
 def converged_errors(ft, converged, info, view):
     """(hit/miss flips, share of both-hit pixels within a footprint) of a
     frame's info pass against converged_info's."""
-    flips, _off = ft.engine.metrics.error_rates(converged, info, view.footprint(), view.ortho)
-    within, _p99 = ft.engine.metrics.depth_agreement(converged, info, view.footprint(), view.ortho)
+    flips, _off = ft.pipeline.metrics.error_rates(converged, info, view.footprint(), view.ortho)
+    within, _p99 = ft.pipeline.metrics.depth_agreement(converged, info, view.footprint(), view.ortho)
     return flips, within
 
 
@@ -116,7 +116,7 @@ def start(prefix):
     user = tempfile.mkdtemp(prefix=prefix)
     bpy, ft = session.start(user, session.build_zip(os.path.join(user, "dist")))
     # The benchmarks read each final frame's stats and passes (engine/final.py last_frame).
-    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=True)
+    ft.pipeline.options.current = ft.pipeline.options.TraceOptions(keep_last_frame=True)
     import gpu_info  # noqa: F401  (records the renderer's name at the first render)
     scene = bpy.context.scene
     scene.render.engine = 'FRACTAL_TRACER'

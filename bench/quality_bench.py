@@ -7,7 +7,7 @@ measured against a Reference render of the same view.
 For each view: the Reference preset (converged: absolute 1e-5, 5000 steps) and
 each candidate are rendered through the engine; a row holds fenced ms, DE
 evaluations per pixel, warp DE (the mean over 8x4 pixel blocks of the
-block's largest count: what a GPU pays, engine/metrics.warp_de), the artefact rate (hit/miss flips plus distances off
+block's largest count: what a GPU pays, pipeline/metrics.warp_de), the artefact rate (hit/miss flips plus distances off
 by more than one pixel footprint), PSNR of Combined, and the candidate's
 cost relative to the Seed rules. Writes CSV and a Pareto plot per view
 (PNG; matplotlib from bench/requirements.txt)."""
@@ -40,7 +40,7 @@ def main(argv=None):
     # A shipped preset runs through Blender's preset operator, as in the menu.
     names = args.candidates or list(measure.SWEEP) + list(measure.PRESETS)
     measure.check_candidates(ap, names)
-    metrics = ft.engine.metrics
+    metrics = ft.pipeline.metrics
     rows = []
 
     def render(name):
@@ -51,7 +51,7 @@ def main(argv=None):
         scene.render.resolution_percentage = 100
         measure.apply_candidate(bpy, scene, name)
         _lo, med, _hi, st, passes = measure.fenced(bpy, ft, scene, 2, args.frames, user, batch=args.batch)
-        view_obj = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+        view_obj = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                            *args.resolution)
         return med, st.mean_evaluations, {k: v.copy() for k, v in passes.items()}, view_obj
 

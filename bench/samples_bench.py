@@ -5,7 +5,7 @@
     .venv/bin/python -m bench samples --views hall_of_pillars/default --shading SEED
 
 Every render is a real F12 render (the extension's samples loop,
-engine/samples.py); PSNR of Combined (clipped to [0, 1]) against the
+pipeline/samples.py); PSNR of Combined (clipped to [0, 1]) against the
 reference, beside the render's wall time (llvmpipe: only the ratios mean
 something). Target: >= 30 dB after 16 samples on every view. Writes CSV."""
 

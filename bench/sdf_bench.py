@@ -95,7 +95,7 @@ def main(argv=None):
                          "visible): --levels is then the finest level's, up to 3 coarser ones follow")
     ap.add_argument("--rounds", nargs="+", default=None,
                     help="compute round budgets to compare, each 'off' (one pass) or DE steps a round such "
-                         "as 16,16,32,64 (Compact Rays, engine/rounds.py; default: off, as a new scene); "
+                         "as 16,16,32,64 (Compact Rays, pipeline/rounds.py; default: off, as a new scene); "
                          "NONE and SDF alike")
     ap.add_argument("--presets", nargs="+", default=None,
                     help="quality presets (presets/quality/NAME.py) to measure each case under; default: the "
@@ -122,19 +122,19 @@ def main(argv=None):
         # info: x DE evaluations, w trace steps (DE + grid); Seed shading adds no normals.
         info = passes["info"]
         return dict(ms=(lo, med, hi), gpu_ms=gpu_ms, de=st.mean_evaluations, grid=float((info[..., 3] - info[..., 0]).mean()),
-                    warp_de=ft.engine.metrics.warp_de(info[..., 0]),
-                    warp_steps=ft.engine.metrics.warp_de(info[..., 3]),
+                    warp_de=ft.pipeline.metrics.warp_de(info[..., 0]),
+                    warp_steps=ft.pipeline.metrics.warp_de(info[..., 3]),
                     # The grid's march is a loop before the DE's: a warp pays the
                     # slowest lane of each (grid samples are texture reads, not
                     # estimates: counted apart).
-                    warp_grid=ft.engine.metrics.warp_de(info[..., 3] - info[..., 0]),
+                    warp_grid=ft.pipeline.metrics.warp_de(info[..., 3] - info[..., 0]),
                     gpu_bytes=st.grid_bytes, info=info.copy(),
                     sdf=st.sdf)
 
     # The engine's own hand-over unless asked for others.
-    handovers = args.handover or [ft.engine.options.current.sdf_handover_voxels]
+    handovers = args.handover or [ft.pipeline.options.current.sdf_handover_voxels]
     # Compact Rays is off by default: one pass.
-    schedules = [ft.engine.rounds.parse(r) for r in args.rounds] if args.rounds else [()]
+    schedules = [ft.pipeline.rounds.parse(r) for r in args.rounds] if args.rounds else [()]
 
     def run_case(view, iterations):
         s = scene.fractal_tracer
@@ -186,7 +186,7 @@ def main(argv=None):
                         changes = dict(sdf_handover_voxels=handover)
                         if budgets:
                             changes["round_budgets"] = budgets
-                        with ft.engine.options.using(**changes):
+                        with ft.pipeline.options.using(**changes):
                             for attempt in range(1, ATTEMPTS + 1):
                                 first = fenced('NONE', warm)
                                 sdf = _pair(fenced('SDF', warm), fenced('SDF'))
@@ -208,10 +208,10 @@ def main(argv=None):
 
     def report(case, none, sdf, result, meta, floor):
         dense = ft.sdf.bake.dense_bytes_of(result)
-        view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+        view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                        *args.resolution)
         # Pixels whose hit/miss or distance SDF changes by more than a footprint.
-        artefacts = ft.engine.metrics.artefact_rate(none["info"], sdf["info"], view.footprint(), view.ortho)
+        artefacts = ft.pipeline.metrics.artefact_rate(none["info"], sdf["info"], view.footprint(), view.ortho)
         # Both against the converged Reference render (the accuracy issue's measures).
         converged = measure.converged_info(bpy, ft, scene)
         none_flips, none_within = measure.converged_errors(ft, converged, none["info"], view)
@@ -277,7 +277,7 @@ def main(argv=None):
         run_case("mandelbulb/default", it)
     views = args.pillars_views if args.pillars_views is not None else args.views
     if views is None:
-        views = [v[0] for v in ft.engine.gallery.views() if v[0].startswith("hall_of_pillars")]
+        views = [v[0] for v in ft.ui.gallery.views() if v[0].startswith("hall_of_pillars")]
     for view in views:
         bpy.ops.fractal_tracer.gallery_view(view=view)
         s = scene.fractal_tracer

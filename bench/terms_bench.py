@@ -66,7 +66,7 @@ def main(argv=None):
                 setattr(s, k, v)
             vl.use_pass_ambient_occlusion = vl.use_pass_mist = light
             _lo, ms, _hi, stats, passes = measure.fenced(bpy, ft, scene, 1, args.frames, folder, args.batch)
-            warp = ft.engine.metrics.warp_de(passes["info"][..., 0])
+            warp = ft.pipeline.metrics.warp_de(passes["info"][..., 0])
             base = base or (ms, stats.mean_evaluations, warp)
             rows.append(dict(view=key, term=name, ms=round(ms, 4), ms_ratio=round(ms / base[0], 3),
                              de_per_px=round(stats.mean_evaluations, 2),

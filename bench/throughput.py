@@ -51,7 +51,7 @@ def _child(args):
     import measure
     bpy, ft, scene, user = measure.start("ft-throughput-")
     # As a user's job: no frame kept for the benches (measure.start keeps them).
-    ft.engine.options.current = ft.engine.options.TraceOptions()
+    ft.pipeline.options.current = ft.pipeline.options.TraceOptions()
     import gpu
     spent = [0.0]
 
@@ -144,11 +144,11 @@ def _floor(bpy, ft, scene):
     engine that does nothing else, over the same frames and format."""
     import time
     import numpy as np
-    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=True)
+    ft.pipeline.options.current = ft.pipeline.options.TraceOptions(keep_last_frame=True)
     scene.frame_set(scene.frame_start)
     bpy.ops.render.render(write_still=False)
     _frame, _stats, passes = ft.engine.final.last_frame
-    ft.engine.options.current = ft.engine.options.TraceOptions()
+    ft.pipeline.options.current = ft.pipeline.options.TraceOptions()
     steps_name = ft.engine.final.STEPS_PASS
     layer = scene.view_layers[0]
     flat = {"Combined": passes["colour"], steps_name: passes["info"][..., 0]}

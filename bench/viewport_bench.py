@@ -54,7 +54,7 @@ def main(argv=None):
         s = scene.fractal_tracer
         s.shading = 'LIT'
         s.viewport_samples = args.samples
-        view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), w, h)
+        view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), w, h)
         vp = ft.engine.viewport.ViewportRender()
         engine = _Redraws()
         turn = scene.camera.rotation_euler.z
@@ -63,10 +63,10 @@ def main(argv=None):
                 """Draws of a still view until its samples are done: (ms to the first image, ms to all)."""
                 vp.samples_key = None
                 t0 = time.perf_counter()
-                vp._trace(engine, scene, s, view, vp.core, 1, False)
+                vp._trace(engine, scene, ft.sync.read(scene), view, vp.core, 1, False)
                 first = (time.perf_counter() - t0) * 1000.0
                 while vp.samples_done < args.samples:
-                    vp._trace(engine, scene, s, view, vp.core, 1, False)
+                    vp._trace(engine, scene, ft.sync.read(scene), view, vp.core, 1, False)
                 return first, (time.perf_counter() - t0) * 1000.0
 
             still()  # compile every variant first
@@ -78,10 +78,10 @@ def main(argv=None):
                 # A tenth of a degree each frame: a new view, every pixel traced again.
                 scene.camera.rotation_euler.z = turn + 0.00175 * (k + 1)
                 bpy.context.view_layer.update()
-                moved = ft.engine.camera.view_from_scene_camera(
+                moved = ft.sync.camera.view_from_scene_camera(
                     scene, bpy.context.evaluated_depsgraph_get(), max(1, w // size), max(1, h // size))
                 t0 = time.perf_counter()
-                vp._trace(engine, scene, s, moved, core, size, False)
+                vp._trace(engine, scene, ft.sync.read(scene), moved, core, size, False)
                 times.append((time.perf_counter() - t0) * 1000.0)
             moving = statistics.median(times[1:])  # the first compiles the coarse variant
         finally:

@@ -52,7 +52,7 @@ def main(argv=None):
 
     bpy, ft, scene, user = measure.start("ft-bench-")
     if args.block_params:
-        ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=True, literal_params=False)
+        ft.pipeline.options.current = ft.pipeline.options.TraceOptions(keep_last_frame=True, literal_params=False)
     views = measure.gallery_views(ft, args.views)
     if not args.no_bare:
         import bare
@@ -85,7 +85,7 @@ def main(argv=None):
                            frames=args.frames, batch=args.batch, rounds=args.rounds, ms_min=round(ms_min, 4),
                            ms_median=round(ms_med, 4), ms_max=round(ms_max, 4),
                            de_per_pixel=round(stats.mean_evaluations, 3),
-                           warp_de=round(ft.engine.metrics.warp_de(info[..., 0]), 3), renderer=measure.renderer())
+                           warp_de=round(ft.pipeline.metrics.warp_de(info[..., 0]), 3), renderer=measure.renderer())
                 text = ""
                 if not args.no_bare:
                     b_min, b_de = min(b[0] for b in theirs), theirs[-1][3]
@@ -117,9 +117,9 @@ def accuracy(bpy, ft, scene, user, view, info, width, height):
     Leaves the scene on the view's own rules again."""
     measure.apply_candidate(bpy, scene, "Reference")
     _lo, _med, _hi, _st, ref = measure.fenced(bpy, ft, scene, 0, 1, user)
-    v = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
-    flips, _off = ft.engine.metrics.error_rates(ref["info"], info, v.footprint(), v.ortho)
-    within, p99 = ft.engine.metrics.depth_agreement(ref["info"], info, v.footprint(), v.ortho)
+    v = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), width, height)
+    flips, _off = ft.pipeline.metrics.error_rates(ref["info"], info, v.footprint(), v.ortho)
+    within, p99 = ft.pipeline.metrics.depth_agreement(ref["info"], info, v.footprint(), v.ortho)
     shading = scene.fractal_tracer.shading
     bpy.ops.fractal_tracer.gallery_view(view=view)
     scene.fractal_tracer.shading = shading

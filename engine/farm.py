@@ -8,7 +8,7 @@ import glob
 import os
 import re
 
-from . import core
+from ..sync import bakes
 
 
 def problems(scenes):
@@ -17,15 +17,14 @@ def problems(scenes):
     baked SDF whose file is missing, unreadable or stale. A render there
     would fall back to the DE with a warning, never bake; a farm job checks
     this first and fails with these messages instead."""
-    import bpy
     from ..sdf import grid
-    core.sync_bakes(scenes)
+    bakes.sync_bakes(scenes)
     found = []
     for scene in scenes:
         s = scene.fractal_tracer
         if scene.render.engine != 'FRACTAL_TRACER' or s.acceleration != 'SDF':
             continue
-        path = os.path.abspath(bpy.path.abspath(s.sdf_filepath))
+        path = bakes.path_of(s)
         entry = grid.stored(path)
         if entry is None or entry.error is not None:
             why = "cannot be read (%s)" % (entry.error if entry is not None else "not found")

@@ -5,11 +5,11 @@ import time
 
 import numpy as np
 
-from . import camera, metrics, perf_log, samples
-from .. import fractals
-from .. import gpu_textures
-from . import frame_plan, options
-from .core import Clock, DrawCore, FrameStats, accumulate, fence, read_texture
+from . import perf_log
+from .. import fractals, gpu_textures, sync
+from ..pipeline import frame_plan, metrics, options, samples
+from ..pipeline.core import Clock, DrawCore, FrameStats, accumulate, eye_inside, fence, read_texture
+from ..sync import camera
 
 STEPS_PASS = "Steps"
 
@@ -75,8 +75,7 @@ class FinalRender:
         """Once per job, before its first frame: read the bakes it traces
         with (a .blend rendered with -b had no setting change to do it)."""
         import bpy
-        from .core import sync_bakes
-        sync_bakes(bpy.data.scenes)
+        sync.bakes.sync_bakes(bpy.data.scenes)
         self.bakes_read = True
 
     def _compile_keyed(self, scene):
@@ -85,15 +84,18 @@ class FinalRender:
         literal of the variant, frame_plan.keyed_literals), so no frame of
         the job waits for a compile."""
         import dataclasses
-        from . import animation, gpu_resources
-        settings = scene.fractal_tracer
+        from ..pipeline import gpu_resources
+        from ..ui import animation
+        desc = sync.read(scene)
+        settings = desc.settings
         if not fractals.registry().of(settings).is_3d:
             return
         frames = range(scene.frame_start, scene.frame_end + 1, max(scene.frame_step, 1))
         sets = frame_plan.keyed_literals(settings, animation.fcurves(scene), frames)
         if not sets or not options.current.literal_params:
             return
-        keys = frame_plan.plan(settings, None, None, False, options.current).shaders
+        keys = frame_plan.plan(settings, None, None, False, options.current,
+                               environment=desc.lights.environment is not None).shaders
         for literals in sorted(sets):
             for key in keys:
                 gpu_resources.trace_shader(dataclasses.replace(key, literals=literals))
@@ -133,7 +135,8 @@ class FinalRender:
             if engine.is_animation:
                 self._compile_keyed(depsgraph.scene)
         scene = depsgraph.scene
-        settings = scene.fractal_tracer
+        desc = sync.read(scene)
+        settings = desc.settings
         width, height = camera.render_size(scene)
         view = camera.view_from_scene_camera(scene, depsgraph, width, height)
         view_layer = depsgraph.view_layer
@@ -146,7 +149,7 @@ class FinalRender:
         if settings.log_performance and self.log is None:
             self.log = perf_log.PerfLog.for_scene(scene)
             for _ in range(0 if cached else settings.log_warmup):
-                self.core.trace(settings, view, need_normals=need_normals, light_pass=light)
+                self.core.trace(desc, view, need_normals=need_normals, light_pass=light)
         side = options.current.tile_size
         if not cached and self.log is None and max(width, height) > side:
             tiles = [(x, y, min(side, width - x), min(side, height - y))
@@ -165,13 +168,13 @@ class FinalRender:
         read_info = True if keep or (self.log is not None and settings.log_reference) else 'steps'
         self._blender(engine.add_pass, STEPS_PASS, 1, "X")
         n_samples = settings.render_samples
-        lens = samples.lens_from_camera(scene.camera) if scene.camera is not None else None
+        lens = camera.lens_from_camera(scene.camera) if scene.camera is not None else None
         counts, evaluations, ms, passes = [0, 0, 0], 0.0, 0.0, {}
         repeats = reference = artefacts = stats = None
         warp, warp_pixels = 0.0, 0
         for n, (x0, y0, w, h) in enumerate(tiles):
             tile = view if len(tiles) == 1 else view.tile(x0, y0, w, h)
-            repeats = [self.core.trace(settings, tile, need_normals=need_normals, read_info=read_info, batch=batch,
+            repeats = [self.core.trace(desc, tile, need_normals=need_normals, read_info=read_info, batch=batch,
                                        light_pass=light)
                        for _ in range(count)]
             stats = repeats[-1]
@@ -182,7 +185,7 @@ class FinalRender:
                 if self.reference is None:
                     self.reference = DrawCore()
                     self.reference.clock = self.clock
-                reference = self.reference.trace(metrics.WithoutAcceleration(settings), tile,
+                reference = self.reference.trace(metrics.without_acceleration(desc), tile,
                                                  need_normals=need_normals, batch=stats.batch)
                 artefacts = metrics.artefact_rate(self.reference.info, info, view.footprint(), view.ortho)
             counts = [a + b for a, b in zip(counts, stats.counts)]
@@ -194,7 +197,7 @@ class FinalRender:
             means = None
             if n_samples > 1:
                 rect = None if len(tiles) == 1 else (x0, y0, w, h)
-                means = self._more_samples(engine, depsgraph, view, rect, lens, n_samples, need_normals,
+                means = self._more_samples(engine, depsgraph, desc, view, rect, lens, n_samples, need_normals,
                                            (n, len(tiles)), light)
                 if means is None:
                     return None
@@ -214,7 +217,7 @@ class FinalRender:
         last_frame = (scene.frame_current, stats, passes) if options.current.keep_last_frame else None
         if stats.sdf and stats.sdf != "on":
             engine.report({'WARNING'}, "Fractal Tracer: baked SDF %s" % stats.sdf)
-        for warning in self.warnings(settings, view, counts):
+        for warning in self.warnings(desc, view, counts):
             engine.report({'WARNING'}, "Fractal Tracer: " + warning)
         self._progress(engine, 1.0, "Fractal Tracer | frame %d | %s" % (scene.frame_current, stats.summary()),
                        force=True)
@@ -241,9 +244,9 @@ class FinalRender:
         acc = self._accum = (acc[0], acc[1], gpu.types.GPUFrameBuffer(color_slots=slots))
         return acc
 
-    def _more_samples(self, engine, depsgraph, view, rect, lens, count, need_normals, tile, light):
+    def _more_samples(self, engine, depsgraph, desc, view, rect, lens, count, need_normals, tile, light):
         """{'colour': Combined[, 'light': the light passes]} as the means of
-        `count` samples (engine/samples.py), accumulated on the GPU
+        `count` samples (pipeline/samples.py), accumulated on the GPU
         (shaders/accumulate_comp.glsl: the running mean, as the viewport's)
         and read once: the first is the core's last trace; the rest are
         traced by a second core without the temporal cache (their rays are
@@ -252,7 +255,7 @@ class FinalRender:
         once). With Blender's Motion Blur on, each sample sees the scene at
         its own time within the shutter (camera and every keyed setting,
         through RenderEngine.frame_set): there each sample sets up anew.
-        rect: the tile of `view` this call renders, or None; light: whether
+        desc: the frame's Description; rect: the tile of `view` this call renders, or None; light: whether
         the light passes are written. None if the user cancelled (checked
         before every sample)."""
         scene = depsgraph.scene
@@ -270,7 +273,7 @@ class FinalRender:
         if light:
             accumulate(self.core.light_texture, acc_light, 1.0)
         self.clock.add('gpu', time.perf_counter() - t0)
-        settings = samples.Uncached(scene.fractal_tracer)
+        desc = samples.uncached(desc)
         sampler = self.sampler
         chain = None
         try:
@@ -284,9 +287,10 @@ class FinalRender:
                     v = camera.view_from_scene_camera(scene, depsgraph, view.width, view.height)
                     if rect is not None:
                         v = v.tile(*rect)
-                    chain = None  # the scene moved: settings, lights and camera at the sample's time
+                    # The scene moved: settings, lights and camera at the sample's time.
+                    desc, chain = samples.uncached(sync.read(scene)), None
                 if chain is None:
-                    chain = sampler.prepare_samples(settings, v, need_normals=need_normals, light_pass=light)
+                    chain = sampler.prepare_samples(desc, v, need_normals=need_normals, light_pass=light)
                 sampler.trace_sample(chain, samples.sample_view(v, k, lens))
                 t0 = time.perf_counter()
                 accumulate(sampler.colour_texture, acc_colour, 1.0 / (k + 1))
@@ -355,13 +359,11 @@ class FinalRender:
         self.clock.add('blender', time.perf_counter() - t0)
 
     @staticmethod
-    def warnings(settings, view, counts):
-        from .core import eye_inside
-        from .lighting import unused_lights
+    def warnings(desc, view, counts):
+        settings = desc.settings
         out = list(metrics.frame_warnings(settings, counts, eye_inside(settings, view),
                                           fractals.registry().of(settings).label))
-        unused = unused_lights(settings)
-        return out + [unused] if unused else out
+        return out + [desc.unused_lights] if desc.unused_lights else out
 
     def free(self):
         self._accum = None

@@ -8,8 +8,8 @@ from bpy.app.handlers import persistent
 def load_post(_filepath):
     # A .blend that traces with a baked SDF: read the bake now (its
     # settings changed without an update), not in the first frame drawn.
-    from . import core
-    core.sync_bakes(bpy.data.scenes)
+    from ..sync import bakes
+    bakes.sync_bakes(bpy.data.scenes)
 
 
 classes = ()

@@ -8,7 +8,7 @@ gpu_ms (dispatch calls and the fences that wait for them: every sample's
 work), readback_ms (pass images read into memory), setup_ms (our Python:
 plans, parameter blocks, numpy) and blender_ms (Blender's calls: the render
 result, passes, progress, and its time between frames); they add up to
-wall_ms. warp_de: engine.metrics.warp_de of the frame's Steps pass."""
+wall_ms. warp_de: pipeline.metrics.warp_de of the frame's Steps pass."""
 
 import csv
 import os

@@ -72,8 +72,8 @@ BACKEND_ITEMS = (
 
 def _bake_setting_changed():
     # The bake is read here, when the setting changes, never while drawing.
-    from . import core
-    core.sync_bakes(bpy.data.scenes)
+    from ..sync import bakes
+    bakes.sync_bakes(bpy.data.scenes)
 
 
 def apply_reference_rules(settings, fractal=None):

@@ -6,7 +6,8 @@ import traceback
 
 import bpy
 
-from . import final, viewport, world
+from . import final, viewport
+from ..sync import world
 
 
 class FractalTracerEngine(bpy.types.RenderEngine):

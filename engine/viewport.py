@@ -1,12 +1,11 @@
 """The 3D viewport in Rendered shading: trace the region's view with the
 drawing core and show the Combined image through the display shader."""
 
-from .. import fractals
-from . import camera, lighting, samples
-from .. import gpu_textures
-from . import gpu_resources
-from . import params as params_mod
-from .core import DrawCore, accumulate, eye_inside
+from .. import fractals, gpu_textures, sync
+from ..pipeline import gpu_resources, samples
+from ..pipeline import params as params_mod
+from ..pipeline.core import DrawCore, accumulate, eye_inside
+from ..sync import camera
 
 # Draws so far, the last one's FrameStats and the pixel sizes drawn, for
 # tests and tools that watch the viewport from outside (a real Blender UI).
@@ -62,7 +61,8 @@ class ViewportRender:
         if width <= 0 or height <= 0:
             return None  # A collapsed region draws nothing.
         scene = depsgraph.scene
-        settings = scene.fractal_tracer
+        desc = sync.read(scene)
+        settings = desc.settings
         view = camera.view_from_region(context, depsgraph, width, height)
         key = (tuple(view.eye), tuple(view.forward), tuple(view.up), view.frustum, width, height)
         moving = self.last_view is not None and key != self.last_view
@@ -75,7 +75,7 @@ class ViewportRender:
         else:
             core = self.core
         through_camera = context.region_data is not None and context.region_data.view_perspective == 'CAMERA'
-        texture, stats, sample_note = self._trace(engine, scene, settings, view, core, size, through_camera)
+        texture, stats, sample_note = self._trace(engine, scene, desc, view, core, size, through_camera)
 
         shader = gpu_resources.display_shader()
         gpu.state.blend_set('ALPHA_PREMULT')
@@ -88,11 +88,10 @@ class ViewportRender:
         text = "Fractal Tracer | " + stats.summary() + sample_note
         if size > 1:
             text += " | pixel size %d while moving" % size
-        if eye_inside(scene.fractal_tracer, view):
-            text += " | the camera is inside the %s: move it out" % fractals.registry().of(scene.fractal_tracer).label
-        unused = lighting.unused_lights(scene.fractal_tracer)
-        if unused:
-            text += " | " + unused
+        if eye_inside(settings, view):
+            text += " | the camera is inside the %s: move it out" % fractals.registry().of(settings).label
+        if desc.unused_lights:
+            text += " | " + desc.unused_lights
         engine.update_stats("", text)
         global draw_count, last_stats
         draw_count += 1
@@ -100,25 +99,25 @@ class ViewportRender:
         pixel_sizes_drawn[size] = pixel_sizes_drawn.get(size, 0) + 1
         return stats
 
-    def _trace(self, engine, scene, settings, view, core, size, through_camera):
+    def _trace(self, engine, scene, desc, view, core, size, through_camera):
         """(texture to show, the frame's FrameStats, stats note). Moving: one
         coarse sample. Still: sample 0 through the core (temporal cache and
         all), then one more jittered sample a redraw into the running mean
         until Viewport Samples; a view whose samples are done is shown
         without tracing. The stats stay sample 0's: the cache's saving.
         Depth of field only through the scene camera, as Blender's own."""
+        settings = desc.settings
         if size > 1 or settings.viewport_samples <= 1:
-            stats = core.trace(settings, view, read_info=False)
+            stats = core.trace(desc, view, read_info=False)
             if size == 1:
                 self.full_ms = stats.ms
             self.samples_key = None
             return core.colour_texture, stats, ""
         # Everything the block holds (settings, view, the scene's lights):
         # any change starts the samples again.
-        lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
-        key = (bytes(params_mod.build(settings, view, lights=lights)), view.width, view.height)
+        key = (bytes(params_mod.build(settings, view, lights=desc.lights)), view.width, view.height)
         if key != self.samples_key or self.accum is None:
-            stats = core.trace(settings, view, read_info=False)
+            stats = core.trace(desc, view, read_info=False)
             self.full_ms = stats.ms
             self.first_stats = stats
             self._ensure_accum(view.width, view.height)
@@ -126,8 +125,8 @@ class ViewportRender:
             self.samples_key, self.samples_done = key, 1
         elif self.samples_done < settings.viewport_samples:
             k = self.samples_done
-            lens = samples.lens_from_camera(scene.camera) if (through_camera and scene.camera is not None) else None
-            self.sampler.trace(samples.Uncached(settings), samples.sample_view(view, k, lens), read_info=False)
+            lens = camera.lens_from_camera(scene.camera) if (through_camera and scene.camera is not None) else None
+            self.sampler.trace(samples.uncached(desc), samples.sample_view(view, k, lens), read_info=False)
             self._accumulate(self.sampler.colour_texture, 1.0 / (k + 1))
             self.samples_done += 1
         if self.samples_done < settings.viewport_samples:

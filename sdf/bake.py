@@ -125,7 +125,7 @@ def bake_steps(de_bounded, region, band=2.0, chunk=256, backend="CPU", evaluate_
     the BakeResult (StopIteration.value). de_bounded (float64 CPU) selects
     the bricks from their centres; evaluate_points(points (n, 3)) -> (DE,
     inside) fills them and samples the shell (default: the same CPU DE; the
-    GPU bake passes engine/gpu_bake.py's compute evaluator).
+    GPU bake passes pipeline/gpu_bake.py's compute evaluator).
 
     band is the least band: with widen, where the fill measures a DE too
     steep for it (a fine level measures a steeper DE: the pillars' 7.3 at

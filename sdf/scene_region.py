@@ -17,7 +17,7 @@ BRICK_GPU_BYTES = BRICK ** 3 + 2 * (BRICK + 2) ** 3 + 16
 _PROBE_LEVEL = 6
 LEVELS_RANGE = (4, 10)
 # Finer Near the Camera: levels at most (the tracer reads as many as
-# shaders/params.glsl's sdf_level array holds: engine/params.py sdf_level_slots),
+# shaders/params.glsl's sdf_level array holds: pipeline/params.py sdf_level_slots),
 # and the finest level it may reach (its bricks lie near the camera path
 # only, so finer voxels fit the same memory).
 OCTREE_LEVELS = 4

@@ -96,9 +96,9 @@ def trace_source(fractal, stage, cache=None, sdf=False, rounds=None, secant=Fals
     taps besides the hit and the slope; the material's terms base_colour
     (FT_BASE_COLOUR), specular (FT_SPECULAR: GGX), rim (FT_RIM), glow
     (FT_GLOW) and emission (FT_EMISSION); environment (FT_ENV) the World's
-    Environment Texture (engine/world.py), reflect (FT_REFLECT) one bounce;
+    Environment Texture (sync/world.py), reflect (FT_REFLECT) one bounce;
     literals ((macro, int), ...: fractals.literals)
-    the formula parameters compiled in as constants. engine/frame_plan.py
+    the formula parameters compiled in as constants. pipeline/frame_plan.py
     ShaderKey holds these.
     Defines are returned with the source (`defines`)."""
     formula = fractals.registry()[fractal]

@@ -19,7 +19,7 @@ _USER_DIR = tempfile.mkdtemp(prefix="fractal-tracer-user-")
 ZIP_PATH = session.build_zip(os.path.join(_USER_DIR, "dist"))
 bpy, FT = session.start(os.path.join(_USER_DIR, "user"), ZIP_PATH)
 # The tests read each final frame's passes (engine/final.py last_frame).
-FT.engine.options.current = FT.engine.options.TraceOptions(keep_last_frame=True)
+FT.pipeline.options.current = FT.pipeline.options.TraceOptions(keep_last_frame=True)
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -1,4 +1,4 @@
-"""The bounding ball (engine/params.py bounding_radius): no hit of the uncut
+"""The bounding ball (pipeline/params.py bounding_radius): no hit of the uncut
 trace lies outside it, for the legal extremes of power, escape radius and
 iterations, near and far cameras, absolute and pixel epsilons; cut to it,
 rays take fewer DE steps and find the same picture."""
@@ -17,7 +17,7 @@ PIXEL_ANGLE = 1.0 / H  # the seed camera: half-height 1 at 2 units
 
 
 def _frame(ft, scene, on):
-    with ft.engine.options.using(bound_ball=on):
+    with ft.pipeline.options.using(bound_ball=on):
         bpy.ops.render.render()
     _f, stats, passes = ft.engine.final.last_frame
     return stats, {k: v.copy() for k, v in passes.items()}
@@ -25,7 +25,7 @@ def _frame(ft, scene, on):
 
 def _hit_points(ft, scene, info):
     """World positions of the hits of an info pass (row 0 at the bottom)."""
-    view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), W, H)
+    view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), W, H)
     y, x = np.mgrid[0:H, 0:W] + 0.5
     sx, sy, ox, oy = view.frustum
     d = (view.forward + ((x / W * 2 - 1) * sx + ox)[..., None] * view.right
@@ -76,7 +76,7 @@ def test_no_hit_outside_the_ball(scene, ft, power, escape, iterations, preset, f
     full_stats, full = _frame(ft, scene, False)
     points, view = _hit_points(ft, scene, full["info"])
     assert len(points) > 0.05 * W * H, "nothing to compare: the fractal is not in view"
-    radius = ft.engine.params.bounding_radius(s, view)
+    radius = ft.pipeline.params.bounding_radius(s, view)
     assert np.linalg.norm(points, axis=1).max() < radius
     # A march that starts at the ball samples other points along the ray:
     # where the estimate is poor (few iterations, power 2, the escape radius

@@ -1,4 +1,4 @@
-"""The Colour setting (engine/colour.py, shaders/trace_lib.glsl ft_gradient):
+"""The Colour setting (pipeline/colour.py, shaders/trace_lib.glsl ft_gradient):
 an orbit trap of each hit's orbit through a ColorRamp the artist edits.
 Expectations from outside the shader: a float64 orbit of the Mandelbulb
 at each hit (from the Depth pass) through Blender's own ColorRamp.evaluate,

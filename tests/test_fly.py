@@ -1,4 +1,4 @@
-"""Fractal Fly (engine/fly.py, ui/fly.py): the speed follows the distance to
+"""Fractal Fly (ui/fly_speed.py, ui/fly.py): the speed follows the distance to
 the surface and no step enters the fractal, checked with the tests' own
 float64 DEs (cpu_reference), not the flight's. The modal operator itself runs
 in the real-UI stage (tests/ui/viewport_check.py), which needs a window."""
@@ -16,7 +16,7 @@ def _flight(ft, scene, view, speed=1.0):
     bpy.ops.fractal_tracer.gallery_view(view=view)
     from importlib import import_module
     ui_fly = import_module(ft.__name__ + ".ui.fly")
-    return ft.engine.fly.Flight(scene.camera.matrix_world, ui_fly._surface_distance(scene.fractal_tracer), speed)
+    return ft.ui.fly_speed.Flight(scene.camera.matrix_world, ui_fly._surface_distance(scene.fractal_tracer), speed)
 
 
 def _reference_de(scene):
@@ -63,8 +63,8 @@ def test_look_keeps_the_horizon_and_no_key_no_motion(ft, scene):
     assert f.advance(set(), 0.1) == 0.0 and f.eye == eye
     for dx, dy in ((40, 0), (0, 25), (-13, 90), (7, -300)):
         f.look(dx, dy)
-        right = f.rotation @ ft.engine.fly.Vector((1.0, 0.0, 0.0))
-        ahead = f.rotation @ ft.engine.fly.Vector((0.0, 0.0, -1.0))
+        right = f.rotation @ ft.ui.fly_speed.Vector((1.0, 0.0, 0.0))
+        ahead = f.rotation @ ft.ui.fly_speed.Vector((0.0, 0.0, -1.0))
         assert abs(right.dot(f.up)) < 1e-6  # no roll
         assert abs(ahead.dot(f.up)) < 0.996  # never over the pole
     m = np.array(f.matrix_world)

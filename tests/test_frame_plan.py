@@ -1,4 +1,4 @@
-"""The frame plan (engine/frame_plan.py) without a GPU: which variants and
+"""The frame plan (pipeline/frame_plan.py) without a GPU: which variants and
 passes a frame gets, and when a batch may go before one fence."""
 
 from types import SimpleNamespace
@@ -17,17 +17,17 @@ def _settings(**kw):
 
 
 def _frame(ft, warm, static):
-    return ft.engine.temporal_cache.CacheFrame('REPROJECT', warm, None, 0.0, static=static)
+    return ft.pipeline.temporal_cache.CacheFrame('REPROJECT', warm, None, 0.0, static=static)
 
 
 def _plan(ft, settings, frame=None, sdf=False, batch=4, fit=True, options=None):
-    fp = ft.engine.frame_plan
-    return fp.plan(settings, None, frame, sdf, options or ft.engine.options.TraceOptions(), batch, rounds_fit=fit)
+    fp = ft.pipeline.frame_plan
+    return fp.plan(settings, None, frame, sdf, options or ft.pipeline.options.TraceOptions(), batch, rounds_fit=fit)
 
 
 def test_plain_frame_is_one_variant_batched(ft):
     p = _plan(ft, _settings())
-    key = ft.engine.frame_plan.ShaderKey('MANDELBULB', 'COMPUTE', literals=(('MANDELBULB_ITERATIONS', 4),))
+    key = ft.pipeline.frame_plan.ShaderKey('MANDELBULB', 'COMPUTE', literals=(('MANDELBULB_ITERATIONS', 4),))
     assert p.shaders == (key,) and p.batch == 4 and not p.scatter and p.budgets == () and p.rounds == 1
 
 
@@ -65,7 +65,7 @@ def test_cache_needs_compute_and_a_3d_formula(ft):
 
 
 def test_compact_rays_where_they_apply(ft):
-    options = ft.engine.options.TraceOptions(round_budgets=(4, 8))
+    options = ft.pipeline.options.TraceOptions(round_budgets=(4, 8))
     p = _plan(ft, _settings(compact_rays=True), sdf=True, options=options)
     assert p.budgets == (4, 8) and p.rounds == 3
     assert [(k.rounds, k.sdf) for k in p.shaders] == [('FIRST', True), ('LIST', True)]
@@ -76,7 +76,7 @@ def test_compact_rays_where_they_apply(ft):
 
 
 def test_options_are_frozen_and_checked(ft):
-    opts = ft.engine.options
+    opts = ft.pipeline.options
     with pytest.raises(Exception):
         opts.current.bound_ball = False
     with pytest.raises(ValueError, match="positive"):
@@ -88,7 +88,7 @@ def test_options_are_frozen_and_checked(ft):
 
 def test_inner_loop_switches_are_compiled_variants(ft):
     p = _plan(ft, _settings(secant_finish=True, epsilon_mode='PIXEL', acceleration='TEMPORAL_CACHE'),
-              ft.engine.temporal_cache.CacheFrame('REPROJECT', True, None, 0.0, static=False))
+              ft.pipeline.temporal_cache.CacheFrame('REPROJECT', True, None, 0.0, static=False))
     assert all(k.secant and k.eps_pixel for k in p.shaders) and len(p.shaders) == 2
     plain = _plan(ft, _settings())
     assert not plain.shaders[0].secant and not plain.shaders[0].eps_pixel
@@ -122,22 +122,22 @@ def test_lit_shading_compiles_shadows_and_occlusion_only_when_on(ft):
 def test_grid_as_surface_only_with_a_grid():
     """Grid as Surface compiles its variant only where a baked grid is traced."""
     from conftest import FT
-    options = FT.engine.options.TraceOptions()
+    options = FT.pipeline.options.TraceOptions()
     on = _settings(sdf_surface=True)
-    keys = FT.engine.frame_plan.plan(on, None, None, True, options).shaders
+    keys = FT.pipeline.frame_plan.plan(on, None, None, True, options).shaders
     assert keys and all(k.sdf and k.sdf_surface for k in keys)
-    assert not any(k.sdf_surface for k in FT.engine.frame_plan.plan(on, None, None, False, options).shaders)
-    assert not any(k.sdf_surface for k in FT.engine.frame_plan.plan(_settings(), None, None, True, options).shaders)
+    assert not any(k.sdf_surface for k in FT.pipeline.frame_plan.plan(on, None, None, False, options).shaders)
+    assert not any(k.sdf_surface for k in FT.pipeline.frame_plan.plan(_settings(), None, None, True, options).shaders)
 
 
 def test_integer_parameters_are_compiled_in_unless_asked_not_to(ft):
     """DE Iterations is a literal of the variant, so each count is a variant
     of its own; the block variant (literal_params off) reads it."""
-    fp = ft.engine.frame_plan
+    fp = ft.pipeline.frame_plan
     four, twelve = _plan(ft, _settings()), _plan(ft, _settings(mandelbulb_iterations=12))
     assert four.shaders[0].literals == (('MANDELBULB_ITERATIONS', 4),)
     assert twelve.shaders[0].literals == (('MANDELBULB_ITERATIONS', 12),)
-    block = _plan(ft, _settings(), options=ft.engine.options.TraceOptions(literal_params=False))
+    block = _plan(ft, _settings(), options=ft.pipeline.options.TraceOptions(literal_params=False))
     assert block.shaders[0] == fp.ShaderKey('MANDELBULB', 'COMPUTE')
 
 
@@ -148,9 +148,9 @@ def test_integer_parameters_are_compiled_in_unless_asked_not_to(ft):
     (False, False, False, False),  # cold: one pass from the camera
 ])
 def test_a_moving_cache_takes_compact_rays_rounds(ft, warm, static, light, rounds):
-    fp = ft.engine.frame_plan
+    fp = ft.pipeline.frame_plan
     p = fp.plan(_settings(acceleration='TEMPORAL_CACHE', compact_rays=True), None, _frame(ft, warm, static), False,
-                ft.engine.options.TraceOptions(), 1, rounds_fit=True, light_pass=light)
+                ft.pipeline.options.TraceOptions(), 1, rounds_fit=True, light_pass=light)
     assert bool(p.budgets) == rounds
     if rounds:
         assert p.scatter and [(k.cache, k.rounds) for k in p.shaders] == [('REPROJECT', 'FIRST'), ('REPROJECT', 'LIST')]
@@ -161,7 +161,7 @@ def test_a_moving_cache_takes_compact_rays_rounds(ft, warm, static, light, round
 def test_keyed_literals_are_the_counts_the_frames_take(ft):
     """An F-curve on DE Iterations from 2 to 4 over frames 1-5 (linear):
     each frame's count, truncated and rounded; one on a float, none."""
-    fp = ft.engine.frame_plan
+    fp = ft.pipeline.frame_plan
     iterations = SimpleNamespace(data_path="fractal_tracer.mandelbulb_iterations",
                                  evaluate=lambda f: 2.0 + (f - 1) * 0.5)
     power = SimpleNamespace(data_path="fractal_tracer.mandelbulb_power", evaluate=lambda f: 8.0 + f)

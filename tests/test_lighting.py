@@ -1,4 +1,4 @@
-"""Lit shading's lights (engine/lighting.py, shaders/trace_lib.glsl): the
+"""Lit shading's lights (pipeline/lighting.py, shaders/trace_lib.glsl): the
 scene's Sun lights and World, shadows marched along the DE, DE occlusion.
 Expectations from outside the shader: a convex ball casts no shadow on
 itself, a float64 march towards the sun (cpu_reference) says which Hall of
@@ -144,7 +144,7 @@ def test_occlusion_darkens_crevices_not_a_ball(scene):
 @pytest.mark.parametrize("k", [1, 5, 17])
 def test_each_sample_takes_its_own_point_of_the_suns_disk(ft, scene, k):
     s = scene.fractal_tracer
-    base = ft.engine.lighting.builtin(s)
+    base = ft.pipeline.lighting.builtin(s)
     d0 = np.array(base.suns[0][0])
     tan_half = base.suns[0][2]
     dk = np.array(base.for_sample(k).suns[0][0])
@@ -231,7 +231,7 @@ def test_light_passes_are_the_same_through_every_trace_path(scene, path):
 
 def test_the_light_tab_draws_what_lit_shading_reads(scene):
     """Properties > Light under this engine: the light's datablock and a
-    panel of what engine/lighting.py reads of a Sun (Color, Strength, Angle);
+    panel of what pipeline/lighting.py reads of a Sun (Color, Strength, Angle);
     a Point, Spot or Area light is said to be unused there."""
     from bl_ext.user_default.fractal_tracer.ui import panels
     from helpers import LayoutRecorder

@@ -24,7 +24,7 @@ def test_literal_variant_renders_what_the_block_variant_renders(scene, ft, view)
     bpy.ops.fractal_tracer.gallery_view(view=view)
     apply_preset("Final")
     literal = render_passes(scene, "literal")
-    with ft.engine.options.using(literal_params=False):
+    with ft.pipeline.options.using(literal_params=False):
         block = render_passes(scene, "block")
     assert np.array_equal(literal["Steps"], block["Steps"]), "DE counts differ"
     assert np.allclose(literal["Depth"], block["Depth"], rtol=1e-6, atol=0)
@@ -80,8 +80,8 @@ def test_a_changed_iteration_count_recompiles_in_the_viewport(scene, ft):
         try:
             for count in (2, 8):
                 s.mandelbulb_iterations = count
-                view = ft.engine.camera.view_from_scene_camera(scene, depsgraph, 48, 27)
-                vp._trace(engine, scene, s, view, vp.core, 1, False)
+                view = ft.sync.camera.view_from_scene_camera(scene, depsgraph, 48, 27)
+                vp._trace(engine, scene, ft.sync.read(scene), view, vp.core, 1, False)
                 out[count] = vp.core.read_pass('info')[..., 0].copy()
         finally:
             vp.free()
@@ -105,12 +105,12 @@ def test_an_animation_compiles_its_keyed_counts_before_its_first_frame(scene, ft
         s.mandelbulb_iterations = count
         s.keyframe_insert("mandelbulb_iterations", frame=frame)
     scene.frame_start, scene.frame_end = 1, 3
-    ft.engine.gpu_resources.free()
+    ft.pipeline.gpu_resources.free()
     seen = []
 
     def after(scene_, *_args):
         if scene_.frame_current == 1:
-            seen.extend(k[-1] for k in ft.engine.gpu_resources._shaders if k[0] == "_trace" and k[1] == 'MANDELBULB')
+            seen.extend(k[-1] for k in ft.pipeline.gpu_resources._shaders if k[0] == "_trace" and k[1] == 'MANDELBULB')
 
     bpy.app.handlers.render_post.append(after)
     try:

@@ -186,12 +186,12 @@ def test_the_shading_panel_shows_every_material_setting(scene):
 @pytest.mark.parametrize("switch,field", [("use_specular", "specular"), ("use_rim", "rim"), ("use_glow", "glow"),
                                           ("use_emission", "emission"), ("use_reflection", "reflect")])
 def test_each_term_is_its_own_variant_and_only_in_lit(scene, ft, switch, field):
-    fp = ft.engine.frame_plan
+    fp = ft.pipeline.frame_plan
     s = scene.fractal_tracer
     s.shading = 'LIT'
 
     def key():
-        return fp.plan(s, None, None, False, ft.engine.options.TraceOptions()).shaders[0]
+        return fp.plan(s, None, None, False, ft.pipeline.options.TraceOptions()).shaders[0]
 
     off = key()
     setattr(s, switch, True)

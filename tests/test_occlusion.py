@@ -1,5 +1,5 @@
 """DE Occlusion (shaders/trace_lib.glsl ft_de_ao) converges over render
-samples: each sample draws its own tap distances (engine/lighting.py
+samples: each sample draws its own tap distances (pipeline/lighting.py
 occlusion_jitter), so the mean of 16 samples of 4 taps is the occlusion a
 256-sample render of 64 taps gives. The fixed taps of before drew the same
 shells of the Mandelbulb's 4-iteration estimate in every sample: rings that
@@ -67,7 +67,7 @@ def test_the_taps_are_a_setting_that_counts_its_evaluations(scene, ft):
 
 
 def test_jitter_is_even_and_sample_zero_is_the_fixed_taps(ft):
-    jitter = ft.engine.lighting.occlusion_jitter
+    jitter = ft.pipeline.lighting.occlusion_jitter
     assert jitter(0) == (1.0, 0.5, 0.0, 0.0)
     u = np.array([jitter(k)[:2] for k in range(1, 17)])
     assert ((u[:, 0] > 0.0) & (u[:, 0] <= 1.0)).all() and ((u[:, 1] >= 0.0) & (u[:, 1] < 1.0)).all()

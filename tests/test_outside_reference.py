@@ -38,10 +38,10 @@ def scene_values(ft, formula, settings):
 def gpu_de(scene, ft, points):
     """The shipped DE of the scene's formula at `points` (float32 on the GPU)."""
     import importlib
-    gpu_bake = importlib.import_module(ft.__name__ + ".engine.gpu_bake")
+    gpu_bake = importlib.import_module(ft.__name__ + ".pipeline.gpu_bake")
 
     def run(_depsgraph):
-        return gpu_bake.gpu_point_evaluator(scene.fractal_tracer)(points)[0]
+        return gpu_bake.gpu_point_evaluator(ft.sync.settings.snapshot(scene.fractal_tracer))(points)[0]
     return in_gpu_context(scene, run)
 
 

@@ -136,7 +136,7 @@ def test_driver_drives_a_setting(scene):
 
 def test_scene_without_camera_is_a_clear_error(scene):
     assert scene.camera is None
-    # Blender refuses before render(); our own check (engine.camera) says the same.
+    # Blender refuses before render(); our own check (sync.camera) says the same.
     with pytest.raises(RuntimeError, match="no (active )?camera"):
         render_passes(scene)
 
@@ -161,13 +161,13 @@ def test_viewport_stats_from_gpu_tile_sums_match_full_readback(scene, ft):
     they equal the mean of the whole info pass read back."""
     from helpers import in_gpu_context
     bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default")
-    camera = ft.engine.camera
+    camera = ft.sync.camera
 
     def run(depsgraph):
-        core = ft.engine.core.DrawCore()
+        core = ft.pipeline.core.DrawCore()
         view = camera.view_from_scene_camera(scene, depsgraph, 83, 41)  # not multiples of 16
-        full = core.trace(scene.fractal_tracer, view).mean_evaluations
-        tiles = core.trace(scene.fractal_tracer, view, read_info=False).mean_evaluations
+        full = core.trace(ft.sync.read(scene), view).mean_evaluations
+        tiles = core.trace(ft.sync.read(scene), view, read_info=False).mean_evaluations
         core.free()
         return full, tiles
 
@@ -180,7 +180,7 @@ def test_no_frame_outlives_its_render_by_default(scene, ft):
     """The product keeps no frame data in a module after a render; the
     tests and benchmarks ask for the last frame explicitly."""
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
-    with ft.engine.options.using(keep_last_frame=False):
+    with ft.pipeline.options.using(keep_last_frame=False):
         bpy.ops.render.render()
         assert ft.engine.final.last_frame is None
     bpy.ops.render.render()
@@ -211,7 +211,7 @@ def test_tiled_frame_equals_the_whole_frame(scene, ft):
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     scene.fractal_tracer.shading = 'LIT'
     whole = render_passes(scene, "whole")
-    with ft.engine.options.using(tile_size=24):  # 64x36: 3 x 2 tiles, uneven at the edges
+    with ft.pipeline.options.using(tile_size=24):  # 64x36: 3 x 2 tiles, uneven at the edges
         tiled = render_passes(scene, "tiled")
     assert np.array_equal(hit_mask(whole), hit_mask(tiled))
     assert (whole["Steps"] == tiled["Steps"]).mean() > 0.995

@@ -1,4 +1,4 @@
-"""Compute rounds (engine/rounds.py): a frame traced in rounds that pack the
+"""Compute rounds (pipeline/rounds.py): a frame traced in rounds that pack the
 rays still going changes the order of the work on the GPU, never what a ray
 does. Every pass of every pixel equals the one-pass trace's, bit for bit."""
 
@@ -13,12 +13,12 @@ from helpers import apply_preset
 
 @pytest.fixture
 def rounds(ft):
-    yield ft.engine.rounds
+    yield ft.pipeline.rounds
 
 
 def _trace(ft, scene, budgets):
     scene.fractal_tracer.compact_rays = bool(budgets)
-    with ft.engine.options.using(**({"round_budgets": budgets} if budgets else {})):
+    with ft.pipeline.options.using(**({"round_budgets": budgets} if budgets else {})):
         bpy.ops.render.render()
     _frame, stats, passes = ft.engine.final.last_frame
     return stats, {k: v.copy() for k, v in passes.items()}
@@ -68,7 +68,7 @@ def test_rounds_trace_exactly_what_one_pass_traces(scene, ft, rounds, tmp_path, 
 def test_rounds_only_where_they_apply(scene, ft, rounds):
     """Rounds when Compact Rays is on; the fragment backend, the temporal
     cache and the 2D Mandelbrot trace in one pass all the same."""
-    with ft.engine.options.using(round_budgets=(4, 4)):
+    with ft.pipeline.options.using(round_budgets=(4, 4)):
         _only_where_they_apply(scene, ft)
 
 
@@ -97,9 +97,9 @@ def test_rounds_fall_back_to_one_pass_where_the_lists_do_not_fit(scene, ft, roun
     scene.render.resolution_x, scene.render.resolution_y = 8, 64
     bpy.ops.render.render()
     assert ft.engine.final.last_frame[1].rounds > 1
-    limit = ft.engine.rounds.max_texture_size
+    limit = ft.pipeline.rounds.max_texture_size
     scene.render.resolution_y = limit // 2 + 8
-    with ft.engine.options.using(tile_size=limit):  # one whole frame, not tiles
+    with ft.pipeline.options.using(tile_size=limit):  # one whole frame, not tiles
         bpy.ops.render.render()
     _frame, stats, passes = ft.engine.final.last_frame
     assert stats.rounds == 1 and stats.height == limit // 2 + 8
@@ -107,7 +107,7 @@ def test_rounds_fall_back_to_one_pass_where_the_lists_do_not_fit(scene, ft, roun
 
 
 def test_round_budgets_parse(ft):
-    parse = ft.engine.rounds.parse
+    parse = ft.pipeline.rounds.parse
     assert parse("off") == () and parse("8,4, 4") == (8, 4, 4)
     with pytest.raises(ValueError, match="positive"):
         parse("4,0")
@@ -153,7 +153,7 @@ def test_a_moving_cache_in_rounds_traces_what_its_cold_pass_traced(scene, ft, sh
     s.compact_rays = False
     two_pass = render_animation_frames(scene, ft)
     s.compact_rays = True
-    with ft.engine.options.using(round_budgets=(1, 2, 1, 3, 5)):
+    with ft.pipeline.options.using(round_budgets=(1, 2, 1, 3, 5)):
         rounds = render_animation_frames(scene, ft)
     assert [st.rounds for _f, st, _p in rounds][1:] == [6] * (len(rounds) - 1), "moving frames not in rounds"
     again = 0

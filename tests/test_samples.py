@@ -1,4 +1,4 @@
-"""Render samples (engine/samples.py, engine/final.py): anti-aliasing by
+"""Render samples (pipeline/samples.py, engine/final.py): anti-aliasing by
 sub-pixel jitter and depth of field from the Blender camera's own settings.
 Expectations come from outside the sampler: the Halton sequence's known
 values, the thin-lens geometry recomputed here with numpy, and a 4x4
@@ -14,7 +14,7 @@ from helpers import render_passes
 
 
 def test_halton_and_pixel_offsets(ft):
-    s = ft.engine.samples
+    s = ft.pipeline.samples
     assert [s.halton(i, 2) for i in (1, 2, 3, 4)] == [0.5, 0.25, 0.75, 0.125]
     assert [round(s.halton(i, 3), 12) for i in (1, 2, 3)] == [round(1 / 3, 12), round(2 / 3, 12), round(1 / 9, 12)]
     assert s.pixel_offset(0) == (0.0, 0.0)
@@ -29,7 +29,7 @@ def test_halton_and_pixel_offsets(ft):
 
 @pytest.mark.parametrize("blades", [0, 5])
 def test_lens_points_fill_the_aperture_evenly(ft, blades):
-    s = ft.engine.samples
+    s = ft.pipeline.samples
     lens = s.Lens(radius=0.2, focus=3.0, blades=blades, rotation=0.3)
     pts = np.array([s.lens_offset(k, lens) for k in range(1, 1025)])
     r = np.hypot(pts[:, 0], pts[:, 1])
@@ -58,8 +58,8 @@ def _ray(view, px, py):
 
 def test_sample_views_jitter_in_the_pixel_and_meet_at_the_focus(ft, scene):
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
-    view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), 64, 36)
-    s = ft.engine.samples
+    view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), 64, 36)
+    s = ft.pipeline.samples
     for k in (1, 2, 7):
         jx, jy = s.pixel_offset(k)
         v = s.sample_view(view, k)
@@ -141,7 +141,7 @@ def test_motion_blur_is_the_mean_over_the_shutter(ft, scene):
     cam = scene.camera
     start = cam.location.copy()
     right = cam.matrix_world.col[0].xyz
-    with ft.engine.animation.linear_keys():
+    with ft.ui.animation.linear_keys():
         for frame, dx in ((0, -0.4), (1, 0.0), (2, 0.4)):  # fast sideways
             cam.location = start + right * dx
             cam.keyframe_insert("location", frame=frame)

@@ -193,7 +193,7 @@ def _gpu_grid_steps(ft, scene, path, points, dirs):
     import gpu
     from helpers import in_gpu_context
     grid_mod = _sdf_module(ft, "grid")
-    params = importlib.import_module(ft.__name__ + ".engine.params")
+    params = importlib.import_module(ft.__name__ + ".pipeline.params")
     shaders = ft.shaders
     result, meta = ft.sdf.vdb_io.read(path)
     n = len(points)
@@ -221,7 +221,7 @@ def _gpu_grid_steps(ft, scene, path, points, dirs):
         info.compute_source(a.source)
         shader = gpu.shader.create_from_info(info)
         view = params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.0, 1.0, False, n, 1)
-        ubo = gpu.types.GPUUniformBuf(params.build(scene.fractal_tracer, view, sdf=grid))
+        ubo = gpu.types.GPUUniformBuf(params.build(ft.sync.read(scene).settings, view, sdf=grid))
         out = ft.gpu_textures.new((n, 1), 'RGBA32F')
         shader.bind()
         shader.uniform_block('P', ubo)
@@ -517,7 +517,7 @@ def test_gpu_bake_matches_cpu_bake(scene, ft):
     cpu = ft.sdf.bake.bake(de, region)
 
     def run(_depsgraph):
-        return ft.sdf.bake.bake(de, region, backend="GPU", evaluate_points=ft.engine.gpu_bake.gpu_point_evaluator(s))
+        return ft.sdf.bake.bake(de, region, backend="GPU", evaluate_points=ft.pipeline.gpu_bake.gpu_point_evaluator(ft.sync.settings.snapshot(s)))
 
     gpu = in_gpu_context(scene, run)
     assert gpu.backend == "GPU" and set(gpu.bricks) == set(cpu.bricks)

@@ -177,7 +177,7 @@ def test_grid_march_never_passes_a_surface_the_band_holds(scene, tmp_path, size)
     hit = depth.reshape(-1) < 1e9
     assert 0.2 < hit.mean() < 0.9
     h = result.region.voxel
-    sample = _trilinear(result, FT.engine.options.current.sdf_surface_level)
+    sample = _trilinear(result, FT.pipeline.options.current.sdf_surface_level)
     end = np.where(hit, t_hit - h, 4.0)
     ts = np.arange(0.0, 4.0, h / 8)
     crossed = np.zeros(len(o), dtype=bool)

@@ -47,13 +47,13 @@ def test_only_the_fractal_in_use_is_compiled(ft):
 def test_parameter_block_matches_the_struct(ft, scene):
     import bpy
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
-    layout = ft.engine.params.layout()
+    layout = ft.pipeline.params.layout()
     assert layout[0] == ("vec4", "eye", 1) and ("ivec4", "icache", 1) in layout
     assert ("vec4", "formula", ft.fractals.BLOCK_SLOTS) in layout
     s = scene.fractal_tracer
     s.mandelbulb_power, s.mandelbulb_iterations, s.mandelbulb_escape_radius = 7.5, 9, 3.25
-    view = ft.engine.params.View((0, 0, 3), (1, 0, 0), (0, 1, 0), (0, 0, -1), (0.5, 0.5, 0, 0), 0.1, 100, False, 64, 36)
-    block = ft.engine.params.build(s, view)
+    view = ft.pipeline.params.View((0, 0, 3), (1, 0, 0), (0, 1, 0), (0, 0, -1), (0.5, 0.5, 0, 0), 0.1, 100, False, 64, 36)
+    block = ft.pipeline.params.build(ft.sync.settings.snapshot(s), view)
     # The formula's parameters where the shader's macros read them: the
     # spec's order in the first vec4 of `formula` (at its std140 offset).
     offset = next(at for _k, name, _n, at in _std140_members(ft.shaders.params_struct())[0] if name == "formula")
@@ -62,14 +62,14 @@ def test_parameter_block_matches_the_struct(ft, scene):
     assert "#define MANDELBULB_POWER (P.formula[0].x)" in glue
     assert "#define MANDELBULB_ITERATIONS (int(P.formula[0].y))" in glue
     with pytest.raises(ValueError, match="positive"):
-        ft.engine.params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.1, 1, False, 0, 10)
+        ft.pipeline.params.View((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, -1), (1, 1, 0, 0), 0.1, 1, False, 0, 10)
 
 
 # std140 (OpenGL 4.5 core profile, section 7.6.2.2): a scalar aligns to 4
 # bytes, a vec2 to 8, a vec3 or vec4 to 16 (a vec3 is 12 bytes long); an
 # array's elements each align to 16 and take a multiple of 16; the block is
 # as long as its last member's end, rounded up to 16. Written here apart
-# from engine/params.py's parse.
+# from pipeline/params.py's parse.
 _STD140 = {}
 for _prefix, _scalar in (("", "float"), ("i", "int"), ("u", "uint"), ("b", "bool")):
     _STD140[_scalar] = (4, 4)
@@ -106,7 +106,7 @@ def test_parameter_block_offsets_follow_std140(ft, scene):
     import bpy
     import gpu
     from helpers import in_gpu_context
-    params = importlib.import_module(ft.__name__ + ".engine.params")
+    params = importlib.import_module(ft.__name__ + ".pipeline.params")
     members, size = _std140_members(ft.shaders.params_struct())
     offsets = params._offsets()
     assert {m[1] for m in members} == set(offsets)
@@ -114,7 +114,7 @@ def test_parameter_block_offsets_follow_std140(ft, scene):
         assert offsets[name][0] == at, "%s: packed at byte %d, std140 puts it at %d" % (name, offsets[name][0], at)
     bpy.ops.fractal_tracer.gallery_view(view="mandelbulb/default")
     view = params.View((0, 0, 3), (1, 0, 0), (0, 1, 0), (0, 0, -1), (0.5, 0.5, 0, 0), 0.1, 100, False, 64, 36)
-    assert len(params.build(scene.fractal_tracer, view)) == size
+    assert len(params.build(ft.sync.read(scene).settings, view)) == size
     # Markers: texel k holds the k-th vec4 of the block (each member element).
     texels, lines, block = [], [], bytearray(size)
     for kind, name, n, at in members:

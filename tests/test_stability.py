@@ -101,7 +101,7 @@ def test_camera_a_millionth_from_the_surface(scene):
 
 
 def _look(eye, front):
-    from bl_ext.user_default.fractal_tracer.engine import gallery
+    from bl_ext.user_default.fractal_tracer.ui import gallery
     return gallery.look_matrix(tuple(eye), tuple(front))
 
 
@@ -326,7 +326,7 @@ def test_fuzz_hit_mask_agrees_with_the_float64_trace(scene, case):
 
 def _into_ball(o, d, radius, epsilon):
     """Ray origins moved to where each ray enters the ball of the spec's
-    bound (grown as engine/params.py grows it: 2 % and four epsilons), and
+    bound (grown as pipeline/params.py grows it: 2 % and four epsilons), and
     which rays enter it; all of them, unmoved, without a bound."""
     if radius is None:
         return o, np.ones(len(o), dtype=bool)

@@ -64,7 +64,7 @@ def _slide(scene, start, end, frames):
 
 
 def _fcurves(ob):
-    from bl_ext.user_default.fractal_tracer.engine import animation
+    from bl_ext.user_default.fractal_tracer.ui import animation
     return animation.fcurves(ob)
 
 
@@ -142,7 +142,7 @@ def test_setting_change_invalidates(scene, ft, tmp_path):
 
 def test_switching_off_counts_no_cache_buffers(scene, ft, tmp_path):
     """The frame's own count of GPU bytes (FrameStats.gpu_bytes, kept by
-    engine/temporal_cache.py) falls back to the passes alone and the frame
+    pipeline/temporal_cache.py) falls back to the passes alone and the frame
     reports no cache. Blender's gpu module does not say what it holds, so
     that the textures themselves are released is not measured here."""
     _setup(scene, "mandelbulb/default", frames=4)
@@ -163,14 +163,14 @@ def test_resize_reallocates_cold(scene, ft):
     _setup(scene, "mandelbulb/default")
     scene.fractal_tracer.acceleration = 'TEMPORAL_CACHE'
     scene.fractal_tracer.cache_mode = 'REPROJECT'
-    camera = ft.engine.camera
+    camera = ft.sync.camera
 
     def run(depsgraph):
-        core = ft.engine.core.DrawCore()
+        core = ft.pipeline.core.DrawCore()
         out = []
         for w, h in ((W, H), (W, H), (W // 2, H // 2), (W // 2, H // 2)):
             view = camera.view_from_scene_camera(scene, depsgraph, w, h)
-            st = core.trace(scene.fractal_tracer, view)
+            st = core.trace(ft.sync.read(scene), view)
             out.append((st.width, st.cache, core.cache.size))
         core.free()
         return out

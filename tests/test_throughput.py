@@ -19,7 +19,7 @@ from conftest import ROOT
 
 
 def _view(ft, scene):
-    return ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+    return ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                    scene.render.resolution_x, scene.render.resolution_y)
 
 
@@ -34,11 +34,11 @@ def test_sample_block_equals_a_full_build(ft, scene):
     sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN'))
     scene.collection.objects.link(sun)
     sun.data.angle = 0.2
-    e, p, lighting = ft.engine.samples, ft.engine.params, ft.engine.lighting
+    e, p = ft.pipeline.samples, ft.pipeline.params
     view = _view(ft, scene)
     lens = e.Lens(radius=0.05, focus=2.0, blades=5, rotation=0.3)
-    settings = e.Uncached(s)
-    lights = lighting.from_scene(settings)
+    desc = e.uncached(ft.sync.read(scene))
+    settings, lights = desc.settings, desc.lights
     block = p.Block(settings, view, need_normals=True, lights=lights)
     for k in (0, 1, 2, 7, 15):
         v = e.sample_view(view, k, lens)
@@ -50,16 +50,17 @@ def test_colour_ramp_is_sampled_again_when_edited(ft, scene):
     s = scene.fractal_tracer
     bpy.ops.fractal_tracer.new_gradient()
     s.colour = 'TRAP_POINT'
-    c = ft.engine.colour
-    before = c.samples(s)
+    c = ft.sync.gradient
+    before = c.samples(s.gradient)
     ramp = c.ramp_node(s.gradient).color_ramp
     ramp.elements[0].color = (1.0, 0.0, 0.0, 1.0)
-    after = c.samples(s)
+    after = c.samples(s.gradient)
     assert after != before
     assert np.allclose(after[0], (1.0, 0.0, 0.0, 1.0))
     assert np.allclose(after, [tuple(ramp.evaluate(i / 63)) for i in range(64)])
     ramp.interpolation = 'CONSTANT'
-    assert np.allclose(c.samples(s), [tuple(ramp.evaluate(i / 63)) for i in range(64)])
+    assert np.allclose(c.samples(s.gradient), [tuple(ramp.evaluate(i / 63)) for i in range(64)])
+    assert ft.sync.read(scene).settings.gradient_samples == c.samples(s.gradient)
 
 
 def test_gpu_running_mean_equals_the_cpu_mean_of_the_samples(ft, scene):
@@ -79,15 +80,16 @@ def test_gpu_running_mean_equals_the_cpu_mean_of_the_samples(ft, scene):
     cam.dof.use_dof, cam.dof.focus_distance, cam.dof.aperture_fstop = True, 2.0, 2.0
     bpy.ops.render.render()
     passes = ft.engine.final.last_frame[2]
-    e = ft.engine
     view = _view(ft, scene)
-    lens = e.samples.lens_from_camera(scene.camera)
+    lens = ft.sync.camera.lens_from_camera(scene.camera)
+    desc = ft.sync.read(scene)
+    samples = ft.pipeline.samples
     colour = np.zeros((27, 48, 4))
     light = np.zeros((27, 48, 4))
     for k in range(n):
-        core = e.core.DrawCore()
+        core = ft.pipeline.core.DrawCore()
         try:
-            core.trace(e.samples.Uncached(s) if k else s, e.samples.sample_view(view, k, lens), light_pass=True)
+            core.trace(samples.uncached(desc) if k else desc, samples.sample_view(view, k, lens), light_pass=True)
             colour += core.read_pass('colour')
             light += core.read_pass('light')
         finally:
@@ -128,7 +130,7 @@ def test_log_columns_add_up_to_the_frame_wall(ft, scene, tmp_path):
     total = sum(float(r["wall_ms"]) for r in rows) / 1000.0
     assert min(0.9 * job, job - 0.005) <= total <= job, (total, job)
     info = ft.engine.final.last_frame[2]["info"]
-    assert float(rows[-1]["warp_de"]) == pytest.approx(ft.engine.metrics.warp_de(info[..., 0]), abs=1e-4)
+    assert float(rows[-1]["warp_de"]) == pytest.approx(ft.pipeline.metrics.warp_de(info[..., 0]), abs=1e-4)
     assert float(rows[-1]["warp_de"]) >= float(rows[-1]["de_per_pixel"])
 
 
@@ -144,13 +146,13 @@ def test_a_cancelled_render_stops_within_one_sample(ft, scene, monkeypatch):
         asked[0] += 1
         return asked[0] >= 4  # the check after sample 0's trace, then before samples 1, 2, 3
 
-    original = ft.engine.core.DrawCore.trace_sample
+    original = ft.pipeline.core.DrawCore.trace_sample
 
     def trace_sample(self, chain, view):
         traced[0] += 1
         return original(self, chain, view)
     monkeypatch.setattr(final, "cancelled", cancelled)
-    monkeypatch.setattr(ft.engine.core.DrawCore, "trace_sample", trace_sample)
+    monkeypatch.setattr(ft.pipeline.core.DrawCore, "trace_sample", trace_sample)
     final.last_frame = None
     bpy.ops.render.render()
     assert asked[0] == 4 and traced[0] == 2
@@ -158,7 +160,7 @@ def test_a_cancelled_render_stops_within_one_sample(ft, scene, monkeypatch):
 
 
 def test_no_import_circle_between_lighting_samples_and_params():
-    """Issue 41: engine/lighting.py -> samples.py -> params.py -> lighting.py
+    """Issue 41: pipeline/lighting.py -> samples.py -> params.py -> lighting.py
     was a circle (imports inside functions count too)."""
     engine = os.path.join(ROOT, "engine")
     graph = {}
@@ -190,11 +192,12 @@ def test_stats_from_gpu_sums_equal_the_read_info_pass(ft, scene):
     s.max_steps = 12
     scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 333, 187, 100
     view = _view(ft, scene)
-    core = ft.engine.core.DrawCore()
+    core = ft.pipeline.core.DrawCore()
     try:
-        full = core.trace(s, view, read_info=True)
+        desc = ft.sync.read(scene)
+        full = core.trace(desc, view, read_info=True)
         info = core.take_info()
-        sums = core.trace(s, view, read_info='steps')
+        sums = core.trace(desc, view, read_info='steps')
         steps = core.take_steps()
     finally:
         core.free()
@@ -218,12 +221,12 @@ def test_a_frame_not_kept_writes_the_same_steps_pass(ft, scene, tmp_path):
     scene.view_layers[0].use_pass_z = True
     scene.render.filepath = str(tmp_path / "x")
     kept = render_passes(scene, "kept")
-    was = ft.engine.options.current
-    ft.engine.options.current = ft.engine.options.TraceOptions(keep_last_frame=False)
+    was = ft.pipeline.options.current
+    ft.pipeline.options.current = ft.pipeline.options.TraceOptions(keep_last_frame=False)
     try:
         user = render_passes(scene, "user")
     finally:
-        ft.engine.options.current = was
+        ft.pipeline.options.current = was
     assert (kept["Steps"] > 0).any()
     for name in ("Combined", "Depth", "Steps"):
         assert np.array_equal(kept[name], user[name]), name

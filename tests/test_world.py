@@ -1,4 +1,4 @@
-"""Image-based lighting from the World (engine/world.py, FT_ENV): an
+"""Image-based lighting from the World (sync/world.py, FT_ENV): an
 Environment Texture into the World's Background lights the fractal by its
 irradiance and is the background; without one, the World's colour and the
 built-in sky as before. Expectations from outside the shader: test images
@@ -158,7 +158,7 @@ def test_no_image_is_the_world_colour_as_before(scene, ft):
     world = _world(scene, _image("unused", 1.0))
     links = world.node_tree.links
     links.remove(next(l for l in links if l.to_node.type == 'BACKGROUND' and l.to_socket.name == "Color"))
-    assert ft.engine.world.environment_node(world) is None
+    assert ft.sync.world.environment_node(world) is None
     scene.world = None
     after = render_passes(scene, "after")
     assert np.array_equal(before["Combined"], after["Combined"])
@@ -188,10 +188,10 @@ def test_the_viewport_shows_the_image_as_f12_does(scene, ft):
 
     def draw(depsgraph):
         vp = ft.engine.viewport.ViewportRender()
-        view = ft.engine.camera.view_from_scene_camera(scene, depsgraph, W, H)
+        view = ft.sync.camera.view_from_scene_camera(scene, depsgraph, W, H)
         try:
             for _ in range(3):
-                texture, _stats, _note = vp._trace(Redraws(), scene, scene.fractal_tracer, view, vp.core, 1, False)
+                texture, _stats, _note = vp._trace(Redraws(), scene, ft.sync.read(scene), view, vp.core, 1, False)
             return np.array(texture.read().to_list(), dtype=np.float32).reshape(H, W, 4)
         finally:
             vp.free()

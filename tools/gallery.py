@@ -56,7 +56,7 @@ def main(argv=None):
     if min(args.resolution) <= 0:
         ap.error("--resolution must be positive")
     bpy, ft = session.start(args.user_dir, session.build_zip(os.path.join(args.user_dir, "dist")))
-    keys = args.views or [v[0] for v in ft.engine.gallery.views()]
+    keys = args.views or [v[0] for v in ft.ui.gallery.views()]
     out = os.path.abspath(args.output)
     os.makedirs(out, exist_ok=True)
     scene = bpy.context.scene

@@ -1,4 +1,4 @@
-"""Fractal Fly: the modal operator over engine/fly.py's Flight.
+"""Fractal Fly: the modal operator over ui/fly_speed.py's Flight.
 
 In camera view it flies the scene camera, otherwise the viewport's view.
 WASD / QE move, the mouse looks, Shift is faster and Alt slower, the wheel
@@ -13,7 +13,7 @@ from bpy.props import FloatProperty
 from mathutils import Vector
 
 from .. import fractals
-from ..engine import animation, fly
+from . import animation, fly_speed
 
 
 def _surface_distance(settings):
@@ -67,7 +67,7 @@ class FRACTAL_TRACER_OT_fly(bpy.types.Operator):
         self._camera = context.scene.camera if rv3d.view_perspective == 'CAMERA' else None
         start = self._camera.matrix_world.copy() if self._camera else view_pose(rv3d)
         self._start = start.copy()
-        self._flight = fly.Flight(start, de, self.speed)
+        self._flight = fly_speed.Flight(start, de, self.speed)
         if self._flight.distance() <= 0.0:
             self.report({'ERROR'}, "The view is inside the fractal (distance estimate %.3g at the eye): move it "
                         "out first, for example with Gallery View" % self._flight.distance())
@@ -122,7 +122,7 @@ class FRACTAL_TRACER_OT_fly(bpy.types.Operator):
             if dx or dy:
                 f.look(dx, dy)
                 self._apply(context, f.matrix_world)
-        elif event.type in fly.MOVES:
+        elif event.type in fly_speed.MOVES:
             if event.value == 'PRESS':
                 self._held.add(event.type)
             elif event.value == 'RELEASE':

@@ -8,7 +8,9 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import fractals
-from ..engine import animation, colour, gallery, properties
+from ..engine import properties
+from ..sync import gradient
+from . import animation, gallery
 
 
 _ITEMS = []  # (registry, its items): each entry holds its registry, never an id() that could repeat
@@ -174,7 +176,7 @@ class FRACTAL_TRACER_OT_new_gradient(bpy.types.Operator):
 
     def execute(self, context):
         settings = context.scene.fractal_tracer
-        settings.gradient = colour.new_gradient()
+        settings.gradient = gradient.new_gradient()
         if settings.colour == 'FORMULA':
             settings.colour = 'TRAP_POINT'
         return {'FINISHED'}
@@ -235,7 +237,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
     _steps = None
 
     def _start(self, context):
-        from ..engine import gpu_bake
+        from ..pipeline import gpu_bake
+        from ..sync.settings import snapshot
         from ..sdf import grid, scene_region
         scene = context.scene
         s = scene.fractal_tracer
@@ -257,7 +260,7 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         use_gpu = self.backend == 'GPU' or (self.backend == 'AUTO' and gpu_bake.gpu_available())
         if self.backend == 'GPU' and not gpu_bake.gpu_available():
             raise ValueError("no GPU context here (background mode): bake on the CPU")
-        evaluate_points = gpu_bake.gpu_point_evaluator(s) if use_gpu else None
+        evaluate_points = gpu_bake.gpu_point_evaluator(snapshot(s)) if use_gpu else None
         self._path = path
         self._meta = grid.fractal_meta(s)
         regions = scene_region.region_steps(scene, evaluate_points)
@@ -297,8 +300,8 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         # The tracer reads the file back: the bake's own arrays go first, or
         # a level-10 bake would be in memory twice (about 1.5 GB each).
         result.release()
-        from ..engine import core
-        core.sync_bakes(bpy.data.scenes, reload=[self._path])
+        from ..sync import bakes
+        bakes.sync_bakes(bpy.data.scenes, reload=[self._path])
         _sdf_volume_object(context, self._path, self.iso_mesh)
         self.report({'INFO'}, info)
         if narrow:
@@ -380,7 +383,7 @@ class FRACTAL_TRACER_OT_load_sdf(bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
     def execute(self, context):
-        from ..engine import core
+        from ..sync import bakes
         from ..sdf import grid
         path = bpy.path.abspath(self.filepath)
         entry = grid.load(path)
@@ -391,7 +394,7 @@ class FRACTAL_TRACER_OT_load_sdf(bpy.types.Operator):
         s = context.scene.fractal_tracer
         s.sdf_filepath = self.filepath
         s.acceleration = 'SDF'
-        core.sync_bakes(bpy.data.scenes)  # keeps this one, evicts what no scene uses
+        bakes.sync_bakes(bpy.data.scenes)  # keeps this one, evicts what no scene uses
         if self.show_volume:
             _sdf_volume_object(context, path, False)
         reason = grid.stale_reason(meta, s)

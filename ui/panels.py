@@ -6,7 +6,7 @@ import bpy
 from bl_operators.presets import AddPresetBase
 
 from .. import compat, fractals
-from ..engine import colour
+from ..sync import gradient
 
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
@@ -82,7 +82,7 @@ class FRACTAL_TRACER_MT_gallery(bpy.types.Menu):
     bl_label = "Gallery"
 
     def draw(self, context):
-        from ..engine import gallery
+        from . import gallery
         layout = self.layout
         for f in fractals.registry():
             if not f.views:
@@ -244,7 +244,7 @@ def draw_colour(layout, s):
         return
     col = layout.column()
     col.template_ID(s, "gradient", new="fractal_tracer.new_gradient")
-    node = colour.ramp_node(s.gradient)
+    node = gradient.ramp_node(s.gradient)
     if node is not None:
         col.template_color_ramp(node, "color_ramp", expand=True)
     else:
@@ -339,7 +339,7 @@ class RENDER_PT_fractal_tracer_animation(FractalTracerPanel, bpy.types.Panel):
 
 
 class DATA_PT_fractal_tracer_light(FractalTracerPanel, bpy.types.Panel):
-    """The Light tab: what Lit shading reads of a light (engine/lighting.py):
+    """The Light tab: what Lit shading reads of a light (pipeline/lighting.py):
     a Sun's color, strength and angle; other lights are said to be unused."""
     bl_label = "Light"
     bl_context = "data"

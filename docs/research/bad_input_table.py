@@ -21,7 +21,7 @@ from tools import session  # noqa: E402
 WORK = tempfile.mkdtemp(prefix="ft-bad-input-")
 os.chdir(WORK)
 bpy, FT = session.start(os.path.join(WORK, "user"), session.build_zip(os.path.join(WORK, "dist")))
-FT.engine.options.current = FT.engine.options.TraceOptions(keep_last_frame=True)
+FT.pipeline.options.current = FT.pipeline.options.TraceOptions(keep_last_frame=True)
 
 
 @contextlib.contextmanager

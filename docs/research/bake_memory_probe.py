@@ -66,7 +66,7 @@ def phases(bpy, ft, scene, cpu):
     region = importlib.import_module(ft.__name__ + ".sdf.scene_region").region_for_scene(scene)
 
     def bake(_depsgraph):
-        evaluate = None if cpu else importlib.import_module(ft.__name__ + ".engine.gpu_bake").gpu_point_evaluator(s)
+        evaluate = None if cpu else importlib.import_module(ft.__name__ + ".pipeline.gpu_bake").gpu_point_evaluator(s)
         steps = importlib.import_module(ft.__name__ + ".sdf.bake").bake_steps(de, region, s.sdf_band, evaluate_points=evaluate,
                                                                             backend="CPU" if cpu else "GPU")
         import threading

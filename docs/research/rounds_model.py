@@ -1,5 +1,5 @@
 """What compute rounds could save on a GPU, modelled from real per-pixel
-step counts (engine/rounds.py; no GPU needed).
+step counts (pipeline/rounds.py; no GPU needed).
 
 A GPU runs 32 rays of a warp in lock step, so a warp costs what its slowest
 ray costs. This renders each view (NONE and SDF, under each --presets) on
@@ -94,7 +94,7 @@ def main(argv=None):
                 steps = warp_order(info[..., 0] + args.grid_cost * (info[..., 3] - info[..., 0]))
                 one = schedule_cost(steps, ())
                 for text in args.schedules:
-                    budgets = ft.engine.rounds.parse(text)
+                    budgets = ft.pipeline.rounds.parse(text)
                     cost = schedule_cost(steps, budgets)
                     rows.append(dict(view=view, rules=preset, acceleration=acc, schedule=text,
                                      rounds=len(budgets) + 1, mean_cost=round(float(steps.mean()), 3),

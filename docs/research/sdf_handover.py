@@ -3,7 +3,7 @@
     .venv/bin/python bench/sdf_handover.py                                  # Mandelbulb, level 8, 640x360
     .venv/bin/python bench/sdf_handover.py --view hall_of_pillars/default --levels 9 --band 3
 
-Traces the view with NONE and with SDF in its probe variant (engine.params.
+Traces the view with NONE and with SDF in its probe variant (pipeline.params.
 SDF_PROBE, shaders/trace_lib.glsl FT_SDF_PROBE: the passes give the t where
 the grid handed each ray over and the DE there) and prints, over the pixels
 both call hits, percentiles of the DE at the hand-over and of the distance
@@ -57,11 +57,11 @@ def main(argv=None):
     none, _ = passes('NONE')
     bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
     voxel = float(ft.sdf.vdb_io.read(s.sdf_filepath)[1]["ft_voxel_size"])
-    ft.engine.params.SDF_PROBE = True
+    ft.pipeline.params.SDF_PROBE = True
     try:
         info, geom = passes('SDF')
     finally:
-        ft.engine.params.SDF_PROBE = False
+        ft.pipeline.params.SDF_PROBE = False
     hit = (info[..., 2] == 1) & (none[..., 2] == 1)
     t_hit = info[..., 1][hit]
     de_h = geom[..., 0][hit] / voxel

@@ -58,7 +58,7 @@ def main():
     else:
         s.sdf_filepath = os.path.join(user, "probe.vdb")
         bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
-    view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), *args.resolution)
+    view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), *args.resolution)
     ref = measure.converged_info(bpy, ft, scene)
     s.acceleration = 'SDF'
     s.sdf_surface = True

@@ -16,7 +16,7 @@ counts as a crossing there: more than a footprint in front):
 - tricubic: Catmull-Rom through the same values (4^3 of them);
 - exact DE: the float64 DE itself (tests/cpu_reference.py), no grid: the
   bound of what any reconstruction of the DE's values can reach;
-each at several surface levels (voxels; engine/options.py
+each at several surface levels (voxels; pipeline/options.py
 sdf_surface_level), at the crossing and one step on from it ("to 0"): to
 where the field's slope there extrapolates the field itself (not the field
 less the level) to 0, at most a voxel, the point the DE trace's Refine
@@ -70,7 +70,7 @@ def main():
     result = vdb_io.read(s.sdf_filepath)[0]
     r = result.region
     h = r.voxel
-    view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), *args.resolution)
+    view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(), *args.resolution)
     ref = measure.converged_info(bpy, ft, scene)
     s.acceleration = 'SDF'
     s.sdf_surface = True
@@ -83,7 +83,7 @@ def main():
     grid = (ref[..., 2] > 0) & (info[..., 2] > 0) & (info[..., 0] == 0)
     fp_all = view.footprint() * ref[..., 1]
     for level in args.shader_levels:
-        with ft.engine.options.using(sdf_surface_level=level):
+        with ft.pipeline.options.using(sdf_surface_level=level):
             bpy.ops.render.render()
         other = ft.engine.final.last_frame[2]["info"]
         mask = (ref[..., 2] > 0) & (other[..., 2] > 0) & (other[..., 0] == 0)

@@ -27,7 +27,7 @@ def main():
     ap.add_argument("--iterations", type=int, default=12)
     ap.add_argument("--band", type=float, default=None, help="narrow band in voxels (level 9 needs 3)")
     ap.add_argument("--surface-level", type=float, nargs="+", default=[0.0],
-                    help="the value, in voxels, the grid's surface is at (engine/options.py sdf_surface_level)")
+                    help="the value, in voxels, the grid's surface is at (pipeline/options.py sdf_surface_level)")
     ap.add_argument("--crossings", action="store_true",
                     help="also find, in float64, the first zero crossing of the stored values' trilinear "
                          "interpolation along each grid-hit pixel's ray: how far the shader's hit lies from "
@@ -42,7 +42,7 @@ def main():
         s.sdf_filepath = os.path.join(user, "probe.vdb")
         bpy.ops.fractal_tracer.bake_sdf(overwrite=True)
         voxel = ft.sdf.vdb_io.read(s.sdf_filepath)[0].region.voxel
-        view = ft.engine.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
+        view = ft.sync.camera.view_from_scene_camera(scene, bpy.context.evaluated_depsgraph_get(),
                                                        *args.resolution)
         ref = measure.converged_info(bpy, ft, scene)
         for vpf, level in ((a, b) for a in args.vpf for b in args.surface_level):
@@ -50,7 +50,7 @@ def main():
             s.sdf_surface = True
             s.sdf_de_finish = False  # the grid's own surface (the finish, on by default, ends every ray with the DE)
             s.sdf_voxels_per_footprint = vpf
-            with ft.engine.options.using(sdf_surface_level=level):
+            with ft.pipeline.options.using(sdf_surface_level=level):
                 bpy.ops.render.render()
             info = ft.engine.final.last_frame[2]["info"].copy()
             if ft.engine.final.last_frame[1].sdf != "on":

@@ -457,7 +457,7 @@ def _magenta(rgb):
 def world_hdri():
     """A World whose Background is an Environment Texture (a magenta
     image, a colour no default draws) shows in Rendered shading: the misses
-    are the image, baked when the World changed (engine/world.py)."""
+    are the image, baked when the World changed (sync/world.py)."""
     import numpy as np
     scene = bpy.context.scene
     STATE["lit_plain"] = capture("viewport_lit_plain")

@@ -13,7 +13,7 @@ import struct
 import numpy as np
 
 from .. import fractals, shaders
-from . import colour, lighting, options
+from . import colour, environment, lighting, options
 
 _FIELD = re.compile(r'^\s*(vec4|ivec4)\s+(\w+)\s*(?:\[(\d+)\])?\s*;', re.M)
 
@@ -77,7 +77,7 @@ class View:
         self.ortho = bool(ortho)
         self.width = int(width)
         self.height = int(height)
-        self.sample = int(sample)  # which render sample (engine/samples.py): the suns' jitter
+        self.sample = int(sample)  # which render sample (pipeline/samples.py): the suns' jitter
         if self.width <= 0 or self.height <= 0:
             raise ValueError("view size must be positive, got %dx%d" % (self.width, self.height))
 
@@ -108,7 +108,7 @@ class View:
 
     def moved(self, eye, frustum, sample):
         """The same camera seen from `eye` through `frustum`, as render
-        sample `sample` (engine/samples.py sample_view)."""
+        sample `sample` (pipeline/samples.py sample_view)."""
         return View(eye, self.right, self.up, self.forward, frustum, self.clip_start, self.clip_end, self.ortho,
                     self.width, self.height, sample)
 
@@ -206,14 +206,13 @@ def _static_values(settings, need_normals, cache, sdf, lights):
     _dirs, _cols, sky, background = lights.packed()
     values.update({
         'sky': sky, 'background': background,
-        'mist': lighting.mist(settings),
+        'mist': lighting.mist(settings, lights),
         'lighting': (float(min(len(lights.suns), lighting.MAX_SUNS)), settings.view_distance,
                      settings.de_ao_radius, settings.de_ao_strength),
     })
     values.update(colour.packed(settings))
     values.update(lighting.material(settings))
-    from . import world
-    values.update(world.packed(lights.environment))
+    values.update(environment.packed(lights.environment))
     static = cache is not None and cache.static
     values.update({
         'cache': (settings.cache_threshold, settings.cache_underestimate if (cache and cache.mode == 'SEED') else 1.0,
@@ -287,6 +286,9 @@ class Block:
     exactly build(settings, view, ...) (tests/test_throughput.py)."""
 
     def __init__(self, settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0, lights=None):
+        if hasattr(settings, "bl_rna"):
+            raise TypeError("the parameter block is packed from a frame's Settings (sync.read(scene).settings), "
+                            "not from the PropertyGroup")
         _check_user_floats(settings)
         self.settings, self.cache, self.bake_voxel = settings, cache, bake_voxel
         self.lights = lights if lights is not None else lighting.builtin(settings)
@@ -308,8 +310,8 @@ class Block:
 def build(settings, view, need_normals=False, cache=None, sdf=None, bake_voxel=0.0, lights=None):
     """Bytes of the FractalParams block (std140) for these settings and view.
 
-    settings: anything with the attributes of scene.fractal_tracer.
+    settings: a frame's pipeline.description.Settings (sync.read(scene).settings).
     cache: a temporal_cache.CacheFrame, or None when the cache is off.
     sdf: an sdf.grid.GPUGrid in use, or None.
-    lights: an engine.lighting.Lighting (default: the built-in key light)."""
+    lights: an pipeline.lighting.Lighting (default: the built-in key light)."""
     return bytes(Block(settings, view, need_normals, cache, sdf, bake_voxel, lights).data)

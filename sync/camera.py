@@ -1,7 +1,9 @@
-"""Views (engine.params.View) from Blender cameras: the scene camera of a
-render, or the 3D viewport's region (perspective, orthographic, camera view)."""
+"""Views (pipeline.params.View) from Blender cameras: the scene camera of a
+render, or the 3D viewport's region (perspective, orthographic, camera
+view); and the scene camera's thin lens (pipeline.samples.Lens)."""
 
-from .params import View
+from ..pipeline.params import View
+from ..pipeline.samples import Lens
 
 
 class CameraError(ValueError):
@@ -49,3 +51,26 @@ def view_from_region(context, depsgraph, width, height):
         # The orthographic viewport is clipped symmetrically about its eye.
         clip_start, clip_end = -0.5 * clip_end, 0.5 * clip_end
     return View.from_matrices(world, rv3d.window_matrix, clip_start, clip_end, ortho, width, height)
+
+
+def lens_from_camera(cam_ob):
+    """The thin lens of a Blender camera object with Depth of Field on, or
+    None. As Cycles: aperture radius = focal length / (2 F-stop), the focus
+    the focus object's distance along the view (else Focus Distance)."""
+    cam = cam_ob.data
+    dof = getattr(cam, "dof", None)
+    if dof is None or not dof.use_dof or cam.type != 'PERSP':
+        return None
+    if dof.aperture_fstop <= 0.0:
+        raise ValueError("Depth of Field F-Stop must be above 0, got %g" % dof.aperture_fstop)
+    radius = 0.5 * (cam.lens / 1000.0) / dof.aperture_fstop
+    if dof.focus_object is not None:
+        m = cam_ob.matrix_world
+        forward = -m.col[2].xyz.normalized()
+        focus = (dof.focus_object.matrix_world.translation - m.translation).dot(forward)
+    else:
+        focus = dof.focus_distance
+    if not focus > 0.0:
+        raise ValueError("Depth of Field focus must lie in front of the camera (distance %g)" % focus)
+    return Lens(radius, float(focus), int(dof.aperture_blades), float(dof.aperture_rotation),
+                float(dof.aperture_ratio))

@@ -2,7 +2,7 @@
 variants, the passes (the temporal cache's scatter and cold pass, compute
 rounds) and how many traces go before the fence. Pure: settings, a view,
 the cache's state for this frame and whether a baked grid is in use; no bpy,
-no gpu (tests/test_frame_plan.py). engine/core.py dispatches a plan."""
+no gpu (tests/test_frame_plan.py). pipeline/core.py dispatches a plan."""
 
 import dataclasses
 
@@ -62,23 +62,16 @@ def cache_mode(settings):
     return settings.cache_mode
 
 
-def _lights_by_image(settings):
-    """Whether the scene's World lights by an Environment Texture
-    (engine/world.py; reads the World's nodes, no bpy import)."""
-    if not getattr(settings, 'use_world', False):
-        return False
-    from . import world
-    return world.environment_node(getattr(getattr(settings, 'id_data', None), 'world', None)) is not None
-
-
-def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, light_pass=False):
+def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, light_pass=False, environment=False):
     """The FramePlan of one frame.
 
     cache_frame: the temporal cache's CacheFrame (None with the cache off);
-    sdf: whether a baked grid is traced; options: engine.options.TraceOptions;
+    sdf: whether a baked grid is traced; options: pipeline.options.TraceOptions;
     batch: traces wanted before the fence; rounds_fit: whether the compute
     rounds' lists fit the GPU's largest texture at this size; light_pass:
-    whether the AO, Shadow and Mist passes are written."""
+    whether the AO, Shadow and Mist passes are written; environment:
+    whether the World's Environment Texture lights the frame (its
+    Description's lights.environment)."""
     mode = cache_mode(settings)
     if mode is not None and not (cache_frame is not None and cache_frame.warm and cache_frame.static):
         # A cache must see each frame once, except a warm frame of a still
@@ -117,7 +110,7 @@ def plan(settings, view, cache_frame, sdf, options, batch=1, rounds_fit=True, li
                 rim=lit and bool(getattr(settings, 'use_rim', False)),
                 glow=lit and bool(getattr(settings, 'use_glow', False)),
                 emission=lit and bool(getattr(settings, 'use_emission', False)),
-                environment=lit and _lights_by_image(settings),
+                environment=lit and bool(environment),
                 reflect=lit and bool(getattr(settings, 'use_reflection', False)),
                 literals=fractals.literals(fractals.registry(), formula, settings) if options.literal_params else ())
     fid = settings.fractal

@@ -6,14 +6,14 @@ the images of one consumer (a viewport region or a render job) and
 rebuilds them only when the size changes. Must be used inside a GPU
 context (RenderEngine with bl_use_gpu_context)."""
 
-import os
 import time
 
 import numpy as np
 
 from .. import fractals
 from .. import gpu_textures
-from . import frame_plan, gpu_resources, lighting, metrics, options
+from . import frame_plan, gpu_resources, metrics, options
+from .description import Description
 from . import params as params_mod
 from . import rounds as rounds_mod
 from .temporal_cache import TemporalCache
@@ -34,7 +34,7 @@ class FrameStats:
         self.counts = counts
         self.tiles = tiles  # final frames past options.tile_size are traced in tiles
         self.batch = batch  # traces per fence: ms is one trace's share of them
-        self.rounds = rounds  # dispatches of the trace (engine/rounds.py)
+        self.rounds = rounds  # dispatches of the trace (pipeline/rounds.py)
         # None (SDF off), 'on', or why the bake was not used this frame.
         self.sdf = sdf
         self.gpu_bytes = gpu_bytes
@@ -60,19 +60,19 @@ class FrameStats:
         return text
 
 
-def sdf_grid(settings):
+def sdf_grid(desc):
     """(GPUGrid or None, note): the baked SDF to trace with this frame. A
     bake that no longer matches the settings is not used, and says why."""
+    settings = desc.settings
     if settings.acceleration != 'SDF':
         return None, None
     formula = fractals.registry().of(settings)
     if not formula.is_3d:
         return None, "not used for %s (2D)" % formula.label
-    import bpy
     from ..sdf import grid
     # No file I/O here: the bake was read when the setting changed, by the
-    # Load or Bake operator or at the render job's start (sync_bakes).
-    entry = grid.stored(bpy.path.abspath(settings.sdf_filepath))
+    # Load or Bake operator or at the render job's start (sync/bakes.py).
+    entry = desc.sdf_bake
     if entry is None:
         return None, "not loaded (Load SDF or Bake SDF): tracing with the DE"
     if entry.error is not None:
@@ -81,26 +81,6 @@ def sdf_grid(settings):
     if reason is not None:
         return None, "stale (%s): tracing with the DE" % reason
     return entry.gpu_grid(), "on"
-
-
-def sync_bakes(scenes, reload=()):
-    """Read the bake each scene traces with into memory (file I/O, once per
-    path, or again for the paths in reload) and evict the bakes no scene
-    uses. Called when Acceleration or SDF File change, after a .blend loads,
-    by the Bake and Load operators and at a render job's start."""
-    import bpy
-    from ..sdf import grid
-    reload = {os.path.abspath(p) for p in reload}
-    keep = set()
-    for scene in scenes:
-        s = scene.fractal_tracer
-        if s.acceleration != 'SDF' or not fractals.registry().of(s).is_3d:
-            continue
-        path = os.path.abspath(bpy.path.abspath(s.sdf_filepath))
-        keep.add(path)
-        if path in reload or grid.stored(path) is None:
-            grid.load(path)
-    grid.evict(keep)
 
 
 def eye_inside(settings, view):
@@ -125,6 +105,15 @@ def eye_clearance(settings, view):
     if radius > 0.0:
         clearance = min(clearance, max(float(np.linalg.norm(view.eye)) - radius, 0.0))
     return clearance
+
+
+def _settings_of(desc):
+    """desc.settings; a PropertyGroup or anything else is refused: the GPU
+    side reads a frame's scene as sync.read made it, once, never from RNA."""
+    if not isinstance(desc, Description):
+        raise TypeError("the drawing core traces a pipeline.description.Description (sync.read(scene)), "
+                        "not %s" % type(desc).__name__)
+    return desc.settings
 
 
 class Clock:
@@ -152,8 +141,8 @@ class SampleChain:
     shaders, the grid, the frame buffer and the parameter block, of which
     each sample repacks only its view's fields (params.Block.for_view)."""
 
-    def __init__(self, settings, plan, shaders, grid, block, fb, light_pass, need_normals):
-        self.settings, self.plan, self.shaders, self.grid = settings, plan, shaders, grid
+    def __init__(self, desc, plan, shaders, grid, block, fb, light_pass, need_normals):
+        self.desc, self.plan, self.shaders, self.grid = desc, plan, shaders, grid
         self.block, self.fb, self.light_pass, self.need_normals = block, fb, light_pass, need_normals
         self.inside = None  # the chain without the grid, for a sample whose eye is inside (made when needed)
 
@@ -208,7 +197,7 @@ class DrawCore:
         self.cache = None
         self.rounds = None
         self.last_stats = None
-        self._environment = False  # the trace being dispatched is an environment variant (_bind_textures)
+        self._environment = None  # the World's bake where the trace dispatched is an environment variant
 
     # -- GPU objects owned by this consumer ------------------------------------
     @staticmethod
@@ -293,8 +282,9 @@ class DrawCore:
         return self._light
 
     # -- tracing ---------------------------------------------------------------
-    def trace(self, settings, view, need_normals=False, read_info=True, batch=1, light_pass=False):
-        """Trace `view` with `settings` into this core's pass images.
+    def trace(self, desc, view, need_normals=False, read_info=True, batch=1, light_pass=False):
+        """Trace `view` of a frame's scene (desc: a pipeline.description
+        Description, sync.read's) into this core's pass images.
 
         Returns FrameStats: fenced wall time (dispatch, then a 1-pixel read
         that waits for the GPU), mean DE evaluations per pixel and the ray
@@ -303,9 +293,10 @@ class DrawCore:
         False (the viewport) nothing: there the mean and counts come from
         per-tile sums on the GPU. batch > 1 submits that many
         identical traces before the fence and times one of them: the GPU's
-        work alone (engine/frame_plan.py says when a temporal cache may).
+        work alone (pipeline/frame_plan.py says when a temporal cache may).
         light_pass: also write the AO, Shadow and Mist passes (read_pass('light'))."""
         import gpu
+        settings = _settings_of(desc)
         self.check_size(view.width, view.height)
         mode = frame_plan.cache_mode(settings)
         frame = None
@@ -316,7 +307,7 @@ class DrawCore:
                 self.cache = TemporalCache()
             clearance = eye_clearance(settings, view) if mode == 'REPROJECT' else 0.0
             frame = self.cache.begin(settings, view, clearance)
-        grid, sdf_note = sdf_grid(settings)
+        grid, sdf_note = sdf_grid(desc)
         if grid is not None and eye_inside(settings, view):
             # The grid knows the surface's shell, not the solid's inside:
             # from a camera inside, its distances step to the shell's inner
@@ -326,11 +317,10 @@ class DrawCore:
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, frame, grid is not None, options.current, batch,
                                rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True,
-                               light_pass=light_pass)
-        lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
-        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid, lights=lights)
+                               light_pass=light_pass, environment=desc.lights.environment is not None)
+        block = params_mod.build(settings, view, need_normals=need_normals, cache=frame, sdf=grid, lights=desc.lights)
         surface = plan.shaders[0].sdf_surface
-        self._environment = plan.shaders[0].environment
+        self._environment = desc.lights.environment if plan.shaders[0].environment else None
         self._ensure(w, h, light_pass)
         self._upload(block)
         if not plan.budgets:
@@ -394,7 +384,7 @@ class DrawCore:
         gpu.compute.dispatch(scatter, *groups)
 
     def _trace_rounds(self, settings, grid, shaders, budgets, groups, light, surface, frame=None, mode=None):
-        """The frame in rounds (engine/rounds.py): each round's budget of DE
+        """The frame in rounds (pipeline/rounds.py): each round's budget of DE
         steps, then a last round that runs the rays still going to the end.
         shaders: the first round's and the later rounds' variants; frame,
         mode: a moving REPROJECT cache's, whose rounds replace its cold pass."""
@@ -431,9 +421,9 @@ class DrawCore:
 
     def _bind_textures(self, shader, grid, surface):
         """The trace's textures: the baked grid's, the World's images (an
-        environment variant: self._environment, set from the plan)."""
-        if self._environment:
-            gpu_resources.bind_environment(shader)
+        environment variant: self._environment, the bake, set from the plan)."""
+        if self._environment is not None:
+            gpu_resources.bind_environment(shader, self._environment)
         if grid is not None:
             for name, texture in grid.textures(surface).items():
                 gpu_textures.bind_sampler(shader, name, texture)
@@ -479,31 +469,31 @@ class DrawCore:
         return read_texture(self._fb, LIGHT_SLOT if name == 'light' else PASS_SLOTS[name], w, h, self.clock)
 
     # -- render samples after the first (engine/final.py) -----------------------
-    def prepare_samples(self, settings, view, need_normals=False, light_pass=False, grid=None):
-        """A SampleChain for samples of `view` (settings without a temporal
-        cache: samples.Uncached): what trace() would set up for each, once.
-        grid: the baked grid to trace with (sdf_grid(settings)[0] if omitted)."""
+    def prepare_samples(self, desc, view, need_normals=False, light_pass=False, grid=None):
+        """A SampleChain for samples of `view` (desc without a temporal
+        cache: samples.uncached): what trace() would set up for each, once.
+        grid: the baked grid to trace with (sdf_grid(desc)[0] if omitted)."""
         import gpu
+        settings = _settings_of(desc)
         if frame_plan.cache_mode(settings) is not None:
             raise ValueError("render samples are traced without the temporal cache")
         self.check_size(view.width, view.height)
         self._free_cache()
         if grid is None:
-            grid, _note = sdf_grid(settings)
+            grid, _note = sdf_grid(desc)
         grid = grid or None  # False: without the grid
         w, h = view.width, view.height
         plan = frame_plan.plan(settings, view, None, grid is not None, options.current, 1,
                                rounds_fit=rounds_mod.fit(w, h) if settings.compact_rays else True,
-                               light_pass=light_pass)
-        lights = lighting.from_scene(settings) if settings.shading == 'LIT' else None
-        block = params_mod.Block(settings, view, need_normals=need_normals, sdf=grid, lights=lights)
+                               light_pass=light_pass, environment=desc.lights.environment is not None)
+        block = params_mod.Block(settings, view, need_normals=need_normals, sdf=grid, lights=desc.lights)
         self._ensure(w, h, light_pass)
         if not plan.budgets:
             self._free_rounds()
         shaders = [gpu_resources.trace_shader(key) for key in plan.shaders]
         fb = self._fb = gpu.types.GPUFrameBuffer(
             color_slots=self._textures + ((self._light,) if light_pass else ()))
-        return SampleChain(settings, plan, shaders, grid, block, fb, light_pass, need_normals)
+        return SampleChain(desc, plan, shaders, grid, block, fb, light_pass, need_normals)
 
     def trace_sample(self, chain, view):
         """Dispatch one sample of the chain's frame, seen as `view` (the
@@ -511,23 +501,23 @@ class DrawCore:
         images. No fence, no read: the caller folds the colour (and light)
         image into its running mean on the GPU and reads that once."""
         import gpu
-        if chain.grid is not None and eye_inside(chain.settings, view):
+        if chain.grid is not None and eye_inside(chain.desc.settings, view):
             # As trace(): a sample whose eye (on the lens) is inside the set is traced with the DE.
             if chain.inside is None:
-                chain.inside = self.prepare_samples(chain.settings, view, chain.need_normals, chain.light_pass,
+                chain.inside = self.prepare_samples(chain.desc, view, chain.need_normals, chain.light_pass,
                                                     grid=False)
             chain = chain.inside
         self._upload(chain.block.for_view(view))
         grid = chain.grid
         surface = chain.plan.shaders[0].sdf_surface
-        self._environment = chain.plan.shaders[0].environment
+        self._environment = chain.desc.lights.environment if chain.plan.shaders[0].environment else None
         w, h = view.width, view.height
         groups = ((w + 7) // 8, (h + 7) // 8, 1)
         plan = chain.plan
         clock = self.clock
         if plan.budgets:
             t0 = time.perf_counter()
-            self._trace_rounds(chain.settings, grid, chain.shaders, plan.budgets, groups, chain.light_pass, surface)
+            self._trace_rounds(chain.desc.settings, grid, chain.shaders, plan.budgets, groups, chain.light_pass, surface)
             if clock is not None:
                 clock.add('gpu', time.perf_counter() - t0)
         elif plan.backend == 'COMPUTE':

@@ -1,9 +1,10 @@
-"""Lit shading's lights, from the scene: its Sun lights (direction, colour x
-strength, angle for the penumbra) and its World colour (the ambient term's
-hue and the background). Where the scene has no Sun, the built-in key light
-(Light Direction, Ambient); where it has no World, the built-in sky. The
-built-in pair gives exactly the Lit shading of before scene lights were
-read. Reads bpy data only; packed by engine/params.py."""
+"""Lit shading's lights as the parameter block carries them: the Suns
+(direction, colour x strength, angle for the penumbra), the World's colour
+(the ambient term's hue and the background) or its baked image, and its
+Mist settings; read from the scene by sync/lights.py. Where the scene has
+no Sun, the built-in key light (Light Direction, Ambient); where it has no
+World, the built-in sky. The built-in pair gives exactly the Lit shading of
+before scene lights were read. Packed by pipeline/params.py."""
 
 import dataclasses
 import math
@@ -22,7 +23,9 @@ class Lighting:
     suns: tuple          # ((direction towards the light, rgb, tan of half the angle), ...)
     sky: tuple           # rgb of the ambient term (times Ambient)
     background: tuple    # rgb of the misses (the World's), or None: the built-in gradient
-    environment: object = None  # engine/world.Bake of the World's Environment Texture, or None
+    environment: object = None  # sync/world.Bake of the World's Environment Texture, or None
+    # The World's Mist Pass settings (start, depth, falloff): Blender's defaults without a World.
+    mist: tuple = (5.0, 25.0, 'QUADRATIC')
 
     def packed(self):
         """(sun_dir[4], sun_col[4], sky, background) as the parameter block's floats."""
@@ -64,83 +67,15 @@ def builtin(settings):
     return Lighting(((tuple(d), (k, k, k), math.tan(BUILTIN_ANGLE / 2)),), (1.0, 1.0, 1.0), None)
 
 
-def _world_colour(world):
-    from .. import compat
-    if compat.world_uses_nodes(world):
-        bg = next((n for n in world.node_tree.nodes if n.type == 'BACKGROUND'), None)
-        if bg is not None and not bg.inputs["Color"].is_linked:
-            c = bg.inputs["Color"].default_value
-            s = bg.inputs["Strength"].default_value
-            return (c[0] * s, c[1] * s, c[2] * s)
-    return tuple(world.color)
-
-
-def from_scene(settings):
-    """The scene's lighting for Lit shading (settings.id_data: the Scene);
-    the built-in parts where it has none."""
-    base = builtin(settings)
-    scene = getattr(settings, "id_data", None)
-    if scene is None or not hasattr(scene, "objects"):
-        return base
-    suns = []
-    for ob in scene.objects:
-        if ob.type != 'LIGHT' or ob.data.type != 'SUN' or ob.hide_render:
-            continue
-        z = ob.matrix_world.col[2].xyz  # a sun shines along its -Z: towards it is +Z
-        if z.length == 0.0:
-            continue
-        z.normalize()
-        colour = tuple(float(x) * ob.data.energy for x in ob.data.color)
-        suns.append(((z.x, z.y, z.z), colour, math.tan(max(ob.data.angle, 1e-4) / 2)))
-    suns.sort(key=lambda s: -sum(s[1]))  # the strongest first, where more than MAX_SUNS
-    world = scene.world if settings.use_world else None
-    sky, background = base.sky, None
-    from . import world as world_mod
-    environment = world_mod.prepare(world) if world is not None else world_mod.prepare(None)
-    if environment is not None:
-        # An image lights the scene as itself: its irradiance for the
-        # ambient term and the image behind the fractal; only the scene's
-        # own Suns besides it (no built-in key light where it has none).
-        return Lighting(tuple(suns[:MAX_SUNS]), sky, None, environment)
-    if world is not None:
-        # The World's hue lights the ambient term (its weight is Ambient:
-        # Blender's default World, 0.05 grey, would leave every shadow
-        # black); its colour as set is the background.
-        background = tuple(float(x) for x in _world_colour(world))
-        peak = max(background)
-        sky = tuple(x / peak for x in background) if peak > 0 else (0.0, 0.0, 0.0)
-    return Lighting(tuple(suns[:MAX_SUNS]) or base.suns, sky, background)
-
-
-def unused_lights(settings):
-    """What Lit shading leaves out of the scene's lights, as one line for a
-    warning, or "": it lights with Sun lights only (Point, Spot and Area
-    lights are named), the MAX_SUNS strongest of them."""
-    scene = getattr(settings, "id_data", None)
-    if scene is None or not hasattr(scene, "objects") or settings.shading != 'LIT':
-        return ""
-    lights = [ob for ob in scene.objects if ob.type == 'LIGHT' and not ob.hide_render]
-    others = sorted("%s (%s)" % (ob.name, ob.data.type.title()) for ob in lights if ob.data.type != 'SUN')
-    suns = sum(1 for ob in lights if ob.data.type == 'SUN')
-    parts = []
-    if others:
-        parts.append("Fractal Tracer lights with Suns only; not used: " + ", ".join(others))
-    if suns > MAX_SUNS:
-        parts.append("only the %d strongest of %d Suns light the fractal" % (MAX_SUNS, suns))
-    return "; ".join(parts)
-
-
 # The World's Mist Falloff as the exponent Cycles raises the mist to.
 MIST_FALLOFF = {'QUADRATIC': 2.0, 'LINEAR': 1.0, 'INVERSE_QUADRATIC': 0.5}
 
 
-def mist(settings):
-    """The block's `mist` field: the World's Mist settings (start, 1 / depth,
-    falloff exponent; Blender's defaults without a World) and whether the
-    fog follows them (Fog from Mist)."""
-    world = getattr(getattr(settings, "id_data", None), "world", None)
-    m = world.mist_settings if world is not None else None
-    start, depth, falloff = (m.start, m.depth, m.falloff) if m is not None else (5.0, 25.0, 'QUADRATIC')
+def mist(settings, lights):
+    """The block's `mist` field: the World's Mist settings (lights.mist:
+    start, 1 / depth, falloff exponent) and whether the fog follows them
+    (Fog from Mist)."""
+    start, depth, falloff = lights.mist
     return (float(start), 1.0 / depth if depth > 0.0 else 0.0, MIST_FALLOFF[falloff],
             1.0 if settings.fog_from_mist else 0.0)
 
@@ -172,7 +107,7 @@ MIN_ALPHA = 0.02
 def material(settings):
     """The block's material fields (base_colour, specular, rim, glow,
     emission, mirror: Reflection) from the scene's settings; the compiled switches
-    (engine/frame_plan.py) decide which of them the shader reads."""
+    (pipeline/frame_plan.py) decide which of them the shader reads."""
     def rgb(name, strength):
         c = tuple(float(x) for x in getattr(settings, name, (1.0, 1.0, 1.0)))
         return tuple(x * float(getattr(settings, strength, 0.0)) for x in c)

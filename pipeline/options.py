@@ -12,7 +12,7 @@ import dataclasses
 
 @dataclasses.dataclass(frozen=True)
 class TraceOptions:
-    # Cut rays to the formula's bounding ball (engine/params.py bounding_radius).
+    # Cut rays to the formula's bounding ball (pipeline/params.py bounding_radius).
     bound_ball: bool = True
     # The baked grid hands over to the DE once its bound is below this many
     # voxels. 0: at the shell of voxels that may hold surface itself, since
@@ -44,7 +44,7 @@ class TraceOptions:
     # docs/engineering.md).
     sdf_finish_graze: float = 0.1
     # DE steps per ray in each round but the last when Compact Rays is on
-    # (engine/rounds.py says why these).
+    # (pipeline/rounds.py says why these).
     round_budgets: tuple = (16, 16, 32, 64)
     # Keep the last final-render frame's passes in engine/final.py last_frame
     # (the benchmarks and tests read them); off, no frame outlives its render.

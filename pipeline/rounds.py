@@ -10,7 +10,7 @@ count back. A round's dispatch covers the whole list capacity; the groups
 past the count return at once."""
 
 # The DE steps per ray in each round but the last (which runs the rays still
-# going to the end) are engine/options.py round_budgets: (16, 16, 32, 64).
+# going to the end) are pipeline/options.py round_budgets: (16, 16, 32, 64).
 # The first round already ends most rays (misses, direct hits); later rounds
 # grow as fewer rays are left. On an H200 at 1280x720
 # (docs/results/gpu_h200_sdf_rounds_1280x720_run*.csv) this beat

@@ -9,7 +9,8 @@ import bpy
 import numpy as np
 
 from .. import fractals
-from . import gallery, properties
+from ..engine import properties
+from . import gallery
 
 PARAMETER_PROPERTY = {'MANDELBULB': "mandelbulb_power", 'HALL_OF_PILLARS': "pillars_fold"}
 

@@ -8,7 +8,7 @@ import dataclasses
 from .. import shaders
 from ..sdf import grid as sdf_grid
 from .. import gpu_textures
-from . import world
+from . import environment
 
 _shaders = {}
 _batch = {}
@@ -69,7 +69,7 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
     if sdf_surface:
         info.sampler(4, 'FLOAT_3D', 'sdf_values')
     if environment:
-        # The World's image and its specular levels (engine/world.py),
+        # The World's image and its specular levels (sync/world.py, pipeline/environment.py),
         # bound by trace_shader.
         info.sampler(8, 'FLOAT_2D', 'ft_env')
         info.sampler(9, 'FLOAT_2D', 'ft_env_levels')
@@ -95,7 +95,7 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
                 info.image(5, 'RG32UI', 'UINT_2D', 'cold_list', qualifiers={'READ', 'WRITE'})
                 info.image(6, 'R32UI', 'UINT_2D', 'cold_count', qualifiers={'READ', 'WRITE'})
         if rounds is not None:
-            # Rays still going (engine/rounds.py: two rows of uvec4 an entry)
+            # Rays still going (pipeline/rounds.py: two rows of uvec4 an entry)
             # and their count: written by every round, read by the next;
             # after the cache's images where a moving cache takes the rounds
             # (units 5-7, in place of the cold list and the light image).
@@ -131,14 +131,13 @@ def trace_shader(key):
     return _trace(*dataclasses.astuple(key))
 
 
-def bind_environment(shader):
-    """Bind the World's images (engine/world.py, baked by
-    lighting.from_scene for this frame) to a bound environment variant, as
-    each dispatch binds its other textures."""
-    bake = world.current()
+def bind_environment(shader, bake):
+    """Bind the World's images (bake: the frame's lights.environment, baked
+    by sync/world.py) to a bound environment variant, as each dispatch
+    binds its other textures."""
     if bake is None:
         raise RuntimeError("the World's Environment Texture was not prepared for this frame")
-    background, levels = world.textures(bake)
+    background, levels = environment.textures(bake)
     gpu_textures.bind_sampler(shader, 'ft_env', background)
     gpu_textures.bind_sampler(shader, 'ft_env_levels', levels)
 
@@ -227,7 +226,7 @@ def fullscreen_batch(shader):
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
     sdf_grid.free()
-    world.free()
+    environment.free()
     gpu_textures.free()
     _batch.clear()
     _shaders.clear()

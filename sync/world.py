@@ -23,31 +23,32 @@ The bake is kept per (the image's pixels, Strength), never per where the
 World or the image lives (Blender hands a new image the memory of one just
 freed): a frame that finds the same pays a read and a digest of the image's
 pixels, once a frame (look_again). The GPU textures are made in the drawing
-context on first use (engine/gpu_resources.trace_shader binds them) and
-freed with the shaders."""
+context on first use (pipeline/environment.py) and freed with the shaders."""
 
 import math
 import zlib
 
 import numpy as np
 
-from .. import gpu_textures
+# The blurred specular levels: Roughness 0.25, 0.5, 0.75, 1 (0: the background).
+from ..pipeline.environment import LEVELS
 
-LEVELS = 4          # blurred specular levels: Roughness 0.25, 0.5, 0.75, 1 (0: the background)
+
 LEVEL_SIZE = (64, 32)
 MAX_BACKGROUND = (1024, 512)
 
 _baked = {}      # key -> Bake (the last few)
-_current = None  # the Bake the next trace binds (lighting.from_scene sets it)
 
 
 class Bake:
+    """What Lit shading reads of a World's image (plain arrays; the GPU
+    textures are pipeline/environment.py's, made from these)."""
+
     def __init__(self, key, background, levels, sh):
         self.key = key
         self.background = background  # (H, W, 4) float32, row 0 at the bottom (-Z)
         self.levels = levels          # (LEVELS * 32, 64, 4) float32, Roughness 0.25 at the bottom
         self.sh = sh                  # (9, 3) float64: irradiance / pi
-        self.textures = None          # (background, levels) GPUTextures, made on first bind
 
 
 def environment_node(world):
@@ -121,12 +122,10 @@ def _read_pixels(image):
 
 
 def prepare(world):
-    """The Bake of the World's environment (baked now if the World changed),
-    made the one the next trace binds; None without one."""
-    global _current
+    """The Bake of the World's environment (baked now if the World
+    changed); None without one."""
     found = environment_node(world)
     if found is None:
-        _current = None
         return None
     tex, strength = found
     if not math.isfinite(strength) or strength < 0.0:
@@ -145,14 +144,9 @@ def prepare(world):
             raise ValueError("World Environment Texture %r has pixels that are not finite" % image.name)
         bake = bake_image(key, rgb)
         while len(_baked) >= 4:
-            _drop(next(iter(_baked)))
+            _baked.pop(next(iter(_baked)))
         _baked[key] = bake
-    _current = bake
     return bake
-
-
-def current():
-    return _current
 
 
 def _area_mean(rgb, size):
@@ -228,38 +222,8 @@ def bake_image(key, rgb):
     return Bake(key, rgba(background), rgba(np.concatenate(levels, axis=0)), sh)
 
 
-def packed(bake):
-    """The block's env fields: env (x 1 on, y levels, zw unused) and env_sh[9]."""
-    if bake is None:
-        return {'env': (0.0, 0.0, 0.0, 0.0), 'env_sh': [0.0] * 36}
-    return {'env': (1.0, float(LEVELS), 0.0, 0.0),
-            'env_sh': [c for row in bake.sh for c in (tuple(row) + (0.0,))]}
-
-
-def textures(bake):
-    """The Bake's (background, specular levels) GPUTextures, made in the
-    current drawing context on first use."""
-    if bake.textures is None:
-        import gpu
-        made = []
-        for a in (bake.background, bake.levels):
-            buf = gpu.types.Buffer('FLOAT', a.size, a.ravel())
-            made.append(gpu_textures.new((a.shape[1], a.shape[0]), 'RGBA32F', data=buf))
-        bake.textures = tuple(made)
-    return bake.textures
-
-
-def _drop(key):
-    bake = _baked.pop(key, None)
-    if bake is not None:
-        bake.textures = None  # the GPUTextures go with their last reference
-
-
 def free():
-    """Drop every bake and its textures (unregister, gpu_resources.free)."""
-    global _current
-    _current = None
+    """Forget every bake and digest (unregister)."""
     _digests.clear()
     _looked.clear()
-    for key in list(_baked):
-        _drop(key)
+    _baked.clear()

@@ -89,17 +89,8 @@ def frame_warnings(settings, counts, eye_inside, label):
     return out
 
 
-class WithoutAcceleration:
-    """Settings as given, but traced plainly (the reference): acceleration
-    'NONE' and no secant finish, so every shortcut is measured against the
-    plain sphere trace of the same termination rule."""
-
-    _PLAIN = {"acceleration": 'NONE', "secant_finish": False}
-
-    def __init__(self, settings):
-        self._settings = settings
-
-    def __getattr__(self, name):
-        if name in self._PLAIN:
-            return self._PLAIN[name]
-        return getattr(self._settings, name)
+def without_acceleration(desc):
+    """A frame's Description as given, but traced plainly (the reference):
+    acceleration 'NONE' and no secant finish, so every shortcut is measured
+    against the plain sphere trace of the same termination rule."""
+    return desc.replace(acceleration='NONE', secant_finish=False)

@@ -2,7 +2,7 @@
 
 One sample is one trace of a View; anti-aliasing and depth of field are
 both changes of that View, so the tracer itself is untouched (the View
-also carries its sample's index, from which engine/lighting.py takes each
+also carries its sample's index, from which pipeline/lighting.py takes each
 sun's direction within its disk: the shadows' penumbra):
 - the sub-pixel jitter moves the frustum's offset by a fraction of a pixel;
 - a lens position moves the eye across the aperture and shifts the frustum
@@ -14,8 +14,8 @@ for compositing (Depth, Normal, Steps) come from it. The others
 follow the Halton sequence (bases 2, 3 for the pixel, 5, 7 for the lens), so
 any prefix of the samples covers the pixel and the aperture evenly (a
 low-discrepancy sequence: the error falls about as 1/N, white noise's as
-1/sqrt(N)). Pure: no bpy, and no import of engine/params.py (a sample's
-View is made by the View itself, View.moved), so engine/lighting.py can take
+1/sqrt(N)). Pure: no bpy, and no import of pipeline/params.py (a sample's
+View is made by the View itself, View.moved), so pipeline/lighting.py can take
 halton() from here without an import circle."""
 
 import dataclasses
@@ -124,38 +124,10 @@ def sample_view(view, k, lens=None):
     return view.moved(eye, (sx, sy, ox, oy), k)
 
 
-def lens_from_camera(cam_ob):
-    """The thin lens of a Blender camera object with Depth of Field on, or
-    None. As Cycles: aperture radius = focal length / (2 F-stop), the focus
-    the focus object's distance along the view (else Focus Distance)."""
-    cam = cam_ob.data
-    dof = getattr(cam, "dof", None)
-    if dof is None or not dof.use_dof or cam.type != 'PERSP':
-        return None
-    if dof.aperture_fstop <= 0.0:
-        raise ValueError("Depth of Field F-Stop must be above 0, got %g" % dof.aperture_fstop)
-    radius = 0.5 * (cam.lens / 1000.0) / dof.aperture_fstop
-    if dof.focus_object is not None:
-        m = cam_ob.matrix_world
-        forward = -m.col[2].xyz.normalized()
-        focus = (dof.focus_object.matrix_world.translation - m.translation).dot(forward)
-    else:
-        focus = dof.focus_distance
-    if not focus > 0.0:
-        raise ValueError("Depth of Field focus must lie in front of the camera (distance %g)" % focus)
-    return Lens(radius, float(focus), int(dof.aperture_blades), float(dof.aperture_rotation),
-                float(dof.aperture_ratio))
-
-
-class Uncached:
-    """Settings as given, but without the temporal cache (a sample after the
-    first is not a frame's ray set): every other acceleration stays."""
-
-    def __init__(self, settings):
-        self._settings = settings
-
-    def __getattr__(self, name):
-        value = getattr(self._settings, name)
-        if name == "acceleration" and value == 'TEMPORAL_CACHE':
-            return 'NONE'
-        return value
+def uncached(desc):
+    """A frame's Description as given, but without the temporal cache (a
+    sample after the first is not a frame's ray set): every other
+    acceleration stays."""
+    if desc.settings.acceleration == 'TEMPORAL_CACHE':
+        return desc.replace(acceleration='NONE')
+    return desc
