@@ -17,6 +17,10 @@ class FractalTracerEngine(bpy.types.RenderEngine):
     bl_use_gpu_context = True
     # No material previews: fractals have no materials to preview.
     bl_use_preview = False
+    # The Shader Editor edits the World's Blender nodes under this engine
+    # (Background, Environment Texture): Blender hides them from a custom
+    # engine unless it says it draws no node system of its own.
+    bl_use_shading_nodes_custom = False
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)

@@ -214,6 +214,12 @@ class LayoutRecorder:
     def template_color_ramp(self, data, name, **_kw):
         self.templates.append(("COLOR_RAMP", data, name))
 
+    def template_node_view(self, ntree, node, socket):
+        self.templates.append(("NODE_VIEW", ntree, node, socket))
+
+    def separator(self, **_kw):
+        pass
+
     def __setattr__(self, name, value):
         if name == "enabled":
             self.__dict__.setdefault("enabled_values", []).append(value)

@@ -133,6 +133,8 @@ APPLICABLE_BUILTIN_PANELS = {
     "DATA_PT_camera_stereoscopy",
     # The view layer (its passes are ours), the World and its Mist (the Mist pass, Fog from Mist).
     "VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist",
+    # The World's Surface: its node tree from the World Output, as Cycles draws it.
+    "EEVEE_WORLD_PT_surface",
     # The light's datablock (our own Light panel draws what Lit shading reads of it).
     "DATA_PT_context_light",
 }

@@ -258,3 +258,27 @@ def test_a_reloaded_image_lights_as_the_file_now_is(scene, tmp_path):
     loaded.reload()
     front, back = _lit_side(scene, right, "after")
     assert back > 5.0 * front, (front, back)
+
+
+def test_the_world_tab_draws_the_worlds_surface_nodes(ft, scene):
+    """Properties > World under this engine: Blender's own Surface panel
+    (EEVEE's, as Cycles' draws the same) shows the node view of the World
+    Output's Surface, the Background and Environment Texture the engine
+    reads; and the Shader Editor shows World nodes (no custom node system)."""
+    from helpers import LayoutRecorder
+    panel = bpy.types.EEVEE_WORLD_PT_surface
+    assert ft.ui.panels.ENGINE in panel.COMPAT_ENGINES
+    assert ft.engine.render_engine.FractalTracerEngine.bl_use_shading_nodes_custom is False
+    world = bpy.data.worlds.new("Sky")
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True  # 5.0 always uses them (and deprecates the switch)
+    scene.world = world
+    ctx = type("Ctx", (), {"world": world, "engine": ft.ui.panels.ENGINE, "scene": scene})()
+    assert panel.poll(ctx)
+    layout = LayoutRecorder()
+    panel.draw(type("P", (), {"layout": layout})(), ctx)
+    views = [t for t in layout.templates if t[0] == "NODE_VIEW"]
+    assert len(views) == 1
+    _kind, tree, node, socket = views[0]
+    assert tree == world.node_tree and node.type == 'OUTPUT_WORLD' and socket.name == "Surface"
+    assert socket.links[0].from_node.type == 'BACKGROUND'

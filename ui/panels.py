@@ -23,9 +23,11 @@ BUILTIN_PANEL_PREFIXES = (
 )
 # Exact names: their sub-panels (passes, light groups) belong to other engines.
 # The World's Mist settings drive the Mist pass and Fog from Mist (EEVEE's
-# panel draws exactly them).
+# panel draws exactly them); its Surface panel draws the World's node tree
+# from the World Output's Surface, as Cycles' does (Background, Environment
+# Texture and their inputs: what sync/lights.py and sync/world.py read).
 BUILTIN_PANEL_NAMES = {"VIEWLAYER_PT_layer", "WORLD_PT_context_world", "EEVEE_WORLD_PT_mist",
-                      "DATA_PT_context_light"}
+                      "EEVEE_WORLD_PT_surface", "DATA_PT_context_light"}
 
 
 def builtin_panels():
