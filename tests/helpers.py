@@ -184,6 +184,29 @@ def still_camera_frames(scene, ft, frames=3):
     return plain, render_animation_frames(scene, ft)
 
 
+def draw_panels(scene, root, developer=False, sub_panels=True):
+    """A LayoutRecorder of everything the panel `root` (its class name) and
+    its sub-panels that poll lay out (headers included), with the scene's
+    settings as they are: what an artist sees with every sub-panel open.
+    developer: Preferences > Interface > Developer Extras."""
+    from bl_ext.user_default.fractal_tracer.ui import panels
+    prefs = type("Prefs", (), {"view": type("View", (), {"show_developer_ui": developer})()})()
+    ctx = type("Ctx", (), {"scene": scene, "engine": panels.ENGINE, "preferences": prefs})()
+    layout = LayoutRecorder()
+    todo = [getattr(panels, root)]
+    while todo:
+        cls = todo.pop(0)
+        if not cls.poll(ctx):
+            continue
+        for part in ("draw_header", "draw"):
+            if hasattr(cls, part):
+                getattr(cls, part)(type("P", (), {"layout": layout, "switch": getattr(cls, "switch", ""),
+                                                  "rows": getattr(cls, "rows", ())})(), ctx)
+        if sub_panels:
+            todo += [c for c in panels.classes if getattr(c, "bl_parent_id", None) == cls.__name__]
+    return layout
+
+
 class LayoutRecorder:
     """A stand-in for UILayout that records what a panel's draw() lays out
     (the panel's own code runs)."""
@@ -213,6 +236,12 @@ class LayoutRecorder:
 
     def template_color_ramp(self, data, name, **_kw):
         self.templates.append(("COLOR_RAMP", data, name))
+
+    def menu(self, idname, **_kw):
+        self.operators.append(idname)
+
+    def operator_menu_enum(self, idname, prop, **_kw):
+        self.operators.append(idname)
 
     def template_node_view(self, ntree, node, socket):
         self.templates.append(("NODE_VIEW", ntree, node, socket))

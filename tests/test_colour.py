@@ -168,15 +168,12 @@ def test_the_shading_panel_shows_the_gradient(scene):
     nothing more; a trap shows the gradient's datablock (New Gradient makes
     one), its ColorRamp in Blender's widget once there is one, and the
     trap's own setting."""
-    from bl_ext.user_default.fractal_tracer.ui import panels
-    from helpers import LayoutRecorder
+    from helpers import draw_panels
     s = scene.fractal_tracer
     s.shading = 'LIT'
 
     def draw():
-        layout = LayoutRecorder()
-        ctx = type("Ctx", (), {"scene": scene})()
-        panels.RENDER_PT_fractal_tracer_shading.draw(type("P", (), {"layout": layout})(), ctx)
+        layout = draw_panels(scene, "RENDER_PT_fractal_tracer_shading")
         return layout
 
     assert "colour" in draw().props and not draw().templates

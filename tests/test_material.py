@@ -163,14 +163,11 @@ def test_a_non_finite_material_setting_is_named(scene):
 def test_the_shading_panel_shows_every_material_setting(scene):
     """The Shading panel's own draw() in Lit: each term's switch and its
     settings, Base Colour with Colour: Base Colour; none of it in Seed."""
-    from bl_ext.user_default.fractal_tracer.ui import panels
-    from helpers import LayoutRecorder
+    from helpers import draw_panels
     s = scene.fractal_tracer
 
     def draw():
-        layout = LayoutRecorder()
-        ctx = type("Ctx", (), {"scene": scene})()
-        panels.RENDER_PT_fractal_tracer_shading.draw(type("P", (), {"layout": layout})(), ctx)
+        layout = draw_panels(scene, "RENDER_PT_fractal_tracer_shading")
         return layout.props
 
     s.shading, s.colour = 'LIT', 'BASE'

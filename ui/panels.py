@@ -131,6 +131,8 @@ class RENDER_PT_fractal_tracer_sampling(FractalTracerPanel, bpy.types.Panel):
 
 
 class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
+    """What an artist trades for speed: how fine the detail, how far and how
+    long a ray looks (the termination rules' inner knobs: Advanced)."""
     bl_label = "Quality"
 
     def draw_header_preset(self, context):
@@ -143,14 +145,26 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         s = context.scene.fractal_tracer
-        layout.prop(s, "max_steps")
-        layout.prop(s, "epsilon_mode")
+        layout.prop(s, "epsilon_mode", text="Detail")
         if s.epsilon_mode == 'ABSOLUTE':
             layout.prop(s, "hit_epsilon")
         else:
             layout.prop(s, "epsilon_pixels")
-        layout.prop(s, "step_scale")
+        layout.prop(s, "max_steps")
         layout.prop(s, "view_distance")
+
+
+class RENDER_PT_fractal_tracer_advanced(FractalTracerPanel, bpy.types.Panel):
+    """The termination rules' inner knobs, closed: the presets set them."""
+    bl_label = "Advanced"
+    bl_parent_id = "RENDER_PT_fractal_tracer_quality"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "step_scale")
         layout.prop(s, "float32_guard")
         row = layout.row(heading="Secant Finish")
         row.prop(s, "secant_finish", text="")
@@ -165,6 +179,18 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
         sub = row.row()
         sub.active = s.refine_steps > 0
         sub.prop(s, "refine_pixels", text="Epsilon")
+
+
+class RENDER_PT_fractal_tracer_performance(FractalTracerPanel, bpy.types.Panel):
+    """How the frame is traced: the same picture, faster (Cycles' Performance)."""
+    bl_label = "Performance"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "viewport_pixel_size")
         layout.prop(s, "acceleration")
         if s.acceleration == 'TEMPORAL_CACHE':
             col = layout.column()
@@ -176,19 +202,54 @@ class RENDER_PT_fractal_tracer_quality(FractalTracerPanel, bpy.types.Panel):
             else:
                 col.prop(s, "reproject_margin")
                 col.prop(s, "reproject_dilation")
-            # What it measured (docs/speed.md): alone it pays on a still camera.
-            col.label(text="In motion, use with Compact Rays (1.6x faster; without, slower than none)", icon='INFO')
-        layout.prop(s, "viewport_pixel_size")
-        layout.prop(s, "backend")
+            if not s.compact_rays:
+                col.label(text="In motion, turn on Compact Rays with the cache", icon='INFO')
         row = layout.row()
         row.active = s.backend == 'COMPUTE' and (s.acceleration != 'TEMPORAL_CACHE' or s.cache_mode == 'REPROJECT')
         row.prop(s, "compact_rays")
+
+
+class RENDER_PT_fractal_tracer_motion_blur(FractalTracerPanel, bpy.types.Panel):
+    """Blender's own Motion Blur switch and shutter: each render sample sees
+    the scene at its own time within the shutter."""
+    bl_label = "Motion Blur"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.render, "use_motion_blur", text="")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        r = context.scene.render
+        layout.active = r.use_motion_blur
+        layout.prop(r, "motion_blur_position", text="Position")
+        layout.prop(r, "motion_blur_shutter")
+        if context.scene.fractal_tracer.render_samples < 2:
+            layout.label(text="Needs Render Samples above 1 (Sampling)", icon='INFO')
+
+
+class RENDER_PT_fractal_tracer_debug(FractalTracerPanel, bpy.types.Panel):
+    """For measuring the engine, shown with Developer Extras on (Preferences >
+    Interface): what no picture needs."""
+    bl_label = "Debug"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES and context.preferences.view.show_developer_ui
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.prop(s, "backend")
         layout.operator("fractal_tracer.reference_rules", icon='FILE_REFRESH')
 
 
 class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Baked SDF"
-    bl_parent_id = "RENDER_PT_fractal_tracer_quality"
+    bl_parent_id = "RENDER_PT_fractal_tracer_performance"
     bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):
@@ -232,9 +293,6 @@ class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
                 reason = entry.error or grid.stale_reason(entry.meta, s)
             if reason:
                 layout.label(text="Not used: " + reason, icon='ERROR')
-            else:
-                # What it measured (H100, docs/speed.md): the field is the feature.
-                layout.label(text="Tracing with it bought 0-7 % on an H100", icon='INFO')
 
 
 def draw_colour(layout, s):
@@ -261,23 +319,6 @@ def draw_colour(layout, s):
     col.prop(s, "gradient_repeat")
 
 
-def draw_material(layout, s):
-    """The material's terms (Lit): each a switch, its settings greyed out
-    while it is off (then compiled out of the shader)."""
-    for switch, rows in (("use_specular", (("specular", "Specular"), ("roughness", "Roughness"))),
-                         ("use_rim", (("rim_colour", "Color"), ("rim_strength", "Strength"),
-                                      ("rim_falloff", "Falloff"))),
-                         ("use_glow", (("glow_colour", "Color"), ("glow_strength", "Strength"),
-                                       ("glow_steps", "Steps"))),
-                         ("use_emission", (("emission_colour", "Color"), ("emission_strength", "Strength"))),
-                         ("use_reflection", (("reflection", "Amount"),))):
-        layout.prop(s, switch)
-        sub = layout.column(align=True)
-        sub.active = getattr(s, switch)
-        for name, text in rows:
-            sub.prop(s, name, text=text)
-
-
 class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Shading"
 
@@ -288,28 +329,127 @@ class RENDER_PT_fractal_tracer_shading(FractalTracerPanel, bpy.types.Panel):
         layout.prop(s, "shading")
         if s.shading == 'HEATMAP':
             layout.prop(s, "heatmap_scale")
-            return
-        draw_colour(layout, s)
-        layout.prop(s, "ao_strength")
-        if s.shading == 'LIT':
-            col = layout.column()
-            # The scene's Sun lights, where it has any, replace the key light.
-            col.active = not any(ob.type == 'LIGHT' and ob.data.type == 'SUN' for ob in context.scene.objects)
-            col.prop(s, "light_direction")
-            layout.prop(s, "ambient")
-            layout.prop(s, "use_world")
-            layout.prop(s, "soft_shadows")
-            layout.prop(s, "de_ao")
-            sub = layout.column(align=True)
-            sub.active = s.de_ao
-            sub.prop(s, "de_ao_radius", text="Radius")
-            sub.prop(s, "de_ao_strength", text="Strength")
-            sub.prop(s, "de_ao_taps", text="Taps")
-            draw_material(layout, s)
-            col = layout.column()
-            col.active = not s.fog_from_mist
-            col.prop(s, "fog_density")
-            layout.prop(s, "fog_from_mist")
+        elif s.shading == 'SEED':
+            layout.prop(s, "ao_strength")
+
+
+class _ShadingPart(FractalTracerPanel):
+    """A sub-panel of Shading; `lit`: shown in Lit shading only."""
+    bl_parent_id = "RENDER_PT_fractal_tracer_shading"
+    lit = True
+
+    @classmethod
+    def poll(cls, context):
+        if context.engine not in cls.COMPAT_ENGINES:
+            return False
+        shading = context.scene.fractal_tracer.shading
+        return shading == 'LIT' if cls.lit else shading != 'HEATMAP'
+
+
+class _SwitchedPart(_ShadingPart):
+    """A Lit term with its switch in the header (off: compiled out of the
+    shader) and its settings below, greyed out while it is off."""
+    bl_options = {'DEFAULT_CLOSED'}
+    switch = ""
+    rows = ()
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.fractal_tracer, self.switch, text="")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        layout.active = getattr(s, self.switch)
+        col = layout.column(align=True)
+        for name, text in self.rows:
+            col.prop(s, name, text=text)
+
+
+class RENDER_PT_fractal_tracer_colour(_ShadingPart, bpy.types.Panel):
+    bl_label = "Color"
+    lit = False
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        draw_colour(layout, context.scene.fractal_tracer)
+
+
+class RENDER_PT_fractal_tracer_lighting(_ShadingPart, bpy.types.Panel):
+    bl_label = "Lighting"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        col = layout.column()
+        # The scene's Sun lights, where it has any, replace the key light.
+        col.active = not any(ob.type == 'LIGHT' and ob.data.type == 'SUN' for ob in context.scene.objects)
+        col.prop(s, "light_direction")
+        layout.prop(s, "ambient")
+        layout.prop(s, "use_world")
+        layout.prop(s, "ao_strength", text="Step Occlusion")
+
+
+class RENDER_PT_fractal_tracer_occlusion(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Ambient Occlusion"
+    switch = "de_ao"
+    rows = (("de_ao_radius", "Radius"), ("de_ao_strength", "Strength"), ("de_ao_taps", "Taps"))
+
+
+class RENDER_PT_fractal_tracer_shadows(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Shadows"
+    switch = "soft_shadows"
+    rows = ()
+
+    def draw(self, context):
+        self.layout.label(text="Soft, from each Sun's Angle (Light tab)")
+
+
+class RENDER_PT_fractal_tracer_specular(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Specular"
+    switch = "use_specular"
+    rows = (("specular", "Specular"), ("roughness", "Roughness"))
+
+
+class RENDER_PT_fractal_tracer_rim(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Rim"
+    switch = "use_rim"
+    rows = (("rim_colour", "Color"), ("rim_strength", "Strength"), ("rim_falloff", "Falloff"))
+
+
+class RENDER_PT_fractal_tracer_glow(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Glow"
+    switch = "use_glow"
+    rows = (("glow_colour", "Color"), ("glow_strength", "Strength"), ("glow_steps", "Steps"))
+
+
+class RENDER_PT_fractal_tracer_emission(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Emission"
+    switch = "use_emission"
+    rows = (("emission_colour", "Color"), ("emission_strength", "Strength"))
+
+
+class RENDER_PT_fractal_tracer_reflection(_SwitchedPart, bpy.types.Panel):
+    bl_label = "Reflection"
+    switch = "use_reflection"
+    rows = (("reflection", "Amount"),)
+
+
+class RENDER_PT_fractal_tracer_fog(_ShadingPart, bpy.types.Panel):
+    bl_label = "Fog"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.fractal_tracer
+        col = layout.column()
+        col.active = not s.fog_from_mist
+        col.prop(s, "fog_density")
+        layout.prop(s, "fog_from_mist")
+
 
 class RENDER_PT_fractal_tracer_log(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Performance Log"
@@ -390,10 +530,24 @@ classes = (
     RENDER_PT_fractal_tracer_fractal,
     RENDER_PT_fractal_tracer_sampling,
     RENDER_PT_fractal_tracer_quality,
+    RENDER_PT_fractal_tracer_advanced,
+    RENDER_PT_fractal_tracer_performance,
     RENDER_PT_fractal_tracer_sdf,
+    RENDER_PT_fractal_tracer_motion_blur,
     RENDER_PT_fractal_tracer_shading,
+    RENDER_PT_fractal_tracer_colour,
+    RENDER_PT_fractal_tracer_lighting,
+    RENDER_PT_fractal_tracer_occlusion,
+    RENDER_PT_fractal_tracer_shadows,
+    RENDER_PT_fractal_tracer_specular,
+    RENDER_PT_fractal_tracer_rim,
+    RENDER_PT_fractal_tracer_glow,
+    RENDER_PT_fractal_tracer_emission,
+    RENDER_PT_fractal_tracer_reflection,
+    RENDER_PT_fractal_tracer_fog,
     RENDER_PT_fractal_tracer_animation,
     RENDER_PT_fractal_tracer_log,
+    RENDER_PT_fractal_tracer_debug,
     DATA_PT_fractal_tracer_light,
     VIEWLAYER_PT_fractal_tracer_passes,
 )

@@ -1,0 +1,95 @@
+"""The Render tab in Cycles' shape: the panel tree as written below, the
+termination rules' inner knobs only in closed panels, and every setting
+drawn somewhere (each panel's own draw(), tests/helpers.py draw_panels)."""
+
+import itertools
+
+import pytest
+
+from helpers import draw_panels
+
+P = "RENDER_PT_fractal_tracer_"
+# panel: (parent, closed by default). The Render tab top to bottom.
+TREE = {
+    P + "fractal": (None, False),
+    P + "sampling": (None, False),
+    P + "quality": (None, False),
+    P + "advanced": (P + "quality", True),
+    P + "performance": (None, True),
+    P + "sdf": (P + "performance", True),
+    P + "motion_blur": (None, True),
+    P + "shading": (None, False),
+    P + "colour": (P + "shading", False),
+    P + "lighting": (P + "shading", False),
+    P + "occlusion": (P + "shading", True),
+    P + "shadows": (P + "shading", True),
+    P + "specular": (P + "shading", True),
+    P + "rim": (P + "shading", True),
+    P + "glow": (P + "shading", True),
+    P + "emission": (P + "shading", True),
+    P + "reflection": (P + "shading", True),
+    P + "fog": (P + "shading", True),
+    P + "animation": (None, True),
+    P + "log": (None, True),
+    P + "debug": (None, True),
+}
+# The termination rules' inner knobs and the accelerations' internals: set
+# by the presets, never in a panel that opens by itself.
+INNER = {"step_scale", "float32_guard", "secant_finish", "secant_reach", "relaxation", "refine_steps",
+         "refine_pixels", "cache_mode", "cache_history", "cache_threshold", "cache_underestimate",
+         "reproject_margin", "reproject_dilation", "backend", "compact_rays"}
+
+
+def _ours(ft):
+    return {c.__name__: c for c in ft.ui.panels.classes if c.__name__.startswith(P)}
+
+
+def test_the_render_tab_is_the_written_tree(ft):
+    got = {name: (getattr(c, "bl_parent_id", None), 'DEFAULT_CLOSED' in getattr(c, "bl_options", set()))
+           for name, c in _ours(ft).items()}
+    assert got == TREE
+
+
+@pytest.mark.parametrize("shading", ['SEED', 'LIT', 'HEATMAP'])
+def test_no_inner_knob_in_a_panel_that_opens_by_itself(scene, ft, shading):
+    s = scene.fractal_tracer
+    s.shading, s.acceleration = shading, 'TEMPORAL_CACHE'
+    for name, (parent, closed) in TREE.items():
+        # A panel shows open where it and every panel above it open by themselves.
+        chain = [name]
+        while TREE[chain[-1]][0]:
+            chain.append(TREE[chain[-1]][0])
+        if any(TREE[n][1] for n in chain):
+            continue
+        layout = draw_panels(scene, name, sub_panels=False)
+        assert not INNER & set(layout.props), (name, sorted(INNER & set(layout.props)))
+
+
+def test_every_setting_is_drawn_somewhere(scene, ft):
+    """Over the settings' states that show or hide rows, every property of
+    scene.fractal_tracer (the current formula's parameters included) is
+    laid out by some panel."""
+    s = scene.fractal_tracer
+    reg = ft.fractals.registry()
+    formula_props = {f.prop(p) for f in reg for p in f.params}
+    # name: every PropertyGroup's own, no setting
+    wanted = {p.identifier for p in s.bl_rna.properties if p.identifier not in ('rna_type', 'name')} - formula_props
+    wanted |= {reg.of(s).prop(p) for p in reg.of(s).params}
+    drawn = set()
+    states = itertools.product(['SEED', 'LIT', 'HEATMAP'], ['ABSOLUTE', 'PIXEL'],
+                               [('NONE', 'SEED'), ('TEMPORAL_CACHE', 'SEED'), ('TEMPORAL_CACHE', 'REPROJECT')],
+                               ['FORMULA', 'BASE', 'TRAP_POINT', 'TRAP_PLANE'], ['BOUNDS', 'CAMERA', 'OBJECT'],
+                               [False, True])
+    for shading, eps, (acc, cache), colour, region, levels in states:
+        s.shading, s.epsilon_mode, s.acceleration, s.cache_mode = shading, eps, acc, cache
+        s.colour, s.sdf_region, s.sdf_levels_from_camera = colour, region, levels
+        for name, (parent, _closed) in TREE.items():
+            if parent is None:
+                layout = draw_panels(scene, name, developer=True)
+                drawn |= set(layout.props) | {t[2] for t in layout.templates if t[0] == "ID"}
+    assert not wanted - drawn, sorted(wanted - drawn)
+
+
+def test_debug_shows_with_developer_extras_only(scene, ft):
+    assert not draw_panels(scene, P + "debug").props
+    assert "backend" in draw_panels(scene, P + "debug", developer=True).props
