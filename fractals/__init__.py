@@ -38,6 +38,9 @@ Spec names (a module):
   bound(v)      radius of a ball about the origin holding the whole surface,
                 or None (v: {parameter name: value})
   de(p, v)      float64 numpy DE, p (N, 3) -> (N,)
+  CPU_DE        False for a 3D formula without de(p, v) (one imported from
+                Fragmentarium: frag_import.py): cpu_de() is None for it, so
+                no camera-inside test, Fractal Fly, Clear Camera Path or bake
   inside(p, v)  optional: mask of points where the DE is no distance
 
 GLSL contract (3D): float <prefix>_de(vec3 p), vec3 <prefix>_albedo(vec3 p),
@@ -65,6 +68,9 @@ ENV_FOLDERS = "FRACTAL_TRACER_FORMULAS"
 BLOCK_SLOTS = 16
 # Formulas first in the menu, in this order; the rest follow by label.
 FIRST = ('MANDELBULB', 'HALL_OF_PILLARS', 'MANDELBROT')
+
+# Modules of this package beside the specs: never loaded as a formula.
+TOOLS = ("frag_import.py",)
 
 _TYPES = ('FLOAT', 'INT', 'VECTOR', 'ENUM')
 _NAME = re.compile(r'^[a-z][a-z0-9_]*$')
@@ -152,8 +158,9 @@ class Formula:
         self._bound = get("bound")
         self._de = get("de")
         self._inside = get("inside")
-        if self.dimensions == 3 and self._de is None:
-            raise SpecError("%s: a 3D formula needs its float64 de(p, v)" % name)
+        self.has_cpu_de = self.dimensions == 3 and bool(get("CPU_DE", True))
+        if self.has_cpu_de and self._de is None:
+            raise SpecError("%s: a 3D formula needs its float64 de(p, v) (or CPU_DE = False)" % name)
         names = [p.name for p in self.params]
         if len(set(names)) != len(names):
             raise SpecError("%s: parameter names repeat" % name)
@@ -297,7 +304,7 @@ def scan(extra=()):
     prefixes = {}
     for folder in folders(extra):
         for entry in sorted(os.listdir(folder)):
-            if not entry.endswith(".py") or entry.startswith("_"):
+            if not entry.endswith(".py") or entry.startswith("_") or (folder == BUILTIN_DIR and entry in TOOLS):
                 continue
             path = os.path.join(folder, entry)
             f = Formula(_load_module(path), path)
@@ -487,6 +494,15 @@ def surface_props(settings):
     return ["fractal"] + [f.prop(p) for f in reg.uses(reg.of(settings)) for p in f.params]
 
 
+def no_cpu_de_reason(settings):
+    """Why the scene's formula has no float64 distance field to work with
+    (cpu_de() is None), for a message."""
+    f = registry().of(settings)
+    if not f.is_3d:
+        return "%s is 2D: it has no distance field" % f.label
+    return "%s has no CPU distance estimate (its DE is GLSL only, as an imported one's)" % f.label
+
+
 def label_of(prop):
     """'Power (mandelbulb_power)': a formula property as the user sees it."""
     if prop == "fractal":
@@ -517,16 +533,17 @@ def bake_meta(settings):
 
 def cpu_de(settings):
     """p (N, 3) -> float64 distances for the scene's formula, or None for a
-    2D one (no distance field)."""
+    2D one (no distance field) or one without a CPU DE (CPU_DE = False)."""
     f = registry().of(settings)
-    return f.cpu_de(f.values(settings)) if f.is_3d else None
+    return f.cpu_de(f.values(settings)) if f.has_cpu_de else None
 
 
 def cpu_de_inside(settings):
     """p -> (distances, inside mask): inside is where the DE is no distance
-    (the Mandelbulb's bounded orbits); None for a 2D formula."""
+    (the Mandelbulb's bounded orbits); None for a 2D formula or one without
+    a CPU DE."""
     f = registry().of(settings)
-    if not f.is_3d:
+    if not f.has_cpu_de:
         return None
     v = f.values(settings)
     de, inside = f.cpu_de(v), f.cpu_inside(v)

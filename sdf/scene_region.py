@@ -197,7 +197,7 @@ class _VisibleRays:
                              "do not meet at an eye): turn it off to bake the whole Camera View")
         de_inside = fractals.cpu_de_inside(s)
         if de_inside is None:
-            raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+            raise ValueError("%s to bake" % fractals.no_cpu_de_reason(s))
         formula = fractals.registry().of(s)
         self.bound = formula.bound(formula.values(s))
         self.evaluate = evaluate or de_inside
@@ -381,7 +381,7 @@ def camera_levels(scene, lo, hi, seen=None):
     s = scene.fractal_tracer
     de_inside = fractals.cpu_de_inside(s)
     if de_inside is None:
-        raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+        raise ValueError("%s to bake" % fractals.no_cpu_de_reason(s))
     angle = pixel_angle(scene)
     eyes = camera_eyes(scene)
     d, _inside = de_inside(eyes)

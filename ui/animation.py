@@ -201,8 +201,7 @@ def clear_path(scene, cam, clearance, samples_per_segment=8, max_passes=12):
     inserted, still_too_close) counts."""
     de = fractals.cpu_de(scene.fractal_tracer)
     if de is None:
-        raise ValueError("%s is 2D: it has no distance field to keep clear of"
-                         % fractals.registry().of(scene.fractal_tracer).label)
+        raise ValueError("%s to keep clear of" % fractals.no_cpu_de_reason(scene.fractal_tracer))
     curves = _location_curves(cam)
     if any(c is None for c in curves):
         raise ValueError("camera '%s' has no location keyframes to clear" % cam.name)

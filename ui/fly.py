@@ -60,8 +60,7 @@ class FRACTAL_TRACER_OT_fly(bpy.types.Operator):
         settings = context.scene.fractal_tracer
         de = _surface_distance(settings)
         if de is None:
-            self.report({'ERROR'}, "Fractal Fly needs a 3D formula: %s is a plane"
-                        % fractals.registry().of(settings).label)
+            self.report({'ERROR'}, "Fractal Fly needs a distance field: %s" % fractals.no_cpu_de_reason(settings))
             return {'CANCELLED'}
         rv3d = context.region_data
         self._camera = context.scene.camera if rv3d.view_perspective == 'CAMERA' else None

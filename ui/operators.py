@@ -244,7 +244,7 @@ class FRACTAL_TRACER_OT_bake_sdf(bpy.types.Operator):
         s = scene.fractal_tracer
         de = fractals.cpu_de_inside(s)
         if de is None:
-            raise ValueError("%s is 2D: it has no distance field to bake" % fractals.registry().of(s).label)
+            raise ValueError("%s to bake" % fractals.no_cpu_de_reason(s))
         if s.sdf_filepath.startswith("//") and not bpy.data.filepath:
             # Relative to a .blend that has no folder yet: Blender would
             # resolve it against the process's working folder.
