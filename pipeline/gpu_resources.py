@@ -223,6 +223,13 @@ def fullscreen_batch(shader):
     return entry[1]
 
 
+def forget(fractal):
+    """Drop the compiled variants of one formula (its GLSL was replaced:
+    ui/frag_import.py); the next frame compiles them again."""
+    for key in [k for k in _shaders if len(k) > 1 and k[1] == fractal]:
+        del _shaders[key]
+
+
 def free():
     """Drop every cached GPU object (Python owns them: dropping frees them)."""
     sdf_grid.free()
