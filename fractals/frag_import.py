@@ -58,7 +58,7 @@ RAYTRACERS = frozenset((
 # Helper libraries this module provides (frag_include/<stem>.glsl).
 HELPERS = {"MathUtils.frag": "MathUtils.glsl", "Complex.frag": "Complex.glsl"}
 
-_IDENT = re.compile(r'^[A-Za-z_][A-Za-z0-9_]{0,39}$')
+_IDENT = re.compile(r'^[A-Za-z][A-Za-z0-9_]{0,39}$')
 _NUMBER = re.compile(r'^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$')
 _INT = re.compile(r'^[+-]?\d{1,7}$')
 _GROUP = re.compile(r'^[A-Za-z0-9][A-Za-z0-9 _\-]{0,39}$')
@@ -114,12 +114,14 @@ def read_text(path):
         raise FragError("%s: not a Fragmentarium .frag file" % name)
     try:
         size = os.path.getsize(path)
+        if size > MAX_BYTES:
+            raise FragError("%s is %d bytes: a .frag to import may have %d at most" % (name, size, MAX_BYTES))
+        with open(path, "rb") as f:
+            data = f.read(MAX_BYTES + 1)
     except OSError as ex:
-        raise FragError("%s: cannot be read (%s)" % (name, ex.strerror or ex)) from None
-    if size > MAX_BYTES:
-        raise FragError("%s is %d bytes: a .frag to import may have %d at most" % (name, size, MAX_BYTES))
-    with open(path, "rb") as f:
-        data = f.read(MAX_BYTES + 1)
+        raise FragError("%s cannot be read (%s)" % (name, ex.strerror or ex)) from None
+    if len(data) > MAX_BYTES:
+        raise FragError("%s is over %d bytes: a .frag to import may have %d at most" % (name, MAX_BYTES, MAX_BYTES))
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as ex:
@@ -249,7 +251,8 @@ def _uniform(rest, line, group, problems):
         return None
     gtype, name, annotation = m.groups()
     if not _IDENT.match(name):
-        problems.append("line %d: uniform name %s is not an identifier (letters, digits, _; 40 at most)"
+        problems.append("line %d: uniform name %s is not an identifier (a letter, then letters, digits, _; 40 at "
+                        "most)"
                         % (line, _shown(name)))
         return None
     if gtype not in _TYPES:
@@ -442,7 +445,7 @@ def translate(text, path):
     prefix = prefix_for(path)
     fid = prefix.upper()
     label = _label(re.sub(r'^frag_', "", prefix).title().replace("_", " ")) + " (Fragmentarium)"
-    code = _strip_comments(text)
+    code = _strip_comments(text.replace("\r\n", "\n").replace("\r", "\n"))
     lines = code.split("\n")
     problems, notes = [], []
     params = []
@@ -474,9 +477,9 @@ def translate(text, path):
                     if inc_name not in helpers:
                         helpers.append(inc_name)
                 else:
-                    problems.append("line %d: #include %s is not a raytracer this engine replaces (%s) or a "
-                                    "helper it provides (%s)" % (number, _shown(arg), "DE-Raytracer.frag, ...",
-                                                                 ", ".join(sorted(HELPERS))))
+                    problems.append("line %d: #include %s is not a raytracer this engine replaces (DE-Raytracer.frag, "
+                                    "Fast-Raytracer.frag, DE-Kn2.frag, ...) or a helper it provides (%s)"
+                                    % (number, _shown(inc_name or arg), ", ".join(sorted(HELPERS))))
             elif word == "group":
                 g = arg.strip()
                 if not _GROUP.match(g):
@@ -523,6 +526,9 @@ def translate(text, path):
     # Parameters: their names, their count, defaults from the Default preset.
     seen = {}
     for p in params:
+        if len(prefix) + 1 + len(p.name) > 60:
+            problems.append("line %d: uniform %s: its setting's name %s_%s would pass Blender's 63 characters"
+                            % (p.line, p.uniform, prefix, p.name))
         if p.name in seen:
             problems.append("line %d: uniform %s is parameter %s, as %s is (line %d)" % (
                 p.line, p.uniform, p.name, seen[p.name].uniform, seen[p.name].line))

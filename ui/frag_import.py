@@ -103,7 +103,7 @@ def import_frag(path, check=None, replace=False):
         # The registry as register() builds it, checked before the properties
         # are touched: a refusal leaves them as they were.
         fractals.scan(extra=[folder])
-    except fractals.SpecError as ex:
+    except Exception as ex:
         for p in (py, os.path.splitext(py)[0] + ".glsl"):
             os.remove(p)
         raise frag_import.FragError("%s cannot be imported (nothing was written): %s" % (imported.source, ex)) \
@@ -141,6 +141,10 @@ class FRACTAL_TRACER_OT_import_frag(bpy.types.Operator, ImportHelper):
             imported = import_frag(self.filepath, check, self.replace)
         except frag_import.FragError as ex:
             self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        except Exception as ex:  # a fault of the importer itself: said, never raised into Blender's UI
+            self.report({'ERROR'}, "Importing %s failed: %s: %s" % (os.path.basename(self.filepath),
+                                                                    type(ex).__name__, ex))
             return {'CANCELLED'}
         context.scene.fractal_tracer.fractal = imported.id
         notes = list(imported.notes)
