@@ -5,12 +5,15 @@ it cannot translate is refused by name with nothing written. The .frag
 files are written here, in Fragmentarium's format."""
 
 import os
+import re
 import textwrap
 
 import addon_utils
 import bpy
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from helpers import hit_mask, in_gpu_context, render_passes
 
@@ -232,6 +235,11 @@ def test_sliders_checkbox_and_color_become_its_settings(user_folder, scene, tmp_
     s = scene.fractal_tracer
     assert s.frag_test_ifs_scale == pytest.approx(2.4, abs=0.01)
     assert _files(user_folder) == ["frag_test_ifs.glsl", "frag_test_ifs.py"]
+    # Clear Camera Path needs the CPU DE it has not, and says so.
+    bpy.ops.fractal_tracer.gallery_view(view="frag_test_ifs/default")
+    scene.camera.keyframe_insert("location", frame=1)
+    with pytest.raises(RuntimeError, match="Test Ifs .Fragmentarium. has no CPU distance estimate.*to keep clear of"):
+        bpy.ops.fractal_tracer.clear_camera_path()
 
 
 def test_the_spec_holds_only_names_and_numbers(tmp_path, ft):
@@ -249,7 +257,7 @@ BAD = {
     "no DE": ("uniform float Scale; slider[0,1,2]\nfloat de(vec3 p) { return length(p) - Scale; }\n",
               r"no `float DE\(vec3 p\)"),
     "unknown include": ('#include "Sunsky.frag"\nfloat DE(vec3 p) { return length(p) - 1.0; }\n',
-                        r'line 1: #include \'"Sunsky.frag"\' is not a raytracer'),
+                        r"line 1: #include 'Sunsky.frag' is not a raytracer"),
     "quote in a name": ('uniform float Sc"ale; slider[0,1,2]\nfloat DE(vec3 p) { return length(p) - 1.0; }\n',
                         r"line 1: uniform name 'Sc\"ale' is not an identifier"),
     "newline in a name": ("uniform float Sc\nale; slider[0,1,2]\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
@@ -331,3 +339,70 @@ def test_a_glsl_error_is_found_by_the_gpu_before_anything_is_written(user_folder
 def test_file_import_menu_has_the_entry(ft):
     from bl_ext.user_default.fractal_tracer.ui import frag_import as op
     assert op.menu_import in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
+
+
+HELPERS_FRAG = '''
+#include "Fast-Raytracer.frag"
+#include "MathUtils.frag"
+#include "Complex.frag"
+uniform vec2 C; slider[(-1,-1),(0.3,0.2),(1,1)]
+uniform vec4 Tint; color[0.2,0.4,0.6,1.0]
+
+float DE(vec3 p) {
+  vec4 q = translate(vec3(0.1)) * scale4(1.0) * rotationMatrix(vec3(1.0, 0.0, 0.0), 10.0) * vec4(p, 1.0);
+  p = rotationMatrixXYZ(vec3(5.0, 10.0, 15.0)) * q.xyz;
+  vec2 z = cMul(p.xy, C) + cInverse(vec2(1.0, 1.0)) + cPower(p.xy + 2.0, 2.0) + cLog(p.xy + 2.0)
+           + cSin(C) + cCos(C);
+  return length(p) - 1.0 + 1e-3 * length(z);
+}
+'''
+
+
+def test_the_helper_libraries_compile_on_the_gpu(user_folder, scene, tmp_path, ft):
+    """MathUtils.frag and Complex.frag as written for the engine, every
+    function of both, compile with the formula (CRLF line ends read too)."""
+    from bl_ext.user_default.fractal_tracer.ui import frag_import as op
+    path = tmp_path / "helpers.frag"
+    path.write_bytes(textwrap.dedent(HELPERS_FRAG).replace("\n", "\r\n").encode("utf-8"))
+    bpy.ops.fractal_tracer.gallery_view(view="menger/overview")
+    imported = in_gpu_context(scene, lambda _dg: op.import_frag(str(path), op.compile_check))
+    assert imported.id == 'FRAG_HELPERS'
+    f = ft.fractals.registry()['FRAG_HELPERS']
+    assert [(p.name, p.size, p.subtype) for p in f.params] == [("c", 2, 'NONE'), ("tint", 4, 'COLOR')]
+    # A vec4 color named otherwise is no albedo: the default grey.
+    assert "return vec3(0.8, 0.8, 0.8);" in imported.glsl
+
+
+def _spec_is_only_names_and_numbers(spec):
+    """The spec's syntax tree: assignments of literals and dict(...) calls,
+    every string one of the checked names or the fixed text."""
+    import ast
+    tree = ast.parse(spec)
+    allowed = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Store, ast.Load, ast.Tuple, ast.Call, ast.keyword,
+               ast.Constant, ast.UnaryOp, ast.USub)
+    for node in ast.walk(tree):
+        assert isinstance(node, allowed), ast.dump(node)
+        if isinstance(node, ast.Call):
+            assert isinstance(node.func, ast.Name) and node.func.id == "dict"
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and node is not tree.body[0].value:
+            assert re.match(r"^[A-Za-z0-9 _().',]*$", node.value), node.value
+        if isinstance(node, ast.Constant):
+            assert isinstance(node.value, (str, int, float, bool))
+
+
+@settings(max_examples=150, deadline=None)
+@given(name=st.one_of(st.sampled_from(("Scale", "a_b", "Z9", "BaseColor")),
+                      st.text(alphabet=st.sampled_from("aZ_9\"'\\\n;[](),.+* #{}"), min_size=1, max_size=12)),
+       bounds=st.one_of(st.sampled_from(("0,1,2", "-1.5,0,1e3", "(0,0,0),(1,1,1),(2,2,2)", "true", "0.1,0.2,0.3")),
+                        st.text(alphabet=st.sampled_from("0123456789.,-+e()*/ xPI[]\"'\n"), max_size=24)),
+       kind=st.sampled_from(("float", "int", "vec3", "bool")), tag=st.sampled_from(("slider", "checkbox", "color")))
+def test_whatever_the_uniform_line_the_spec_is_names_and_numbers(name, bounds, kind, tag):
+    import importlib
+    fi = importlib.import_module(MODULE + ".fractals.frag_import")
+    text = "uniform %s %s; %s[%s]\nfloat DE(vec3 p) { return length(p) - 1.0; }\n" % (kind, name, tag, bounds)
+    try:
+        imported = fi.translate(text, "fuzz.frag")
+    except fi.FragError as ex:
+        assert str(ex).startswith("fuzz.frag cannot be imported (nothing was written):")
+        return
+    _spec_is_only_names_and_numbers(imported.spec)
