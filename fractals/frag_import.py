@@ -261,6 +261,10 @@ def _uniform(rest, line, group, problems):
         return None
     kind, size = _TYPES[gtype]
     a = _ANNOTATION.match(annotation)
+    if not a and name == "time":
+        problems.append("line %d: uniform time is Fragmentarium's clock, not a setting: make it a slider (and key "
+                        "it) instead" % line)
+        return None
     if not a:
         what = "has no slider, checkbox or color annotation" if not annotation.strip() else \
             "annotation %s is not slider[...], checkbox[...] or color[...]" % _shown(annotation)
@@ -419,7 +423,7 @@ def _top_level_names(code):
     return names
 
 
-def _balanced(code, name, problems):
+def _balanced(code, problems):
     """The parse check without a GPU: braces, parentheses and brackets pair."""
     pairs = {")": "(", "}": "{", "]": "["}
     stack = []
@@ -522,7 +526,7 @@ def translate(text, path):
     top = _top_level_names(body)
     if "main" in top:
         problems.append("defines main(): its own renderer (only DE(vec3) is imported)")
-    _balanced(body, name, problems)
+    _balanced(body, problems)
     # Parameters: their names, their count, defaults from the Default preset.
     seen = {}
     for p in params:
@@ -653,8 +657,8 @@ def _spec(prefix, fid, label, params, view):
         rows.append("    dict(%s)," % ", ".join(fields))
     views = ""
     if view is not None:
-        views = "VIEWS = (dict(name='default', eye=%s, front=%s, up=%s, label=%s),)\n" % (
-            _vec(view["eye"]), _vec(view["front"]), _vec(view["up"]), _q(label + " default", _LABEL))
+        views = "VIEWS = (dict(name='default', eye=%s, front=%s, up=%s),)\n" % (
+            _vec(view["eye"]), _vec(view["front"]), _vec(view["up"]))
     return ('"""Imported from a Fragmentarium .frag by Fractal Tracer (fractals/frag_import.py): its\n'
             'distance estimator in %s.glsl. Import the .frag again to change it."""\n\n'
             "ID = %s\nLABEL = %s\nPREFIX = %s\nDESCRIPTION = 'Imported from Fragmentarium'\n"

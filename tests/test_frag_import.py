@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from helpers import hit_mask, in_gpu_context, render_passes
+from helpers import in_gpu_context, render_passes
 
 MODULE = "bl_ext.user_default.fractal_tracer"
 
@@ -268,6 +268,8 @@ BAD = {
                   r"line 2 is 5002 characters long"),
     "providesInit": ("#define providesInit\nvoid init() {}\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
                      r"#define providesInit needs the functions Fragmentarium's renderer calls"),
+    "time": ("uniform float time;\nfloat DE(vec3 p) { return length(p) - time; }\n",
+             r"line 1: uniform time is Fragmentarium's clock"),
     "backbuffer": ("uniform sampler2D backbuffer;\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
                    r"uniform backbuffer: type 'sampler2D' cannot be a parameter"),
 }
