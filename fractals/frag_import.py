@@ -20,11 +20,15 @@ What a .frag may hold, and what becomes of it:
                             (the DE may write it; nothing reads it)
   #include "MathUtils.frag", "Complex.frag"
                          -> frag_include/<name>.glsl, written for this engine
+  #define providesInit with void init()
+                         -> init() is called before each DE evaluation
+                            (Fragmentarium: once a pixel; it reads only the
+                            sliders, so the values are the same)
   #info, #camera, #donotrun  -> ignored
 Anything else that needs Fragmentarium's own renderer (buffers, textures,
-its `main`, `#define providesInit / providesColor ...`, vertex blocks, an
-unknown include or directive) is refused: every problem in one message, and
-nothing written.
+its `main`, `#define providesColor / providesBackground ...`, vertex
+blocks, an unknown include or directive) is refused: every problem in one
+message, and nothing written.
 
 The spec written is Python the registry imports: it holds only identifiers
 checked against strict patterns, numbers written by repr(float()) / repr(int())
@@ -458,6 +462,7 @@ def translate(text, path):
     group = "Shape"
     presets = []            # [(name, [(line, text)])]
     in_preset = None
+    provides_init = 0       # the line of #define providesInit
     keep = []               # (frag line, text) of the code kept, uniforms and directives blanked
     for number, line in enumerate(lines, start=1):
         stripped = line.strip()
@@ -498,6 +503,9 @@ def translate(text, path):
                 pass
             elif word == "version":
                 notes.append("#version dropped (the engine sets its own)")
+            elif word == "define" and re.match(r'^providesInit\b', arg):
+                provides_init = number
+                out = line
             elif word == "define" and re.match(r'^provides\w*', arg):
                 problems.append("line %d: #define %s needs the functions Fragmentarium's renderer calls for it "
                                 "(only DE(vec3) is imported)" % (number, arg.split()[0]))
@@ -526,6 +534,8 @@ def translate(text, path):
     top = _top_level_names(body)
     if "main" in top:
         problems.append("defines main(): its own renderer (only DE(vec3) is imported)")
+    if provides_init and not re.search(r'\bvoid\s+init\s*\(\s*(?:void\s*)?\)\s*\{', body):
+        problems.append("line %d: #define providesInit, but no void init() { ... } to call" % provides_init)
     _balanced(body, problems)
     # Parameters: their names, their count, defaults from the Default preset.
     seen = {}
@@ -551,15 +561,30 @@ def translate(text, path):
     if dropped:
         notes.append("%s dropped: Fractal Tracer traces and lights it (its light, AO, glow and orbit-trap color "
                      "settings are not imported)" % ", ".join(sorted(set(dropped))))
-    others = [n for n, _b in presets if n.lower() != "default"]
+    others = [n or "(unnamed)" for n, _b in presets if n.lower() != "default"]
     if others:
-        notes.append("presets not imported (only Default): %s" % ", ".join(_shown(n, 24) for n in others[:8]))
-    glsl, line_map = _glsl(prefix, body, params, helpers, top)
+        notes.append("%d presets not imported (only Default): %s" % (
+            len(others), ", ".join(_shown(n, 24) for n in others[:8])))
+    if provides_init:
+        notes.append("init() runs before each DE evaluation (in Fragmentarium once a pixel: the same values)")
+    albedo = _preset_colour(values)
+    glsl, line_map = _glsl(prefix, body, params, helpers, top, bool(provides_init), albedo)
     spec = _spec(prefix, fid, label, params, view)
     return Imported(name, prefix, fid, label, params, spec, glsl, notes, line_map)
 
 
-def _glsl(prefix, body, params, helpers, top):
+def _preset_colour(values):
+    """The Default preset's BaseColor (the raytracer's setting, where the
+    .frag declares none) as the albedo, or the default grey."""
+    entry = values.get("BaseColor")
+    if entry is None:
+        return DEFAULT_ALBEDO
+    quiet = []
+    v = _vector("(%s)" % entry[1], 3, "preset Default: BaseColor", quiet, entry[0])
+    return v if v is not None and all(0.0 <= x <= 1.0 for x in v) else DEFAULT_ALBEDO
+
+
+def _glsl(prefix, body, params, helpers, top, call_init=False, default_albedo=DEFAULT_ALBEDO):
     """The .glsl: the helpers, the .frag's code renamed, the contract."""
     helper_text = []
     for h in helpers:
@@ -603,10 +628,12 @@ def _glsl(prefix, body, params, helpers, top):
     for number, text in enumerate(body_lines, start=1):
         emit(sub(text).rstrip(), number)
     reset = ("  %s = vec4(10000.0);\n" % rename["orbitTrap"]) if uses_trap else ""
+    if call_init:
+        reset += "  %s();\n" % rename["init"]
     emit("float %s_de(vec3 p)\n{\n%s  return %s(p);\n}" % (prefix, reset, rename["DE"]))
     colour = next((p for p in params if p.colour and re.match(r'^(Base)?Colou?r$', p.uniform)), None)
     albedo = ("(%s).rgb" % rename[colour.uniform] if colour.size == 4 else rename[colour.uniform]) if colour \
-        else "vec3(%s)" % ", ".join(repr(x) for x in DEFAULT_ALBEDO)
+        else "vec3(%s)" % ", ".join(repr(float(x)) for x in default_albedo)
     emit("vec3 %s_albedo(vec3 p)\n{\n  return %s;\n}" % (prefix, albedo))
     return "\n".join(out) + "\n", line_map
 

@@ -36,6 +36,13 @@ uniform bool Mirror; checkbox[true]
 uniform vec3 BaseColor; color[0.9,0.5,0.2]
 
 #define BALL 1.0
+#define providesInit
+
+float radius;
+
+void init() {
+  radius = BALL; // the ball is 0 unless init() runs
+}
 
 float DE(vec3 p) {
   mat3 rot = rotationMatrix3(vec3(0.0, 0.0, 1.0), Angle);
@@ -47,7 +54,7 @@ float DE(vec3 p) {
     k *= Scale;
     orbitTrap = min(orbitTrap, vec4(abs(p), dot(p, p)));
   }
-  return (length(p) - BALL) / k;
+  return (length(p) - radius) / k;
 }
 
 #preset Default
@@ -266,8 +273,11 @@ BAD = {
                          r"line 1: uniform Scale slider max '2\*3' is not a number"),
     "huge line": ("float DE(vec3 p) { return length(p) - 1.0; }\n//" + "x" * 5000 + "\n",
                   r"line 2 is 5002 characters long"),
-    "providesInit": ("#define providesInit\nvoid init() {}\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
-                     r"#define providesInit needs the functions Fragmentarium's renderer calls"),
+    "providesColor": ("#define providesColor\nvec3 baseColor(vec3 p, vec3 n) { return n; }\n"
+                      "float DE(vec3 p) { return length(p) - 1.0; }\n",
+                      r"#define providesColor needs the functions Fragmentarium's renderer calls"),
+    "providesInit without init()": ("#define providesInit\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
+                                    r"line 1: #define providesInit, but no void init\(\)"),
     "time": ("uniform float time;\nfloat DE(vec3 p) { return length(p) - time; }\n",
              r"line 1: uniform time is Fragmentarium's clock"),
     "backbuffer": ("uniform sampler2D backbuffer;\nfloat DE(vec3 p) { return length(p) - 1.0; }\n",
