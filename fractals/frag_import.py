@@ -490,12 +490,10 @@ def translate(text, path):
                                     "Fast-Raytracer.frag, DE-Kn2.frag, ...) or a helper it provides (%s)"
                                     % (number, _shown(inc_name or arg), ", ".join(sorted(HELPERS))))
             elif word == "group":
-                g = arg.strip()
-                if not _GROUP.match(g):
-                    problems.append("line %d: #group %s: a group name is letters, digits, spaces, _ and - "
-                                    "(40 at most)" % (number, _shown(g)))
-                else:
-                    group = g
+                # A panel heading: its letters, digits, spaces, _ and - (a
+                # name of other characters alone heads "Shape").
+                group = re.sub(r' +', ' ', re.sub(r'[^A-Za-z0-9 _\-]', '', arg)).strip()[:40].strip() or "Shape"
+                group = group if _GROUP.match(group) else "Shape"
             elif word == "preset":
                 presets.append((arg.strip(), []))
                 in_preset = True

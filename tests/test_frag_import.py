@@ -31,7 +31,7 @@ uniform float Scale; slider[1.5,2.0,3.0]
 uniform vec3 Offset; slider[(0,0,0),(1,1,1),(2,2,2)]
 uniform float Angle; slider[-180,0,180]
 uniform int Iterations; slider[1,5,12]
-#group Look
+#group Look (colors: "1")
 uniform bool Mirror; checkbox[true]
 uniform vec3 BaseColor; color[0.9,0.5,0.2]
 
@@ -206,7 +206,7 @@ def test_sliders_checkbox_and_color_become_its_settings(user_folder, scene, tmp_
     f = ft.fractals.registry()['FRAG_TEST_IFS']
     assert [(p.name, p.type, p.group) for p in f.params] == [
         ("scale", 'FLOAT', "Fold"), ("offset", 'VECTOR', "Fold"), ("angle", 'FLOAT', "Fold"),
-        ("iterations", 'INT', "Fold"), ("mirror", 'INT', "Look"), ("base_color", 'VECTOR', "Look")]
+        ("iterations", 'INT', "Fold"), ("mirror", 'INT', "Look colors 1"), ("base_color", 'VECTOR', "Look colors 1")]
     # slider[min, default, max], the Default preset's value as the default.
     scale = rna["frag_test_ifs_scale"]
     assert (scale.name, scale.hard_min, scale.hard_max, scale.default) == (
