@@ -418,3 +418,14 @@ def test_whatever_the_uniform_line_the_spec_is_names_and_numbers(name, bounds, k
         assert str(ex).startswith("fuzz.frag cannot be imported (nothing was written):")
         return
     _spec_is_only_names_and_numbers(imported.spec)
+
+
+def test_a_formula_registered_from_another_folder_is_never_shadowed(tmp_path, ft):
+    fi = ft.fractals.frag_import
+    path = _frag(tmp_path, FRAG)
+    first, second = tmp_path / "farm", tmp_path / "user"
+    fi.import_file(path, str(first))
+    reg = ft.fractals.scan([str(first)])
+    with pytest.raises(fi.FragError, match=r"formula FRAG_TEST_IFS is registered already by .*farm.*rename the \.frag"):
+        fi.import_file(path, str(second), reg, replace=True)
+    assert _files(second) == []

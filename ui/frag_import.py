@@ -78,7 +78,7 @@ def compile_check(formula, imported):
     with _CapturedOutput() as log:
         try:
             gpu.shader.create_from_info(info)
-        except Exception as ex:  # Blender raises a bare Exception; the log went to stderr
+        except Exception as ex:  # Blender raises a bare Exception; the log went to stdout/stderr
             failed = ex
     if failed is not None:
         errors = frag_import.compile_errors(log.text, imported, formula.glsl)
@@ -98,16 +98,21 @@ def import_frag(path, check=None, replace=False):
     folder = properties.user_formula_folder()
     if not folder:
         raise frag_import.FragError("no user folder for formulas: install Fractal Tracer as an extension")
-    imported, py = frag_import.import_file(path, folder, fractals.registry(), check, replace)
+    name = os.path.basename(path)
     try:
-        # The registry as register() builds it, checked before the properties
-        # are touched: a refusal leaves them as they were.
-        fractals.scan(extra=[folder])
+        # The formulas as they are on disk now (what register() will find
+        # besides the new pair): the IDs and prefixes it must not repeat.
+        reg = fractals.scan(extra=[folder])
+    except Exception as ex:
+        raise frag_import.FragError("%s cannot be imported (nothing was written): a formula already in the "
+                                    "folders does not load: %s" % (name, ex)) from None
+    imported, py = frag_import.import_file(path, folder, reg, check, replace)
+    try:
+        fractals.scan(extra=[folder])  # checked before the properties are touched
     except Exception as ex:
         for p in (py, os.path.splitext(py)[0] + ".glsl"):
             os.remove(p)
-        raise frag_import.FragError("%s cannot be imported (nothing was written): %s" % (imported.source, ex)) \
-            from None
+        raise frag_import.FragError("%s cannot be imported (its pair was removed): %s" % (name, ex)) from None
     reregister()
     # A replaced formula's variants were compiled from its old GLSL.
     gpu_resources.forget(imported.id)
