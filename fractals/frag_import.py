@@ -44,6 +44,7 @@ warning, Fractal Fly, Clear Camera Path and SDF bakes need one and say so.
 import math
 import os
 import re
+import sys
 
 from . import Formula, SpecError, _load_module, layout, Registry
 
@@ -709,8 +710,7 @@ def write_pair(imported, folder, registry=None, check=None, replace=False):
     """Write the pair into folder, or nothing: the spec is loaded and checked
     by the registry's own Formula (and its parameter block layout), then
     check(formula, imported) runs (the GPU compile check; it raises
-    FragError),
-    both before the files take their names. registry: the formulas now
+    FragError), both before the files take their names. registry: the formulas now
     registered, whose IDs and prefixes it must not repeat (its own earlier
     import in this folder is replaced only with replace). Returns the .py's
     path."""
@@ -723,6 +723,7 @@ def write_pair(imported, folder, registry=None, check=None, replace=False):
         if (f.id == imported.id or f.prefix == imported.prefix) and os.path.abspath(f.path) != py:
             raise FragError("%s: formula %s is registered already by %s: rename the .frag" % (
                 imported.source, imported.id, f.path))
+    created = not os.path.isdir(folder)
     os.makedirs(folder, exist_ok=True)
     # Staged under names the registry never loads (it skips _*.py).
     tmp_py = os.path.join(folder, "_importing_" + imported.prefix + ".py")
@@ -739,12 +740,15 @@ def write_pair(imported, folder, registry=None, check=None, replace=False):
         os.replace(tmp_py, py)
     finally:
         _remove(tmp_py, tmp_glsl)
+        if created and not os.listdir(folder):
+            os.rmdir(folder)  # a refusal leaves no folder of its own either
     return py
 
 
 def _staged_formula(tmp_py, tmp_glsl, py):
     """The registry's Formula of the staged pair (its GLSL read from the
     staged file), refused as a FragError where the registry would refuse it."""
+    keep, sys.dont_write_bytecode = sys.dont_write_bytecode, True  # no __pycache__ of the staged spec
     try:
         module = _load_module(tmp_py)
         formula = Formula(module, tmp_py)
@@ -752,6 +756,8 @@ def _staged_formula(tmp_py, tmp_glsl, py):
         layout(Registry({formula.id: formula}), formula)
     except SpecError as ex:
         raise FragError("the formula written from it does not register: %s" % ex) from None
+    finally:
+        sys.dont_write_bytecode = keep
     return formula
 
 
@@ -766,6 +772,7 @@ _LOG_ERROR = (
     re.compile(r':(\d+):\d+:\s*Error:\s*(.*)$'),              # Blender's own report of the log
     re.compile(r'^\s*(?:ERROR:\s*)?\d+:(\d+)\(\d+\):\s*error:\s*(.*)$', re.I),  # Mesa
     re.compile(r'^\s*\d+\((\d+)\)\s*:\s*error\s*\w*:\s*(.*)$', re.I),         # NVIDIA
+    re.compile(r'^\s*\|?\s*()Error:\s*(.*)$'),                 # Blender 4.x: no line number
 )
 
 
@@ -786,14 +793,14 @@ def compile_errors(log, imported, glsl):
                 break
         else:
             continue
-        number, message = int(e.group(1)), e.group(2).strip()[:200]
+        number, message = int(e.group(1) or 0), e.group(2).strip()[:200]
         ours = 1 <= number <= len(lines) and (quoted is None or quoted.strip() == lines[number - 1].strip())
         frag = imported.frag_line(number) if ours else 0
         if frag:
             out.append("%s line %d: %s" % (imported.source, frag, message))
         elif ours:
             out.append("%s (its generated code, .glsl line %d): %s" % (imported.source, number, message))
-        else:
+        elif message not in out:
             out.append(message)
         quoted = None
     return out

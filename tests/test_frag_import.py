@@ -428,4 +428,24 @@ def test_a_formula_registered_from_another_folder_is_never_shadowed(tmp_path, ft
     reg = ft.fractals.scan([str(first)])
     with pytest.raises(fi.FragError, match=r"formula FRAG_TEST_IFS is registered already by .*farm.*rename the \.frag"):
         fi.import_file(path, str(second), reg, replace=True)
-    assert _files(second) == []
+    assert not os.path.exists(second)  # not even the folder
+
+
+def test_compile_logs_of_each_blender_name_the_error(ft):
+    """Blender 5.0 reports a compiler error with its line (placed at the
+    .frag's line where the quoted source is the formula's); 4.3 without one
+    (its message alone). Both logs as those Blenders wrote them for a
+    syntax error and a misspelt function."""
+    fi = ft.fractals.frag_import
+    imported = fi.translate(textwrap.dedent(GLSL_ERROR.replace("Radius\n", "Radius;\n")), "broken.frag")
+    line = imported.glsl.split("\n").index("  return r;") + 1
+    log50 = ("00:00.674  gpu.shader       | ERROR pyGPU_Shader ComputeShader: \n"
+             "                            |       | \n"
+             "                            |   468 |   return r;\n"
+             "                            |       |   ^\n"
+             "                            |       | :%d:3: Error: syntax error, unexpected RETURN\n" % line)
+    assert fi.compile_errors(log50, imported, imported.glsl) == ["broken.frag line 7: syntax error, unexpected RETURN"]
+    log43 = ("ERROR (gpu.shader): pyGPU_Shader ComputeShader: \n      | \n   34 | #define float4x2 mat4x2\n"
+             "      |      ^\n      | Error: no function with name 'lenth'\n"
+             "      | Error: no function with name 'lenth'\n")
+    assert fi.compile_errors(log43, imported, imported.glsl) == ["no function with name 'lenth'"]
