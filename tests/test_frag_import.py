@@ -339,7 +339,11 @@ def test_a_glsl_error_is_found_by_the_gpu_before_anything_is_written(user_folder
     message = in_gpu_context(scene, run)
     # The compiler's error at the .frag's own line (7: the return after the missing ';').
     assert message is not None and "broken.frag cannot be imported" in message and "does not compile" in message
-    assert "broken.frag line 7: " in message and "syntax error" in message, message
+    assert "syntax error" in message, message
+    # Blender 5.0's log gives the line (4.x's gives the message alone): the .frag's own.
+    if bpy.app.version[:2] == (5, 0):
+        assert "broken.frag line 7: " in message, message
+    assert "broken.frag line" not in message or "broken.frag line 7: " in message, message
     assert _files(user_folder) == []
     assert 'FRAG_BROKEN' not in ft.fractals.registry()
     # The same file fixed compiles and is written.
