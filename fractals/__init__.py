@@ -229,8 +229,8 @@ def report_views(group, label):
     import json
     with open(REPORT_DATA, encoding="utf-8") as f:
         views = json.load(f)["views"][group]
-    return tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]),
-                      label="MSc Report: %s %s" % (label, v["name"].replace("_", " "))) for v in views)
+    return tuple(dict(name=v["name"], eye=tuple(v["eye"]), front=tuple(v["front"]), report=True,
+                      label="%s: %s" % (label, v["name"].replace("_", " ").capitalize())) for v in views)
 
 
 class Registry:

@@ -23,4 +23,4 @@ VIEW_GROUP = "mandelbrot_2d"
 _DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "seed-scenes.json")
 with open(_DATA, encoding="utf-8") as _f:
     _ex, _ey, _ez = json.load(_f)["fractals"]["mandelbrot_2d"]["camera_eye"]
-VIEWS = (dict(name="default", eye=(-_ex, -_ey, 2.0), front=(0.0, 0.0, -1.0), label="MSc Report: Mandelbrot"),)
+VIEWS = (dict(name="default", eye=(-_ex, -_ey, 2.0), front=(0.0, 0.0, -1.0), label="Mandelbrot: the whole set"),)

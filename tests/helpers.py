@@ -213,6 +213,7 @@ class LayoutRecorder:
 
     def __init__(self):
         self.props, self.labels, self.operators, self.templates = [], [], [], []
+        self.operator_props = []  # what operator() returned, with what the draw set on it
         self.use_property_split = False
 
     def prop(self, _data, name, **_kw):
@@ -224,9 +225,11 @@ class LayoutRecorder:
     def column(self, **_kw):
         return self
 
-    def operator(self, idname, **_kw):
+    def operator(self, idname, text="", **_kw):
         self.operators.append(idname)
-        return type("Props", (), {})()
+        props = type("Props", (), {"idname": idname, "text": text})()
+        self.operator_props.append(props)
+        return props
 
     def label(self, text="", **_kw):
         self.labels.append(text)

@@ -92,4 +92,66 @@ def test_every_setting_is_drawn_somewhere(scene, ft):
 
 def test_debug_shows_with_developer_extras_only(scene, ft):
     assert not draw_panels(scene, P + "debug").props
-    assert "backend" in draw_panels(scene, P + "debug", developer=True).props
+    debug = draw_panels(scene, P + "debug", developer=True)
+    assert "backend" in debug.props
+    report = [p for p in debug.operator_props if p.idname == "script.execute_preset"]
+    assert len(report) == 1 and report[0].filepath.endswith("MSc Report.py")
+    import os
+    assert os.path.isfile(report[0].filepath)
+
+
+@pytest.mark.parametrize("developer", [False, True])
+def test_the_report_preset_is_in_the_menu_only_with_developer_extras(ft, developer):
+    """The Quality preset menu's own draw(), through Blender's path_menu."""
+    import bpy
+    prefs = bpy.context.preferences.view
+    was = prefs.show_developer_ui
+    prefs.show_developer_ui = developer
+    try:
+        seen = []
+
+        def path_menu(paths, operator, **kw):
+            for name in sorted(os.listdir(paths[0])):
+                if kw["filter_ext"](os.path.splitext(name)[1]) and kw["filter_path"](name):
+                    seen.append(os.path.splitext(name)[0])
+        import os
+        ft.ui.panels.FRACTAL_TRACER_MT_quality_presets.draw(
+            type("M", (), {"path_menu": staticmethod(path_menu), "preset_operator": "script.execute_preset",
+                           "bl_idname": "FRACTAL_TRACER_MT_quality_presets"})(), bpy.context)
+    finally:
+        prefs.show_developer_ui = was
+    assert {"Draft", "Preview", "Final"} <= set(seen)
+    assert ("MSc Report" in seen) == developer
+
+
+def test_the_gallery_menu_names_views_and_keeps_the_artists_quality(scene, ft):
+    """Each formula's own views under its name, the MSc report's in one
+    sub-menu; an entry sets camera and parameters, and the artist's
+    Quality stays unless they ask for the view's (the Redo panel)."""
+    import bpy
+    from helpers import LayoutRecorder
+    panels = ft.ui.panels
+
+    def draw(menu):
+        layout = LayoutRecorder()
+        menu.draw(type("M", (), {"layout": layout})(), bpy.context)
+        return layout
+
+    top, report = draw(panels.FRACTAL_TRACER_MT_gallery), draw(panels.FRACTAL_TRACER_MT_gallery_report)
+    assert "FRACTAL_TRACER_MT_gallery_report" in top.operators
+    reg = ft.fractals.registry()
+    views = {k: v for f in reg for k, v in zip(f.view_keys(), f.views)}
+    shown_top = {p.view for p in top.operator_props if p.idname == "fractal_tracer.gallery_view"}
+    shown_report = {p.view for p in report.operator_props}
+    assert shown_top == {k for k, v in views.items() if not v.get("report")}
+    assert shown_report == {k for k, v in views.items() if v.get("report")}
+    assert {"mandelbulb/default", "hall_of_pillars/large_hall"} <= shown_report
+    for p in top.operator_props + report.operator_props:
+        if p.idname == "fractal_tracer.gallery_view":
+            assert p.termination is False and "MSc Report" not in p.text, p.text
+    s = scene.fractal_tracer
+    s.max_steps, s.view_distance = 123, 7.0
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview", termination=False)
+    assert s.fractal == 'MANDELBOX' and (s.max_steps, s.view_distance) == (123, 7.0)
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview")
+    assert s.max_steps == reg['MANDELBOX'].termination["max_steps"]

@@ -36,10 +36,11 @@ class FRACTAL_TRACER_OT_gallery_view(bpy.types.Operator):
     bl_options = {'REGISTER', 'UNDO'}
 
     view: EnumProperty(name="View", items=_gallery_items)
+    # On for scripts (the view as it was made); the Gallery menu turns it
+    # off, so an artist's own Quality stays unless they tick it.
     termination: BoolProperty(
-        name="Reference Rules", default=True,
-        description="Also set the formula's reference termination rules (steps, epsilon, view distance; the MSc "
-                    "report's for its formulas)")
+        name="View's Quality", default=True,
+        description="Also set the view's termination rules (Max Steps, Detail, View Distance), as it was made")
     resolution: BoolProperty(name="Report Resolution", default=False,
                              description="Also set the render resolution to the MSc report's 1280x720 at 100%")
 

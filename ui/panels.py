@@ -11,6 +11,9 @@ from ..sync import gradient
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
 # Presets shipped with the extension (Draft, Preview, Final, Reference, MSc Report).
+# The MSc report's termination rules (4 DE iterations, 1e-4): kept for
+# measurement, out of the artist's menu.
+REPORT_PRESET = "MSc Report"
 SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "presets", "quality")
 
 # Built-in panels that apply to this engine (format, output, colour
@@ -79,19 +82,42 @@ class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
         layout.menu("FRACTAL_TRACER_MT_gallery", icon='CAMERA_DATA')
 
 
+def _gallery_entry(layout, key):
+    """A gallery view's menu entry: camera and parameters; the artist's own
+    Quality stays (the operator's Redo panel offers the view's rules)."""
+    from . import gallery
+    op = layout.operator("fractal_tracer.gallery_view", text=gallery.label(key))
+    op.view = key
+    op.termination = False
+
+
 class FRACTAL_TRACER_MT_gallery(bpy.types.Menu):
-    """Every formula's reference views: camera, parameters and rules"""
+    """Every formula's views: camera and parameters"""
     bl_label = "Gallery"
 
     def draw(self, context):
-        from . import gallery
         layout = self.layout
         for f in fractals.registry():
-            if not f.views:
+            keys = [k for k, v in zip(f.view_keys(), f.views) if not v.get("report")]
+            if not keys:
                 continue
             layout.label(text=f.label)
-            for key in f.view_keys():
-                layout.operator("fractal_tracer.gallery_view", text=gallery.label(key)).view = key
+            for key in keys:
+                _gallery_entry(layout, key)
+        layout.separator()
+        layout.menu("FRACTAL_TRACER_MT_gallery_report")
+
+
+class FRACTAL_TRACER_MT_gallery_report(bpy.types.Menu):
+    """The MSc report's views of the Mandelbulb and the Hall of Pillars"""
+    bl_label = "MSc Report Views"
+
+    def draw(self, context):
+        layout = self.layout
+        for f in fractals.registry():
+            for key, v in zip(f.view_keys(), f.views):
+                if v.get("report"):
+                    _gallery_entry(layout, key)
 
 
 class FRACTAL_TRACER_MT_quality_presets(bpy.types.Menu):
@@ -100,10 +126,13 @@ class FRACTAL_TRACER_MT_quality_presets(bpy.types.Menu):
     preset_operator = "script.execute_preset"
 
     def draw(self, context):
-        # The shipped presets first, then the user's own (saved with +).
+        # The shipped presets first, then the user's own (saved with +); the
+        # MSc report's rules only with Developer Extras (the Debug panel's).
         paths = [SHIPPED_PRESETS] + bpy.utils.preset_paths(PRESET_SUBDIR)
+        report = context.preferences.view.show_developer_ui
         self.path_menu(paths, self.preset_operator, props_default={"menu_idname": self.bl_idname},
-                       filter_ext=lambda ext: ext.lower() == ".py")
+                       filter_ext=lambda ext: ext.lower() == ".py",
+                       filter_path=lambda name: report or name != REPORT_PRESET + ".py")
 
 
 class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
@@ -245,6 +274,9 @@ class RENDER_PT_fractal_tracer_debug(FractalTracerPanel, bpy.types.Panel):
         s = context.scene.fractal_tracer
         layout.prop(s, "backend")
         layout.operator("fractal_tracer.reference_rules", icon='FILE_REFRESH')
+        op = layout.operator("script.execute_preset", text="MSc Report Rules", icon='PRESET')
+        op.filepath = os.path.join(SHIPPED_PRESETS, REPORT_PRESET + ".py")
+        op.menu_idname = FRACTAL_TRACER_MT_quality_presets.__name__
 
 
 class RENDER_PT_fractal_tracer_sdf(FractalTracerPanel, bpy.types.Panel):
@@ -525,6 +557,7 @@ class VIEWLAYER_PT_fractal_tracer_passes(FractalTracerPanel, bpy.types.Panel):
 
 classes = (
     FRACTAL_TRACER_MT_gallery,
+    FRACTAL_TRACER_MT_gallery_report,
     FRACTAL_TRACER_MT_quality_presets,
     FRACTAL_TRACER_OT_quality_preset_add,
     RENDER_PT_fractal_tracer_fractal,
