@@ -96,7 +96,8 @@ def formula_property(reg, formula, param):
     kw = dict(name=param.label, description=param.description or param.label, default=param.default)
     if param.type == 'ENUM':
         if param.items == 'FORMULAS':
-            items = [(f.id, f.label, f.description) for f in reg.members()]
+            items = [(f.id, f.label, f.description, 'NONE', fractals.enum_number(f.id, member=True))
+                     for f in reg.members()]
         else:
             items = [tuple(i) for i in param.items]
         return EnumProperty(items=items, **kw)
@@ -113,7 +114,8 @@ def formula_property(reg, formula, param):
 
 
 def formula_annotations(reg):
-    ann = {"fractal": EnumProperty(name="Fractal", items=[(f.id, f.label, f.description) for f in reg],
+    items = [(f.id, f.label, f.description, 'NONE', fractals.enum_number(f.id)) for f in reg]
+    ann = {"fractal": EnumProperty(name="Fractal", items=items,
                                    default=reg.ids()[0], description="The formula drawn: its settings follow")}
     for f in reg:
         for p in f.params:

@@ -69,6 +69,23 @@ BLOCK_SLOTS = 16
 # Formulas first in the menu, in this order; the rest follow by label.
 FIRST = ('MANDELBULB', 'HALL_OF_PILLARS', 'MANDELBROT')
 
+# The numbers a .blend stores for the formula menus (Blender saves an enum
+# as its number, not its name): the formulas of 2026-12 keep the numbers
+# their menu positions gave them then (Fractal, and a Hybrid's members);
+# any other formula is numbered by its ID's crc32, so that a formula added
+# to the library or imported later never renumbers a saved scene.
+SAVED_NUMBERS = {'MANDELBULB': 0, 'HALL_OF_PILLARS': 1, 'MANDELBROT': 2, 'HYBRID': 3, 'JULIABULB': 4,
+                 'MANDELBOX': 5, 'MENGER': 6, 'PSEUDO_KLEINIAN': 7, 'QUATERNION_JULIA': 8, 'SIERPINSKI': 9}
+SAVED_MEMBER_NUMBERS = {'MANDELBULB': 0, 'JULIABULB': 1, 'MANDELBOX': 2, 'MENGER': 3, 'SIERPINSKI': 4}
+
+
+def enum_number(fid, member=False):
+    """The number a formula's menu item is saved as (SAVED_NUMBERS)."""
+    import zlib
+    saved = (SAVED_MEMBER_NUMBERS if member else SAVED_NUMBERS).get(fid)
+    return saved if saved is not None else 1000 + zlib.crc32(fid.encode()) % (1 << 30)
+
+
 # Modules of this package beside the specs: never loaded as a formula.
 TOOLS = ("frag_import.py",)
 

@@ -198,3 +198,34 @@ def test_a_non_finite_parameter_is_named_for_the_user(scene, ft):
     reg = ft.fractals.registry()
     with pytest.raises(ValueError, match=r"Julia Constant \(juliabulb_julia\) is not finite"):
         ft.fractals.pack(reg, reg["JULIABULB"], s)
+
+
+def test_a_saved_scene_keeps_its_formula_when_one_is_added(tmp_path, monkeypatch):
+    """Blender saves an enum as its number: a formula added later (here one
+    whose label sorts before the rest of the menu) must not renumber the
+    formulas a .blend chose, nor a Hybrid's members (fractals.enum_number)."""
+    scene = bpy.context.scene
+    s = scene.fractal_tracer
+    s.fractal, s.hybrid_formula_b = 'MENGER', 'SIERPINSKI'
+    path = str(tmp_path / "before.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
+    folder = tmp_path / "formulas"
+    folder.mkdir()
+    spec = textwrap.dedent(SPEC).replace("TEST_BALL", "AARDVARK").replace("Test Ball", "Aardvark Ball")
+    (folder / "aardvark.py").write_text(spec.replace('"test_ball"', '"aardvark"'))
+    (folder / "aardvark.glsl").write_text(textwrap.dedent(GLSL).replace("test_ball", "aardvark")
+                                          .replace("TEST_BALL", "AARDVARK"))
+    monkeypatch.setenv("FRACTAL_TRACER_FORMULAS", str(folder))
+    addon_utils.disable(MODULE)
+    addon_utils.enable(MODULE)
+    try:
+        items = [i.identifier for i in bpy.types.Scene.bl_rna.properties["fractal_tracer"].fixed_type
+                 .properties["fractal"].enum_items]
+        assert items.index("AARDVARK") < items.index("MENGER")  # it does sort before
+        bpy.ops.wm.open_mainfile(filepath=path)
+        s = bpy.context.scene.fractal_tracer
+        assert (s.fractal, s.hybrid_formula_b) == ('MENGER', 'SIERPINSKI')
+    finally:
+        monkeypatch.delenv("FRACTAL_TRACER_FORMULAS")
+        addon_utils.disable(MODULE)
+        addon_utils.enable(MODULE)
