@@ -8,6 +8,8 @@ samples of its ColorRamp (gradient_samples; None: the default stops) and
 Region Object is left out: only the bake operators read it, from the
 scene."""
 
+import operator
+
 from ..pipeline.description import Settings
 from . import gradient
 
@@ -21,36 +23,34 @@ _layouts = {}
 
 
 def _layout(group):
+    """(names, a getter of all their values at once, the names of arrays,
+    the names of enum flags) of a group's class."""
     cls = type(group)
     layout = _layouts.get(cls)
     if layout is None:
-        layout = []
+        names, arrays, flags = [], [], []
         for prop in group.bl_rna.properties:
             name = prop.identifier
             if name == 'rna_type' or name in _POINTERS:
                 continue
-            if prop.type == 'ENUM':
-                kind = 'set' if prop.is_enum_flag else 'value'
+            names.append(name)
+            if prop.type == 'ENUM' and prop.is_enum_flag:
+                flags.append(name)
             elif prop.type in ('FLOAT', 'INT', 'BOOLEAN') and prop.is_array:
-                kind = 'tuple'
-            else:
-                kind = 'value'
-            layout.append((name, kind))
-        layout = _layouts[cls] = tuple(layout)
+                arrays.append(name)
+        layout = _layouts[cls] = (tuple(names), operator.attrgetter(*names), tuple(arrays), tuple(flags))
     return layout
 
 
 def snapshot(group):
     """The Settings of a PropertyGroup (scene.fractal_tracer) as it is now."""
-    values = {}
-    for name, kind in _layout(group):
-        v = getattr(group, name)
-        if kind == 'tuple':
-            v = tuple(v)
-        elif kind == 'set':
-            v = frozenset(v)
-        values[name] = v
-    values['gradient_samples'] = gradient.samples(getattr(group, 'gradient', None))
+    names, get, arrays, flags = _layout(group)
+    values = dict(zip(names, get(group)))  # one C call reads them all
+    for name in arrays:
+        values[name] = tuple(values[name])
+    for name in flags:
+        values[name] = frozenset(values[name])
+    values['gradient_samples'] = gradient.samples(group.gradient)
     return Settings(values)
 
 
