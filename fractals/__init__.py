@@ -27,7 +27,9 @@ Spec names (a module):
   TERMINATION   the formula's reference rules: dict(max_steps, hit_epsilon,
                 view_distance)
   VIEW_GROUP    prefix of its gallery keys (default PREFIX)
-  VIEWS         (dict(name, eye, front[, up][, label][, parameters]), ...)
+  VIEWS         (dict(name, eye, front[, up][, label][, parameters][, look]), ...);
+                look: the settings (scene.fractal_tracer names) an artist
+                would touch first for this picture (the Gallery sets them)
   REPORT_VIEWS  instead of VIEWS: a group of the MSc report's views in
                 data/seed-scenes.json ('mandelbulb', 'hall_of_pillars')
   HYBRID_DE     'LOG' or 'LINEAR' when it offers <prefix>_iterate() to hybrids
@@ -166,7 +168,9 @@ class Formula:
         self.view_group = get("VIEW_GROUP", self.prefix)
         self.views = tuple(dict(v) for v in get("VIEWS", ()))
         if get("REPORT_VIEWS"):
-            self.views += report_views(get("REPORT_VIEWS"), self.label)
+            looks = get("REPORT_LOOKS", {})
+            self.views += tuple(dict(v, look=looks[v["name"]]) if v["name"] in looks else v
+                                for v in report_views(get("REPORT_VIEWS"), self.label))
         self.hybrid_de = get("HYBRID_DE")
         if self.hybrid_de and get("step") is None:
             raise SpecError("%s: a hybrid member (HYBRID_DE) needs its numpy step(z, dr, c, v)" % name)

@@ -21,6 +21,18 @@ TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=24000.0)
 VIEW_GROUP = "hall_of_pillars"
 # Its views are the MSc report's (data/seed-scenes.json), read by the registry.
 REPORT_VIEWS = "hall_of_pillars"
+# The halls fill the frame to the view distance: without fog nothing says
+# what is near, and the built-in key light from behind the camera casts no
+# shadow it can see (docs/pictures.md, "The gallery").
+_SIDE_LIGHT = (0.9, 0.35, -0.25)
+_TOP_LIGHT = (0.3, 0.9, -0.3)
+REPORT_LOOKS = {
+    "default": dict(light_direction=_SIDE_LIGHT, fog_density=0.01),
+    "large_hall": dict(light_direction=_SIDE_LIGHT, fog_density=0.0005),
+    "bottleneck_corridor": dict(light_direction=_TOP_LIGHT, fog_density=0.005),
+    "intricate_geometry": dict(light_direction=(0.9, 0.35, 0.25), fog_density=0.004),
+    "parameter_animation_room": dict(light_direction=_TOP_LIGHT, fog_density=0.0005),
+}
 
 
 def hall_of_pillars(p, fold=2.0, iterations=12, size_clamp=(1.0, 1.0, 1.3), k_floor=0.027):

@@ -29,7 +29,10 @@ STEP_FACTOR = 0.9
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=64.0)
 VIEWS = (
     dict(name="overview", eye=(0.0, 7.0, 19.0), front=(0.0, -0.37, -1.0), label="Mandelbox: overview"),
-    dict(name="corner", eye=(3.6, 3.2, 4.2), front=(-0.55, -0.45, -0.7), label="Mandelbox: corner"),
+    dict(name="corner", eye=(3.6, 3.2, 4.2), front=(-0.55, -0.45, -0.7), label="Mandelbox: corner",
+         # Inside the box's corner every ray takes hundreds of steps: step
+         # occlusion turned the frame black.
+         look=dict(ao_strength=0.0)),
     dict(name="minus_1_5", eye=(0.0, 2.5, 7.5), front=(0.0, -0.33, -1.0), label="Mandelbox: scale -1.5",
          parameters=dict(scale=-1.5)),
 )

@@ -26,9 +26,10 @@ PARAMETERS = (
 STEP_FACTOR = 0.25
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=100.0)
 VIEWS = (
-    dict(name="gallery", eye=(0.4, 0.3, 1.7), front=(0.1, 0.05, -1.0), label="Pseudo-Kleinian: gallery"),
+    dict(name="gallery", eye=(0.4, 0.3, 1.7), front=(0.1, 0.05, -1.0), label="Pseudo-Kleinian: gallery",
+         look=dict(fog_density=0.3)),
     dict(name="arches", eye=(1.2, 0.6, 0.2), front=(-0.9, -0.1, 0.4), label="Pseudo-Kleinian: arches",
-         parameters=dict(shift=(0.05, 0.0, 0.08))),
+         parameters=dict(shift=(0.05, 0.0, 0.08)), look=dict(fog_density=0.3)),
 )
 
 

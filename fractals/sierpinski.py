@@ -26,9 +26,11 @@ HYBRID_DE = 'LINEAR'
 SIGNED_DE = True
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=32.0)
 VIEWS = (
-    dict(name="overview", eye=(2.1, 1.0, 3.2), front=(-0.55, -0.25, -0.8), label="Sierpinski: overview"),
+    # Dust: the glow gives the sparse set a body.
+    dict(name="overview", eye=(2.1, 1.0, 3.2), front=(-0.55, -0.25, -0.8), label="Sierpinski: overview",
+         look=dict(use_glow=True, glow_strength=0.8, glow_steps=60.0)),
     dict(name="kaleidoscope", eye=(0.5, 1.2, 2.2), front=(-0.2, -0.45, -0.87), label="Sierpinski: twisted",
-         parameters=dict(angle1=12.0, angle2=-6.0)),
+         parameters=dict(angle1=12.0, angle2=-6.0), look=dict(use_glow=True, glow_strength=0.8, glow_steps=60.0)),
 )
 
 

@@ -148,10 +148,29 @@ def test_the_gallery_menu_names_views_and_keeps_the_artists_quality(scene, ft):
     assert {"mandelbulb/default", "hall_of_pillars/large_hall"} <= shown_report
     for p in top.operator_props + report.operator_props:
         if p.idname == "fractal_tracer.gallery_view":
-            assert p.termination is False and "MSc Report" not in p.text, p.text
+            assert p.termination is False and p.look is True and "MSc Report" not in p.text, p.text
     s = scene.fractal_tracer
     s.max_steps, s.view_distance = 123, 7.0
     bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview", termination=False)
     assert s.fractal == 'MANDELBOX' and (s.max_steps, s.view_distance) == (123, 7.0)
     bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview")
     assert s.max_steps == reg['MANDELBOX'].termination["max_steps"]
+
+
+def test_a_views_look_is_set_and_never_carried_to_the_next(scene, ft):
+    """Each look names real settings; picking a view with its look sets
+    them, and the next view's look starts from the defaults."""
+    import bpy
+    s = scene.fractal_tracer
+    looks = {k: v["look"] for f in ft.fractals.registry() for k, v in zip(f.view_keys(), f.views) if "look" in v}
+    assert {"hall_of_pillars/default", "sierpinski/overview", "mandelbox/corner"} <= set(looks)
+    for look in looks.values():
+        assert set(look) <= set(s.bl_rna.properties.keys())
+    bpy.ops.fractal_tracer.gallery_view(view="sierpinski/overview", look=True)
+    assert s.use_glow and s.glow_strength == pytest.approx(0.8)
+    bpy.ops.fractal_tracer.gallery_view(view="hall_of_pillars/default", look=True)
+    assert not s.use_glow and s.fog_density == pytest.approx(0.01)
+    assert tuple(s.light_direction) == pytest.approx((0.9, 0.35, -0.25))
+    s.fog_density = 0.5
+    bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview")  # a script's call: no look
+    assert s.fog_density == pytest.approx(0.5)

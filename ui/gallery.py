@@ -72,6 +72,26 @@ def apply_camera_model(cam_data, fractal):
     cam_data.clip_end = 2.0 * view_distance(fractal)
 
 
+def look_settings():
+    """Every setting some view's look sets (the registry's), in order."""
+    names = []
+    for f in fractals.registry():
+        for v in f.views:
+            names += [n for n in v.get("look", {}) if n not in names]
+    return names
+
+
+def apply_look(settings, view):
+    """A view's look: the settings any look sets back to their defaults
+    (a look must not carry over to the next view), then this view's."""
+    rna = settings.bl_rna.properties
+    for name in look_settings():
+        prop = rna[name]
+        setattr(settings, name, tuple(prop.default_array) if getattr(prop, "is_array", False) else prop.default)
+    for name, value in view.get("look", {}).items():
+        setattr(settings, name, value)
+
+
 def set_formula(settings, fractal, overrides=None):
     """Switch to `fractal` with its parameters at their reference values (and
     a view's own overrides)."""

@@ -41,6 +41,9 @@ class FRACTAL_TRACER_OT_gallery_view(bpy.types.Operator):
     termination: BoolProperty(
         name="View's Quality", default=True,
         description="Also set the view's termination rules (Max Steps, Detail, View Distance), as it was made")
+    # Off for scripts (their renders as before); the Gallery menu turns it on.
+    look: BoolProperty(name="View's Look", default=False,
+                       description="Also set the view's look: the light, fog or glow its picture was made with")
     resolution: BoolProperty(name="Report Resolution", default=False,
                              description="Also set the render resolution to the MSc report's 1280x720 at 100%")
 
@@ -62,6 +65,8 @@ class FRACTAL_TRACER_OT_gallery_view(bpy.types.Operator):
         gallery.set_formula(settings, formula.id, v.get("parameters"))
         if self.termination:
             properties.apply_reference_rules(settings, formula.id)
+        if self.look:
+            gallery.apply_look(settings, v)
         if self.resolution:
             w, h = gallery.load()["camera"]["resolution"]
             scene.render.resolution_x, scene.render.resolution_y = w, h

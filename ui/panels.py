@@ -83,12 +83,14 @@ class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
 
 
 def _gallery_entry(layout, key):
-    """A gallery view's menu entry: camera and parameters; the artist's own
-    Quality stays (the operator's Redo panel offers the view's rules)."""
+    """A gallery view's menu entry: camera, parameters and the view's look
+    (its light, fog or glow); the artist's own Quality stays (the operator's
+    Redo panel offers the view's rules)."""
     from . import gallery
     op = layout.operator("fractal_tracer.gallery_view", text=gallery.label(key))
     op.view = key
     op.termination = False
+    op.look = True
 
 
 class FRACTAL_TRACER_MT_gallery(bpy.types.Menu):
