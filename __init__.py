@@ -8,9 +8,9 @@ import bpy
 from . import compat  # noqa: F401  (the version shims, as ft.compat for tools and tests)
 from .engine import handlers, properties, render_engine
 from .pipeline import gpu_resources
-from .ui import fly, frag_import, operators, panels
+from .ui import browser, fly, frag_import, operators, panels
 
-_MODULES = (properties, handlers, render_engine, operators, fly, frag_import, panels)
+_MODULES = (properties, handlers, render_engine, operators, fly, frag_import, browser, panels)
 
 
 def register():

@@ -27,6 +27,7 @@ Spec names (a module):
   TERMINATION   the formula's reference rules: dict(max_steps, hit_epsilon,
                 view_distance)
   VIEW_GROUP    prefix of its gallery keys (default PREFIX)
+  FAMILY        the formula browser's category (FAMILIES), default "Other"
   VIEWS         (dict(name, eye, front[, up][, label][, parameters][, look]), ...);
                 look: the settings (scene.fractal_tracer names) an artist
                 would touch first for this picture (the Gallery sets them)
@@ -68,6 +69,9 @@ BUILTIN_DIR = os.path.dirname(os.path.abspath(__file__))
 ENV_FOLDERS = "FRACTAL_TRACER_FORMULAS"
 # vec4 slots of the parameter block's `formula` array (shaders/params.glsl).
 BLOCK_SLOTS = 16
+# The formula browser's categories, in its order (a spec's FAMILY; others after).
+FAMILIES = ("Bulbs", "Boxes and Folds", "Kaleidoscopic IFS", "Kleinian and Inversion", "4D and Hypercomplex",
+            "Hybrids", "2D Sets")
 # Formulas first in the menu, in this order; the rest follow by label.
 FIRST = ('MANDELBULB', 'HALL_OF_PILLARS', 'MANDELBROT')
 
@@ -159,6 +163,8 @@ class Formula:
             raise SpecError("%s: its GLSL %s is missing" % (name, os.path.basename(self.glsl_path)))
         self.description = get("DESCRIPTION", self.label)
         self.dimensions = int(get("DIMENSIONS", 3))
+        # The formula browser's category (FAMILIES' names, or any other).
+        self.family = str(get("FAMILY", "2D Sets" if self.dimensions == 2 else "Other"))
         self.params = tuple(Param(name, p) for p in get("PARAMETERS", ()))
         self.step_factor = float(get("STEP_FACTOR", 1.0))
         if not 0.0 < self.step_factor <= 1.0:

@@ -8,6 +8,7 @@ ID = 'HALL_OF_PILLARS'
 LABEL = "Hall of Pillars"
 DESCRIPTION = "The MSc report's pseudo-Kleinian fractal (after Dave Hoskins)"
 PREFIX = "pillars"
+FAMILY = "Boxes and Folds"
 DIMENSIONS = 3
 PARAMETERS = (
     dict(name="fold", label="Fold", default=2.0, min=1.0, max=3.0,

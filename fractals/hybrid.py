@@ -8,6 +8,7 @@ ID = 'HYBRID'
 LABEL = "Hybrid"
 DESCRIPTION = "Alternate the iterations of two or three formulas (each keeps its own parameters)"
 PREFIX = "hybrid"
+FAMILY = "Hybrids"
 MEMBERS = True
 PARAMETERS = (
     dict(name="formula_a", type='ENUM', items='FORMULAS', label="First", default='MANDELBULB', group="Sequence",

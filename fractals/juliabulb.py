@@ -8,6 +8,7 @@ ID = 'JULIABULB'
 LABEL = "Juliabulb"
 DESCRIPTION = "The Mandelbulb's power iteration with a constant Julia seed"
 PREFIX = "juliabulb"
+FAMILY = "Bulbs"
 PARAMETERS = (
     dict(name="power", label="Power", default=8.0, min=2.0, max=16.0,
          description="Exponent of the triplex power"),

@@ -7,6 +7,7 @@ ID = 'MANDELBOX'
 LABEL = "Mandelbox"
 DESCRIPTION = "Tom Lowe's Mandelbox: box and sphere folds, scaled"
 PREFIX = "mandelbox"
+FAMILY = "Boxes and Folds"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.0, min=-4.0, max=4.0,
          description="Scale after the folds (negative scales give the classic -1.5 box)"),

@@ -8,6 +8,7 @@ ID = 'MANDELBROT'
 LABEL = "Mandelbrot 2D"
 DESCRIPTION = "The 2D Mandelbrot set on the world plane z = 0"
 PREFIX = "mandelbrot"
+FAMILY = "2D Sets"
 DIMENSIONS = 2
 PARAMETERS = (
     dict(name="start", label="Start", default=0.0, min=-2.0, max=2.0, soft_min=-0.75, soft_max=0.75,

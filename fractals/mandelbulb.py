@@ -7,6 +7,7 @@ ID = 'MANDELBULB'
 LABEL = "Mandelbulb"
 DESCRIPTION = "White/Nylander power Mandelbulb, the MSc report's distance estimator"
 PREFIX = "mandelbulb"
+FAMILY = "Bulbs"
 DIMENSIONS = 3
 PARAMETERS = (
     dict(name="power", label="Power", default=8.0, min=2.0, max=32.0, soft_max=16.0,

@@ -8,6 +8,7 @@ ID = 'MENGER'
 LABEL = "Menger Sponge"
 DESCRIPTION = "The Menger sponge as a folding IFS (scale and offset open)"
 PREFIX = "menger"
+FAMILY = "Kaleidoscopic IFS"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=3.0, min=2.0, max=4.0,
          description="Scale of each fold (3 is the sponge)"),

@@ -7,6 +7,7 @@ ID = 'PSEUDO_KLEINIAN'
 LABEL = "Pseudo-Kleinian"
 DESCRIPTION = "Knighty's pseudo-Kleinian: the Hall of Pillars' family with its box, size, shift and thickness"
 PREFIX = "pseudo_kleinian"
+FAMILY = "Kleinian and Inversion"
 PARAMETERS = (
     dict(name="box", type='VECTOR', label="Box", default=(0.92436, 0.90756, 0.92436), min=0.1, max=2.0,
          subtype='XYZ', description="Half size of the box fold"),

@@ -8,6 +8,7 @@ ID = 'QUATERNION_JULIA'
 LABEL = "Quaternion Julia"
 DESCRIPTION = "A 3D slice of the quaternion Julia set of q^2 + c"
 PREFIX = "quaternion_julia"
+FAMILY = "4D and Hypercomplex"
 PARAMETERS = (
     dict(name="c", type='VECTOR', size=4, label="Julia Constant", default=(-0.291, -0.399, 0.339, 0.437),
          min=-2.0, max=2.0, soft_min=-1.0, soft_max=1.0, description="The constant c of q^2 + c (4D)"),

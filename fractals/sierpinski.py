@@ -9,6 +9,7 @@ ID = 'SIERPINSKI'
 LABEL = "Sierpinski / Kaleidoscopic IFS"
 DESCRIPTION = "Sierpinski tetrahedron as a kaleidoscopic IFS: folds, rotations, scale"
 PREFIX = "sierpinski"
+FAMILY = "Kaleidoscopic IFS"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.0, min=1.2, max=4.0,
          description="Scale of each fold (2 is the tetrahedron)"),

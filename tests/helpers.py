@@ -191,7 +191,8 @@ def draw_panels(scene, root, developer=False, sub_panels=True):
     developer: Preferences > Interface > Developer Extras."""
     from bl_ext.user_default.fractal_tracer.ui import panels
     prefs = type("Prefs", (), {"view": type("View", (), {"show_developer_ui": developer})()})()
-    ctx = type("Ctx", (), {"scene": scene, "engine": panels.ENGINE, "preferences": prefs})()
+    ctx = type("Ctx", (), {"scene": scene, "engine": panels.ENGINE, "preferences": prefs,
+                           "window_manager": bpy.context.window_manager})()
     layout = LayoutRecorder()
     todo = [getattr(panels, root)]
     while todo:
@@ -245,6 +246,9 @@ class LayoutRecorder:
 
     def operator_menu_enum(self, idname, prop, **_kw):
         self.operators.append(idname)
+
+    def template_icon_view(self, data, name, **_kw):
+        self.templates.append(("ICON_VIEW", data, name))
 
     def template_node_view(self, ntree, node, socket):
         self.templates.append(("NODE_VIEW", ntree, node, socket))

@@ -129,33 +129,8 @@ def test_a_formula_from_a_folder_is_a_whole_formula(extra_formula, scene, tmp_pa
 def _panel_props(scene):
     """The properties the Fractal panel's draw() lays out, recorded by a
     stand-in for UILayout (the panel's code itself runs)."""
-    from bl_ext.user_default.fractal_tracer.ui import panels
-
-    drawn = set()
-
-    class Layout:
-        use_property_split = False
-
-        def prop(self, _data, name, **_kw):
-            drawn.add(name)
-
-        def column(self, **_kw):
-            return self
-
-        def label(self, **_kw):
-            pass
-
-        def menu(self, *_a, **_kw):
-            pass
-
-    class Context:
-        pass
-
-    ctx = Context()
-    ctx.scene = scene
-    panel = type("P", (), {"layout": Layout()})()
-    panels.RENDER_PT_fractal_tracer_fractal.draw(panel, ctx)
-    return drawn
+    from helpers import draw_panels
+    return set(draw_panels(scene, "RENDER_PT_fractal_tracer_fractal", sub_panels=False).props)
 
 
 def test_spec_errors_name_the_file(tmp_path, ft):

@@ -4,7 +4,8 @@
 # /root/bundle by five calls first, tools/gpu_bundle_slim.sh), the .debs and
 # pytest, hypothesis and pytest-randomly from a site-packages carried in .c5
 # with this call (the site-packages made here by
-#   python3.11 -m pip install --target S/site pytest==9.2.0 hypothesis==6.173.2 pytest-randomly==5.1.0
+#   python3.11 -m pip install --target S/site pytest==9.2.0 hypothesis==6.173.2 pytest-randomly==5.1.0 OpenEXR==3.5.3
+#   rm -rf S/site/numpy* S/site/bin   (the bundle has numpy; OpenEXR writes the test_world files)
 #   tar cf - -C S site | zstd -19 -o .c5/site.tar.zst).
 # Each NAME=ARGS argument is one pytest process over tests/ with those extra
 # arguments, all run side by side (16 cores, one GPU); logs go to

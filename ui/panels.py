@@ -61,6 +61,8 @@ class RENDER_PT_fractal_tracer_fractal(FractalTracerPanel, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         s = context.scene.fractal_tracer
+        from . import browser
+        browser.draw(layout, context)
         layout.prop(s, "fractal")
         reg = fractals.registry()
         formula = reg.of(s)

@@ -36,7 +36,8 @@ for e in r["errors"]:
 expected = {"viewport_matches_f12", "rotation_redraws", "view_rotation_changes_image", "setting_change_redraws",
             "cache_still_view_equals_none", "cache_saving_in_stats", "walk_navigation_draws", "key_current_view",
             "sdf_bake_exports_vdb", "f12_render_with_sdf", "compact_rays_equals_one_pass", "pixel_size_while_moving",
-            "fractal_fly_speed_follows_de", "viewport_progressive_samples", "gradient_edit_redraws_viewport"}
+            "fractal_fly_speed_follows_de", "viewport_progressive_samples", "gradient_edit_redraws_viewport",
+            "formula_browser_has_thumbnails", "tabs_screenshots"}
 import glob, os
 frames = sorted(os.path.basename(p) for p in glob.glob("tests/ui/out/anim/f_*.png"))
 log = glob.glob("tests/ui/out/anim/fractal_tracer_perf_0002-0004.csv")

@@ -513,7 +513,71 @@ def bake_and_render():
     s.log_performance = True
     scene.render.filepath = os.path.join(OUT, "anim", "f_####")
     bpy.ops.wm.save_as_mainfile(filepath=os.path.join(OUT, "flight.blend"))
-    finish()
+    tabs()
+
+
+# Properties > Render, Light and World under this engine, then under
+# Cycles, as screenshots (docs/ui/): what an artist meets, side by side.
+TABS = [(engine, tab) for engine in ('FRACTAL_TRACER', 'CYCLES') for tab in ('RENDER', 'DATA', 'WORLD')]
+
+
+def capture_area(name, area):
+    """Screenshot of one area, as capture() takes the viewport region's."""
+    import numpy as np
+    full = os.path.join(OUT, name + "_screen.png")
+    subprocess.run(["import", "-display", os.environ["DISPLAY"], "-window", "root", full], check=True)
+    img = bpy.data.images.load(full)
+    w, h = img.size
+    px = np.empty(w * h * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    bpy.data.images.remove(img)
+    os.remove(full)
+    crop = px.reshape(h, w, 4)[area.y:area.y + area.height, area.x:area.x + area.width]
+    out = bpy.data.images.new(name, crop.shape[1], crop.shape[0])
+    out.pixels.foreach_set(np.ascontiguousarray(crop).ravel())
+    out.filepath_raw = os.path.join(OUT, name + ".png")
+    out.file_format = 'PNG'
+    out.save()
+    bpy.data.images.remove(out)
+
+
+@step
+def tabs():
+    scene = bpy.context.scene
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("World")
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN'))
+    scene.collection.objects.link(sun)
+    bpy.context.view_layer.objects.active = sun
+    scene.fractal_tracer.shading = 'LIT'
+    window, area, _region = view3d()
+    area.type = 'PROPERTIES'
+    # The browser's thumbnails are icons once Blender has a UI.
+    icon = ft().ui.browser.icon_of('MENGER')
+    check("formula_browser_has_thumbnails", icon != 0, "Menger's icon id %d" % icon)
+    STATE["tabs"] = list(TABS)
+    STATE["props_area"] = area
+    next_tab()
+
+
+@step
+def next_tab():
+    area = STATE["props_area"]
+    if not STATE["tabs"]:
+        shots = sorted(f for f in os.listdir(OUT) if f.startswith("tab_") and f.endswith(".png"))
+        check("tabs_screenshots", len(shots) == len(TABS), ", ".join(shots))
+        finish()
+        return
+    engine, tab = STATE["tabs"].pop(0)
+    bpy.context.scene.render.engine = engine
+    area.spaces.active.context = tab
+    area.tag_redraw()
+
+    def shoot():
+        step(lambda: capture_area("tab_%s_%s" % (engine.lower(), tab.lower()), area))()
+        step(next_tab)()
+        return None
+    bpy.app.timers.register(shoot, first_interval=1.0)
 
 
 # The splash would cover the viewport: off before Blender opens it.
