@@ -557,7 +557,8 @@ def tabs():
     check("formula_browser_has_thumbnails", icon != 0, "Menger's icon id %d" % icon)
     STATE["tabs"] = list(TABS)
     STATE["props_area"] = area
-    next_tab()
+    # The Properties editor lists its tabs once it has drawn: set one after.
+    bpy.app.timers.register(lambda: step(next_tab)() or None, first_interval=1.0)
 
 
 @step
@@ -570,14 +571,30 @@ def next_tab():
         return
     engine, tab = STATE["tabs"].pop(0)
     bpy.context.scene.render.engine = engine
-    area.spaces.active.context = tab
     area.tag_redraw()
+
+    tries = [20]
+
+    def show():
+        try:
+            area.spaces.active.context = tab
+        except TypeError:  # the engine's switch redraws the tab list first
+            tries[0] -= 1
+            if not tries[0]:
+                check("tabs_screenshots", False, "the %s tab never showed under %s" % (tab, engine))
+                finish()
+                return None
+            area.tag_redraw()
+            return 0.5
+        area.tag_redraw()
+        bpy.app.timers.register(shoot, first_interval=1.0)
+        return None
 
     def shoot():
         step(lambda: capture_area("tab_%s_%s" % (engine.lower(), tab.lower()), area))()
         step(next_tab)()
         return None
-    bpy.app.timers.register(shoot, first_interval=1.0)
+    bpy.app.timers.register(show, first_interval=0.5)
 
 
 # The splash would cover the viewport: off before Blender opens it.
