@@ -62,3 +62,18 @@ def openimageio():
         return module
     except ImportError:
         return None
+
+
+def fcurves(id_data):
+    """The F-curves animating an ID, on Blender 4.2 (action.fcurves) and on
+    4.4+ layered actions (the channel bag of the assigned slot)."""
+    ad = id_data.animation_data
+    if ad is None or ad.action is None:
+        return []
+    action = ad.action
+    slot = getattr(ad, "action_slot", None)
+    if slot is not None and hasattr(action, "layers"):
+        from bpy_extras import anim_utils
+        bag = anim_utils.action_get_channelbag_for_slot(action, slot)
+        return list(bag.fcurves) if bag is not None else []
+    return list(action.fcurves)

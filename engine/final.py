@@ -84,14 +84,14 @@ class FinalRender:
         literal of the variant, frame_plan.keyed_literals), so no frame of
         the job waits for a compile."""
         import dataclasses
+        from .. import compat
         from ..pipeline import gpu_resources
-        from ..ui import animation
         desc = sync.read(scene)
         settings = desc.settings
         if not fractals.registry().of(settings).is_3d:
             return
         frames = range(scene.frame_start, scene.frame_end + 1, max(scene.frame_step, 1))
-        sets = frame_plan.keyed_literals(settings, animation.fcurves(scene), frames)
+        sets = frame_plan.keyed_literals(settings, compat.fcurves(scene), frames)
         if not sets or not options.current.literal_params:
             return
         keys = frame_plan.plan(settings, None, None, False, options.current,

@@ -13,40 +13,40 @@ class Settings:
 
     replace(**changes) gives a copy with some values changed (a sample
     without the temporal cache, the reference without acceleration); a
-    name the group does not have is refused, so a typo cannot pass."""
-
-    __slots__ = ('_values',)
+    name the group does not have is refused, so a typo cannot pass. The
+    values are the instance's own __dict__: each read is a plain attribute
+    lookup, cheaper than the RNA read it replaces."""
 
     def __init__(self, values):
-        object.__setattr__(self, '_values', dict(values))
+        object.__setattr__(self, '__dict__', dict(values))
 
-    def __getattr__(self, name):
-        try:
-            return self._values[name]
-        except KeyError:
-            raise AttributeError("Fractal Tracer settings have no %r" % name) from None
+    def __getattr__(self, name):  # only for a name it does not have
+        raise AttributeError("Fractal Tracer settings have no %r" % name)
 
     def __setattr__(self, name, value):
         raise AttributeError("a frame's settings are read-only: use replace(%s=...)" % name)
 
+    def __delattr__(self, name):
+        raise AttributeError("a frame's settings are read-only")
+
     def __eq__(self, other):
-        return isinstance(other, Settings) and self._values == other._values
+        return isinstance(other, Settings) and self.__dict__ == other.__dict__
 
     __hash__ = None
 
     def __repr__(self):
-        return "Settings(%d values, fractal %r)" % (len(self._values), self._values.get('fractal'))
+        return "Settings(%d values, fractal %r)" % (len(self.__dict__), self.__dict__.get('fractal'))
 
     def replace(self, **changes):
-        unknown = set(changes) - set(self._values)
+        unknown = set(changes) - set(self.__dict__)
         if unknown:
             raise AttributeError("Fractal Tracer settings have no %s" % ", ".join(sorted(unknown)))
-        values = dict(self._values)
+        values = dict(self.__dict__)
         values.update(changes)
         return Settings(values)
 
     def as_dict(self):
-        return dict(self._values)
+        return dict(self.__dict__)
 
 
 @dataclasses.dataclass(frozen=True)

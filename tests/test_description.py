@@ -170,9 +170,10 @@ def _imports(path):
 
 
 ROOMS = ('engine', 'ui', 'sync', 'pipeline')
-# What each room may import of the others: engine and ui on top, the scene
-# read below them, the GPU side at the bottom.
-MAY_IMPORT = {'engine': {'sync', 'pipeline', 'ui'}, 'ui': {'engine', 'sync', 'pipeline'},
+# What each room may import of the others: ui on top (operators drive the
+# engine's settings), engine below it, the scene read below that, the GPU
+# side at the bottom: no circle.
+MAY_IMPORT = {'engine': {'sync', 'pipeline'}, 'ui': {'engine', 'sync', 'pipeline'},
               'sync': {'pipeline'}, 'pipeline': set()}
 
 

@@ -64,8 +64,8 @@ def _slide(scene, start, end, frames):
 
 
 def _fcurves(ob):
-    from bl_ext.user_default.fractal_tracer.ui import animation
-    return animation.fcurves(ob)
+    from bl_ext.user_default.fractal_tracer import compat
+    return compat.fcurves(ob)
 
 
 @pytest.mark.parametrize("secant", [False, True])

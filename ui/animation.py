@@ -8,7 +8,7 @@ import contextlib
 import bpy
 import numpy as np
 
-from .. import fractals
+from .. import compat, fractals
 from ..engine import properties
 from . import gallery
 
@@ -26,21 +26,6 @@ def linear_keys():
         yield
     finally:
         edit.keyframe_new_interpolation_type = old
-
-
-def fcurves(id_data):
-    """The F-curves animating an ID, on Blender 4.2 (action.fcurves) and on
-    4.4+ layered actions (the channel bag of the assigned slot)."""
-    ad = id_data.animation_data
-    if ad is None or ad.action is None:
-        return []
-    action = ad.action
-    slot = getattr(ad, "action_slot", None)
-    if slot is not None and hasattr(action, "layers"):
-        from bpy_extras import anim_utils
-        bag = anim_utils.action_get_channelbag_for_slot(action, slot)
-        return list(bag.fcurves) if bag is not None else []
-    return list(action.fcurves)
 
 
 def _frame(start, frame, time_scale):
@@ -138,7 +123,7 @@ def key_camera_path(scene, name, time_scale=1.0):
 
 def _location_curves(cam):
     curves = [None, None, None]
-    for fc in fcurves(cam):
+    for fc in compat.fcurves(cam):
         if fc.data_path == "location":
             curves[fc.array_index] = fc
     return curves
