@@ -61,8 +61,10 @@ BUILTIN_DIR = os.path.dirname(os.path.abspath(__file__))
 # Folders of more formula pairs, os.pathsep separated (a render farm's or a
 # test's); the user's own folder is added by the extension (register()).
 ENV_FOLDERS = "FRACTAL_TRACER_FORMULAS"
-# vec4 slots of the parameter block's `formula` array (shaders/params.glsl).
-BLOCK_SLOTS = 16
+# vec4 slots of the parameter block's `formula` array (shaders/params.glsl):
+# the hybrid reads every member's parameters, so it grows with the library
+# (16 held the first five members; 64 leaves room for about 24 more).
+BLOCK_SLOTS = 64
 # Formulas first in the menu, in this order; the rest follow by label.
 FIRST = ('MANDELBULB', 'HALL_OF_PILLARS', 'MANDELBROT')
 

@@ -57,5 +57,5 @@ struct FractalParams {
   vec4 sdf_finish; /* Finish with DE: x 1 on, y how far before the grid's surface the DE takes over, in voxels, z how near a ray passing it is handed over too, in voxels, w: unused */
   /* The formula's parameters, packed from its spec (fractals/__init__.py
    * layout; read through the generated macros, e.g. MANDELBULB_POWER). */
-  vec4 formula[16];
+  vec4 formula[64];
 };
