@@ -30,6 +30,13 @@ JULIABULB   The Mandelbulb DE of Mikael Hvidtfeldt Christensen (Syntopia),
 PSEUDO_KLEINIAN  Knighty's pseudo-Kleinian, Syntopia/Fragmentarium,
             "Fragmentarium-Source/Examples/Contributed/PseudoKleinian.frag"
             @ 42816a2eb8c62e26dc72132a3702fdabdc3b0b2c (Thing2's loop).
+OCTAHEDRON  Knighty's KIFS octahedron, Syntopia/Fragmentarium,
+            "Fragmentarium-Source/Examples/Kaleidoscopic IFS/Octahedron.frag"
+            @ 00db27eb0b53d3e3778817344603d98adfdccfed.
+ICOSAHEDRON Knighty's KIFS icosahedron, Syntopia/Fragmentarium,
+            "Fragmentarium-Source/Examples/Kaleidoscopic IFS/Icosahedron.frag"
+            @ 00db27eb0b53d3e3778817344603d98adfdccfed (M = translate(Offset)
+            scale4(Scale) translate(-Offset), the rotations the identity).
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -310,6 +317,89 @@ def ours_pseudo_kleinian(p, v):
     return np.where(np.isfinite(d), d, 0.0)
 
 
+# --- OCTAHEDRON: Knighty's KIFS octahedron --------------------------------
+
+def knighty_octahedron_state(z, Scale, Offset, Iterations):
+    """Octahedron.frag's loop (Angle1 = Angle2 = 0: both rotations are the
+    identity): four folds, then z*Scale - Offset*(Scale-1). Returns (z, n)."""
+    z = _pts(z)
+    Offset = np.asarray(Offset, dtype=np.float64)
+    n = 0
+    while n < int(Iterations):
+        f = z[:, 0] + z[:, 1] < 0.0  # if (z.x+z.y<0.0) z.xy = -z.yx;
+        z[f, 0], z[f, 1] = -z[f, 1], -z[f, 0].copy()
+        f = z[:, 0] + z[:, 2] < 0.0  # if (z.x+z.z<0.0) z.xz = -z.zx;
+        z[f, 0], z[f, 2] = -z[f, 2], -z[f, 0].copy()
+        f = z[:, 0] - z[:, 1] < 0.0  # if (z.x-z.y<0.0) z.xy = z.yx;
+        z[f, 0], z[f, 1] = z[f, 1], z[f, 0].copy()
+        f = z[:, 0] - z[:, 2] < 0.0  # if (z.x-z.z<0.0) z.xz = z.zx;
+        z[f, 0], z[f, 2] = z[f, 2], z[f, 0].copy()
+        z = z * Scale - Offset * (Scale - 1.0)
+        n += 1
+    return z, n
+
+
+def knighty_octahedron(p, v):
+    """The published DE: (length(z)) * pow(Scale, -float(n))."""
+    z, n = knighty_octahedron_state(p, v["scale"], v["offset"], v["iterations"])
+    return np.linalg.norm(z, axis=1) * float(v["scale"]) ** (-n)
+
+
+def ours_octahedron(p, v):
+    """Ours: (|z| - |Offset|) * Scale^-n, the published estimate less the
+    radius of the ball holding the set (as the Sierpinski's)."""
+    z, n = knighty_octahedron_state(p, v["scale"], v["offset"], v["iterations"])
+    return (np.linalg.norm(z, axis=1) - np.linalg.norm(v["offset"])) * float(v["scale"]) ** (-n)
+
+
+# --- ICOSAHEDRON: Knighty's KIFS icosahedron ------------------------------
+
+def _frag_normalize(v):
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.sqrt(v @ v)
+
+
+def knighty_icosahedron_state(z, Scale, Phi, Offset, iters, prefold=True):
+    """Icosahedron.frag: n1, n2, n3 from Phi; the prefolds z = abs(z), then
+    t = dot(z, n); if (t > 0) z -= 2 t n for n1, n2, n3, n2; the loop: abs,
+    the n1 fold, z = (M * vec4(z, 1)).xyz with M = translate(Offset)
+    scale4(Scale) translate(-Offset) (rotations 0). prefold=False (ours,
+    for a hybrid's step): the loop alone. Returns (z, n)."""
+    z = _pts(z)
+    n1 = _frag_normalize([-Phi, Phi - 1.0, 1.0])
+    n2 = _frag_normalize([1.0, -Phi, Phi + 1.0])
+    n3 = _frag_normalize([0.0, 0.0, -1.0])
+    Offset = np.asarray(Offset, dtype=np.float64)
+
+    def fold(z, nn):
+        t = z @ nn
+        f = t > 0.0
+        z[f] -= 2.0 * t[f, None] * nn
+        return z
+    if prefold:
+        z = np.abs(z)
+        for nn in (n1, n2, n3, n2):
+            z = fold(z, nn)
+    n = 0
+    while n < int(iters):
+        z = fold(np.abs(z), n1)
+        z = (z - Offset) * Scale + Offset  # translate(-Offset), scale4(Scale), translate(Offset)
+        n += 1
+    return z, n
+
+
+def knighty_icosahedron(p, v):
+    """The published DE: (length(z)) * pow(Scale, float(-n))."""
+    z, n = knighty_icosahedron_state(p, v["scale"], v["phi"], v["offset"], v["iterations"])
+    return np.linalg.norm(z, axis=1) * float(v["scale"]) ** (-n)
+
+
+def ours_icosahedron(p, v):
+    """Ours: (|z| - |Offset|) * Scale^-n on the source's orbit."""
+    z, n = knighty_icosahedron_state(p, v["scale"], v["phi"], v["offset"], v["iterations"])
+    return (np.linalg.norm(z, axis=1) - np.linalg.norm(v["offset"])) * float(v["scale"]) ** (-n)
+
+
 # --- HYBRID: the members' published steps, alternated ----------------------
 
 def _step_mandelbulb(z, dr, pos, m):
@@ -338,8 +428,18 @@ def _step_sierpinski(z, dr, pos, m):
     return knighty_tetrahedron_state(z, m["scale"], m["offset"], 1, m["angle1"], m["angle2"])[0], dr * m["scale"]
 
 
+def _step_octahedron(z, dr, pos, m):
+    return knighty_octahedron_state(z, m["scale"], m["offset"], 1)[0], dr * m["scale"]
+
+
+def _step_icosahedron(z, dr, pos, m):
+    # One pass of the source's loop body, without its prefolds.
+    return knighty_icosahedron_state(z, m["scale"], m["phi"], m["offset"], 1, prefold=False)[0], dr * m["scale"]
+
+
 HYBRID_STEPS = {"MANDELBULB": _step_mandelbulb, "JULIABULB": _step_juliabulb, "MANDELBOX": _step_mandelbox,
-                "MENGER": _step_menger, "SIERPINSKI": _step_sierpinski}
+                "MENGER": _step_menger, "SIERPINSKI": _step_sierpinski, "OCTAHEDRON": _step_octahedron,
+                "ICOSAHEDRON": _step_icosahedron}
 
 
 def ours_hybrid(p, v):
@@ -376,6 +476,8 @@ OURS = {
     "JULIABULB": ours_juliabulb,
     "PSEUDO_KLEINIAN": ours_pseudo_kleinian,
     "HYBRID": ours_hybrid,
+    "OCTAHEDRON": ours_octahedron,
+    "ICOSAHEDRON": ours_icosahedron,
 }
 
 # The sources' own DEs, unchanged (where a parameter of ours matches the
@@ -387,6 +489,8 @@ PUBLISHED = {
     "SIERPINSKI": knighty_tetrahedron,
     "JULIABULB": lambda p, v: hvidtfeldts_bulb(p, v["power"], v["iterations"], v["escape_radius"], julia=v["julia"]),
     "PSEUDO_KLEINIAN": lambda p, v: knighty_pk_thingy(_pts(p)[:, [0, 2, 1]], v),
+    "OCTAHEDRON": knighty_octahedron,
+    "ICOSAHEDRON": knighty_icosahedron,
 }
 
 DIFFERENCES = {
@@ -399,6 +503,25 @@ DIFFERENCES = {
     "JULIABULB": "the Julia seed in place of the point, no + 1 in dr; max(d, 0)",
     "PSEUDO_KLEINIAN": "axes p.xzy; final max(rxy - T, |rxy z|/|z|) (the source: 0.5 Thingy or the plane)",
     "HYBRID": "the sequence rule and the LINEAR / LOG final are ours",
+    "OCTAHEDRON": "final (|z| - |Offset|) * S^-n (the source: |z| * S^-n); no rotations (the source's default)",
+    "ICOSAHEDRON": "final (|z| - |Offset|) * S^-n (the source: |z| * S^-n); no rotations (the source's default); "
+                   "a hybrid step is the loop's body without the prefolds",
+}
+
+
+def _less_offset_ball(points, v, pub):
+    """The KIFS' documented difference: ours is the source's DE less
+    |Offset| * Scale^-n, at every point."""
+    return np.ones(len(points), dtype=bool), pub - np.linalg.norm(v["offset"]) * float(v["scale"]) ** (
+        -int(v["iterations"]))
+
+
+# How ours follows from the source's unchanged DE where the difference is a
+# formula of it: fid -> f(points, values, published) -> (mask of points where
+# it holds exactly, ours there). tests/test_outside_reference.py checks it.
+RELATIONS = {
+    "OCTAHEDRON": _less_offset_ball,
+    "ICOSAHEDRON": _less_offset_ball,
 }
 
 

@@ -28,6 +28,14 @@ def _registry():
 
 
 NEW = [f.id for f in _registry() if f.id in fref.DE]
+# The library's later formulas have no reference of docs/formulas.md's own
+# (tests/formula_reference.py): a transcribed published one only
+# (tests/outside_reference.py). They take the lower-bound test here; the
+# views' float64 traces, the Final floors, the bake and the cache tests stay
+# with the formulas above (each formula's DE is what those test, and the
+# outside reference holds every later one's DE on the GPU point by point).
+import outside_reference as _outside  # noqa: E402
+BOUNDED = NEW + [f.id for f in _registry() if f.id in _outside.OURS and f.id not in fref.DE]
 VIEWS = [(f.id, key) for f in _registry() if f.id in fref.DE for key in f.view_keys()]
 
 
@@ -179,7 +187,7 @@ def _nearest(sample, hits):
     return near
 
 
-@pytest.mark.parametrize("fid", NEW)
+@pytest.mark.parametrize("fid", BOUNDED)
 def test_de_is_a_lower_bound_after_the_step_factor(scene, ft, fid):
     """No step leaves a lattice point past a point where the tracer stops:
     the shipped DE (the GLSL on the GPU, its STEP_FACTOR applied, as the

@@ -115,10 +115,12 @@ def _published_relation(fid, points, values, gpu):
         # The unit box holds the unit ball, so its distance is at most |z| - 1:
         # ours <= the source's - S^-n, equal where z lies on an axis.
         return None, pub - values["scale"] ** (-values["iterations"])
-    raise AssertionError(fid)
+    # A later formula's relation lives beside its source (outside.RELATIONS).
+    return outside.RELATIONS[fid](points, values, pub)
 
 
-@pytest.mark.parametrize("fid", ["MANDELBOX", "MENGER", "QUATERNION_JULIA", "SIERPINSKI", "JULIABULB"])
+@pytest.mark.parametrize("fid", ["MANDELBOX", "MENGER", "QUATERNION_JULIA", "SIERPINSKI", "JULIABULB"]
+                         + sorted(outside.RELATIONS))
 def test_difference_from_the_published_de_is_the_documented_one(scene, ft, fid):
     """The source's own DE, unchanged, at our reference parameters (which the
     source can take: outside.matches_source), against the shipped GLSL: they
@@ -155,3 +157,28 @@ def test_pseudo_kleinian_final_shape_is_the_documented_difference(scene, ft):
         expected = np.maximum((np.hypot(z[:, 0], z[:, 1]) - values["thickness"]) / k, 2.0 * thingy0)
         ok = _agree(gpu, expected)
         assert ok.mean() >= 0.99, "%s: %.2f%% of points as documented" % (key, 100 * ok.mean())
+
+
+def _later_views():
+    import importlib
+    import formula_reference as fref
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [(f.id, k) for f in reg if f.id in outside.OURS and f.id not in fref.DE and f.is_3d
+            for k in f.view_keys()]
+
+
+@pytest.mark.parametrize("fid,key", _later_views())
+def test_spec_de_matches_its_outside_source(scene, ft, fid, key):
+    """The spec's own float64 DE (fractals/<name>.py, what the engine runs on
+    the CPU: bakes, the camera's clearance), written apart from the source's
+    loop, agrees with its transcription in float64 on the shared points."""
+    formula = _registry(ft)[fid]
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    values = scene_values(ft, formula, scene.fractal_tracer)
+    points = sample_points(formula, values, outside.OURS[fid], n=1500)
+    ref = outside.OURS[fid](points, values)
+    got = formula.cpu_de(formula.values(scene.fractal_tracer))(points) / formula.step_factor
+    close = np.abs(got - ref) <= 1e-9 * np.abs(ref) + 1e-12
+    # float64 against float64: only an orbit exactly on a fold's edge may
+    # take the other branch.
+    assert close.mean() >= 0.999, "%s: %.2f%% of points agree" % (key, 100 * close.mean())

@@ -230,7 +230,8 @@ def test_a_non_finite_setting_is_named_as_the_user_sees_it(scene):
 
 def _independent_de(formula, values, reg):
     """The tests' own float64 DE of a formula (cpu_reference for the MSc
-    report's, formula_reference for the library's), the step factor applied."""
+    report's, formula_reference for the library's, outside_reference for
+    its later ones), the step factor applied."""
     import formula_reference as fref
     k = formula.step_factor
     if formula.id == 'MANDELBULB':
@@ -241,6 +242,10 @@ def _independent_de(formula, values, reg):
     if formula.members:
         v["members"] = {m.id: {p.name: getattr(bpy.context.scene.fractal_tracer, m.prop(p)) for p in m.params}
                         for m in reg.members()}
+    if formula.id not in fref.DE:
+        # A later library formula: its transcribed published reference.
+        import outside_reference as outside
+        return lambda p: k * outside.OURS[formula.id](p, v)
     return lambda p: k * fref.DE[formula.id](p, v)
 
 
