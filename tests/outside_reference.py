@@ -37,6 +37,13 @@ ICOSAHEDRON Knighty's KIFS icosahedron, Syntopia/Fragmentarium,
             "Fragmentarium-Source/Examples/Kaleidoscopic IFS/Icosahedron.frag"
             @ 00db27eb0b53d3e3778817344603d98adfdccfed (M = translate(Offset)
             scale4(Scale) translate(-Offset), the rotations the identity).
+AMAZING_SURF  Mandelbulber's Amazing Surf (Kali, DarkBeam; from Mandelbulb3D),
+            buddhi1980/mandelbulber2, "mandelbulber2/formula/opencl/amazing_surf.cl"
+            @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch), in the
+            iteration loop of "mandelbulber2/src/compute_fractal.cpp"
+            @ 79446c3f80b22bc84b9781c698d8536351d16129 (the constant c added
+            with x and y swapped for amazingSurf, the break at r > bailout,
+            analyticFunctionLinear: r / fabs(aux.DE)).
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -400,6 +407,50 @@ def ours_icosahedron(p, v):
     return (np.linalg.norm(z, axis=1) - np.linalg.norm(v["offset"])) * float(v["scale"]) ** (-n)
 
 
+# --- AMAZING_SURF: Mandelbulber's AmazingSurfIteration in its loop ---------
+
+def mandelbulber_amazing_surf_state(pos, scale, additionConstant111, minR05, maxN, bailout,
+                                    scaleVary=0.0, scale1=1.0):
+    """AmazingSurfIteration (double) as published, inside Compute()'s loop:
+    aux.actualScale = mad(|actualScale| - 1, scaleVary, scale); the x and y
+    folds z = |z + a| - |z - a| - z; rr = dot(z, z); dividend = rr < sqrt(minR)
+    ? sqrt(minR) : min(rr, 1); m = actualScale / dividend; z *= m * scale1 +
+    (1 - scale1); aux.DE = aux.DE |m| + 1; (addCpixelEnabledFalse, the
+    cylinder fold and the rotation off); then the loop's z += (c.y, c.x, c.z)
+    and `if (r > bailout) break`. Returns (z, aux.DE, r)."""
+    c = _pts(pos)
+    z = c.copy()
+    a = np.asarray(additionConstant111, dtype=np.float64)
+    DE = np.ones(len(z))
+    actualScale = np.full(len(z), float(scale))
+    r = np.linalg.norm(z, axis=1)
+    alive = np.ones(len(z), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(int(maxN)):
+            aS = (np.abs(actualScale) - 1.0) * scaleVary + scale
+            q = z.copy()
+            q[:, 0] = np.abs(q[:, 0] + a[0]) - np.abs(q[:, 0] - a[0]) - q[:, 0]
+            q[:, 1] = np.abs(q[:, 1] + a[1]) - np.abs(q[:, 1] - a[1]) - q[:, 1]
+            rr = _dot(q)
+            sqrtMinR = np.sqrt(minR05)
+            dividend = np.where(rr < sqrtMinR, sqrtMinR, np.minimum(rr, 1.0))
+            m = aS / dividend
+            q *= (m * scale1 + 1.0 * (1.0 - scale1))[:, None]
+            nDE = DE * np.abs(m) + 1.0
+            q += c[:, [1, 0, 2]]  # CVector4(const_c.y, const_c.x, const_c.z, 0)
+            z[alive], DE[alive], actualScale[alive] = q[alive], nDE[alive], aS[alive]
+            r = np.where(alive, np.linalg.norm(z, axis=1), r)
+            alive &= ~(r > bailout)
+    return z, DE, r
+
+
+def mandelbulber_amazing_surf(p, v):
+    """The published DE: r / fabs(aux.DE) (aux.DE > 0 always here)."""
+    _z, DE, r = mandelbulber_amazing_surf_state(p, v["scale"], v["fold"], v["min_radius"], v["iterations"],
+                                               v["escape_radius"])
+    return r / np.abs(DE)
+
+
 # --- HYBRID: the members' published steps, alternated ----------------------
 
 def _step_mandelbulb(z, dr, pos, m):
@@ -437,9 +488,21 @@ def _step_icosahedron(z, dr, pos, m):
     return knighty_icosahedron_state(z, m["scale"], m["phi"], m["offset"], 1, prefold=False)[0], dr * m["scale"]
 
 
+def _step_amazing_surf(z, dr, pos, m):
+    # One iteration on (z, dr): the state's loop from z, adding pos swapped.
+    zz = _pts(z)
+    a = np.asarray(m["fold"], dtype=np.float64)
+    zz[:, 0] = np.abs(zz[:, 0] + a[0]) - np.abs(zz[:, 0] - a[0]) - zz[:, 0]
+    zz[:, 1] = np.abs(zz[:, 1] + a[1]) - np.abs(zz[:, 1] - a[1]) - zz[:, 1]
+    rr = _dot(zz)
+    q = np.sqrt(m["min_radius"])
+    k = m["scale"] / np.where(rr < q, q, np.minimum(rr, 1.0))
+    return zz * k[:, None] + _pts(pos)[:, [1, 0, 2]], dr * np.abs(k) + 1.0
+
+
 HYBRID_STEPS = {"MANDELBULB": _step_mandelbulb, "JULIABULB": _step_juliabulb, "MANDELBOX": _step_mandelbox,
                 "MENGER": _step_menger, "SIERPINSKI": _step_sierpinski, "OCTAHEDRON": _step_octahedron,
-                "ICOSAHEDRON": _step_icosahedron}
+                "ICOSAHEDRON": _step_icosahedron, "AMAZING_SURF": _step_amazing_surf}
 
 
 def ours_hybrid(p, v):
@@ -478,6 +541,7 @@ OURS = {
     "HYBRID": ours_hybrid,
     "OCTAHEDRON": ours_octahedron,
     "ICOSAHEDRON": ours_icosahedron,
+    "AMAZING_SURF": mandelbulber_amazing_surf,
 }
 
 # The sources' own DEs, unchanged (where a parameter of ours matches the
@@ -491,6 +555,7 @@ PUBLISHED = {
     "PSEUDO_KLEINIAN": lambda p, v: knighty_pk_thingy(_pts(p)[:, [0, 2, 1]], v),
     "OCTAHEDRON": knighty_octahedron,
     "ICOSAHEDRON": knighty_icosahedron,
+    "AMAZING_SURF": mandelbulber_amazing_surf,
 }
 
 DIFFERENCES = {
@@ -506,6 +571,8 @@ DIFFERENCES = {
     "OCTAHEDRON": "final (|z| - |Offset|) * S^-n (the source: |z| * S^-n); no rotations (the source's default)",
     "ICOSAHEDRON": "final (|z| - |Offset|) * S^-n (the source: |z| * S^-n); no rotations (the source's default); "
                    "a hybrid step is the loop's body without the prefolds",
+    "AMAZING_SURF": "the source's DE unchanged; fixed: Scale Vary 0, the inversion blend (scale1) 1, no cylinder "
+                    "fold, no rotation, no Julia, constant multiplier (1, 1, 1)",
 }
 
 

@@ -200,7 +200,9 @@ def test_de_is_a_lower_bound_after_the_step_factor(scene, ft, fid):
     import outside_reference as outside
     from test_outside_reference import gpu_de, scene_values
     formula = _registry()[fid]
-    n = 36
+    # The later formulas' lattice has a plane through the origin (an odd
+    # count), where a sheet such as the Amazing Surf's lies.
+    n = 36 if fid in NEW else 37
     for key in formula.view_keys():
         bpy.ops.fractal_tracer.gallery_view(view=key)
         values = scene_values(ft, formula, scene.fractal_tracer)
