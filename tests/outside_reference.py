@@ -44,6 +44,11 @@ AMAZING_SURF  Mandelbulber's Amazing Surf (Kali, DarkBeam; from Mandelbulb3D),
             @ 79446c3f80b22bc84b9781c698d8536351d16129 (the constant c added
             with x and y swapped for amazingSurf, the break at r > bailout,
             analyticFunctionLinear: r / fabs(aux.DE)).
+ABOX_MOD_KALI  Mandelbulber's Abox - Mod Kali (Kali; from Mandelbulb3D),
+            buddhi1980/mandelbulber2, "mandelbulber2/formula/opencl/abox_mod_kali.cl"
+            @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch; the
+            main rotation off, Mandelbulber's default), in compute_fractal.cpp's
+            loop as above (the default branch: z += c).
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -451,6 +456,51 @@ def mandelbulber_amazing_surf(p, v):
     return r / np.abs(DE)
 
 
+# --- ABOX_MOD_KALI: Mandelbulber's AboxModKaliIteration in its loop --------
+
+def mandelbulber_loop(pos, iteration, maxN, bailout, swap_c=False):
+    """Compute()'s loop for one formula (no hybrid, no Julia): z = c = the
+    point, aux.DE = 1; each pass z = iteration(z, aux), then z += c (for
+    aboxMod1 / amazingSurf c.y, c.x, c.z), r = z.Length(), `if (r > bailout)
+    break`. Returns (z, aux.DE, r)."""
+    c = _pts(pos)
+    z = c.copy()
+    DE = np.ones(len(z))
+    r = np.linalg.norm(z, axis=1)
+    alive = np.ones(len(z), dtype=bool)
+    add = c[:, [1, 0, 2]] if swap_c else c
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(int(maxN)):
+            q, nDE = iteration(z.copy(), DE.copy())
+            q = q + add
+            z[alive], DE[alive] = q[alive], nDE[alive]
+            r = np.where(alive, np.linalg.norm(z, axis=1), r)
+            alive &= ~(r > bailout)
+    return z, DE, r
+
+
+def abox_mod_kali_iteration(additionConstant0555, minR06, scale015):
+    """AboxModKaliIteration (double) as published."""
+    a = np.asarray(additionConstant0555, dtype=np.float64)
+
+    def it(z, DE):
+        z = a - np.abs(z)
+        rr = _dot(z)
+        MinR = minR06
+        dividend = np.where(rr < MinR, MinR, np.minimum(rr, 1.0))
+        m = scale015 / dividend
+        z = z * m[:, None]
+        return z, DE * np.abs(m) + 1.0
+    return it
+
+
+def mandelbulber_abox_mod_kali(p, v):
+    """The published DE: r / fabs(aux.DE)."""
+    it = abox_mod_kali_iteration(v["corner"], v["min_radius"], v["scale"])
+    _z, DE, r = mandelbulber_loop(p, it, v["iterations"], v["escape_radius"])
+    return r / np.abs(DE)
+
+
 # --- HYBRID: the members' published steps, alternated ----------------------
 
 def _step_mandelbulb(z, dr, pos, m):
@@ -500,9 +550,15 @@ def _step_amazing_surf(z, dr, pos, m):
     return zz * k[:, None] + _pts(pos)[:, [1, 0, 2]], dr * np.abs(k) + 1.0
 
 
+def _step_abox_mod_kali(z, dr, pos, m):
+    zz, d = abox_mod_kali_iteration(m["corner"], m["min_radius"], m["scale"])(_pts(z), dr)
+    return zz + pos, d
+
+
 HYBRID_STEPS = {"MANDELBULB": _step_mandelbulb, "JULIABULB": _step_juliabulb, "MANDELBOX": _step_mandelbox,
                 "MENGER": _step_menger, "SIERPINSKI": _step_sierpinski, "OCTAHEDRON": _step_octahedron,
-                "ICOSAHEDRON": _step_icosahedron, "AMAZING_SURF": _step_amazing_surf}
+                "ICOSAHEDRON": _step_icosahedron, "AMAZING_SURF": _step_amazing_surf,
+                "ABOX_MOD_KALI": _step_abox_mod_kali}
 
 
 def ours_hybrid(p, v):
@@ -542,6 +598,7 @@ OURS = {
     "OCTAHEDRON": ours_octahedron,
     "ICOSAHEDRON": ours_icosahedron,
     "AMAZING_SURF": mandelbulber_amazing_surf,
+    "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
 }
 
 # The sources' own DEs, unchanged (where a parameter of ours matches the
@@ -556,6 +613,7 @@ PUBLISHED = {
     "OCTAHEDRON": knighty_octahedron,
     "ICOSAHEDRON": knighty_icosahedron,
     "AMAZING_SURF": mandelbulber_amazing_surf,
+    "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
 }
 
 DIFFERENCES = {
@@ -573,6 +631,8 @@ DIFFERENCES = {
                    "a hybrid step is the loop's body without the prefolds",
     "AMAZING_SURF": "the source's DE unchanged; fixed: Scale Vary 0, the inversion blend (scale1) 1, no cylinder "
                     "fold, no rotation, no Julia, constant multiplier (1, 1, 1)",
+    "ABOX_MOD_KALI": "the source's DE unchanged; our default Scale 2.5 (the source's 1.5 fills all space); no main "
+                     "rotation (the source's default), no Julia",
 }
 
 
