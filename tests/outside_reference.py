@@ -49,6 +49,12 @@ ABOX_MOD_KALI  Mandelbulber's Abox - Mod Kali (Kali; from Mandelbulb3D),
             @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch; the
             main rotation off, Mandelbulber's default), in compute_fractal.cpp's
             loop as above (the default branch: z += c).
+BRISTORBROT Mandelbulber's Bristorbrot (Doug Bristor), buddhi1980/mandelbulber2,
+            "mandelbulber2/formula/opencl/bristorbrot.cl"
+            @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch: the
+            running derivative aux->r_dz, which analyticFunctionLogarithmic
+            reads), in compute_fractal.cpp's loop as above (z += c, the break
+            at r > bailout, 0.5 r log(r) / r_dz).
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -501,6 +507,47 @@ def mandelbulber_abox_mod_kali(p, v):
     return r / np.abs(DE)
 
 
+# --- BRISTORBROT: Mandelbulber's BristorbrotIteration in its loop -----------
+
+def mandelbulber_bristorbrot_state(pos, maxN, bailout, plus_one=False):
+    """BristorbrotIteration (double) as published: aux->r_dz = aux->r_dz *
+    2 * aux->r (aux->r: |z| before the step); newx = mad(-z.z, z.z, mad(z.x,
+    z.x, -z.y * z.y)); newy = z.y (2 z.x - z.z); newz = z.z (2 z.x + z.y); in
+    Compute()'s loop (z += c, break at r > bailout). plus_one (ours): r_dz
+    gets + 1 each step, the derivative with respect to c. Returns (z, r_dz, r)."""
+    c = _pts(pos)
+    z = c.copy()
+    r_dz = np.ones(len(z))
+    r = np.linalg.norm(z, axis=1)
+    alive = np.ones(len(z), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(int(maxN)):
+            nr_dz = r_dz * 2.0 * r + (1.0 if plus_one else 0.0)
+            newx = -z[:, 2] * z[:, 2] + (z[:, 0] * z[:, 0] + (-z[:, 1] * z[:, 1]))
+            newy = z[:, 1] * (2.0 * z[:, 0] - z[:, 2])
+            newz = z[:, 2] * (2.0 * z[:, 0] + z[:, 1])
+            q = np.stack([newx, newy, newz], 1) + c
+            z[alive], r_dz[alive] = q[alive], nr_dz[alive]
+            r = np.where(alive, np.linalg.norm(z, axis=1), r)
+            alive &= ~(r > bailout)
+    return z, r_dz, r
+
+
+def mandelbulber_bristorbrot(p, v):
+    """The published DE: 0.5 * r * log(r) / aux.r_dz."""
+    _z, r_dz, r = mandelbulber_bristorbrot_state(p, v["iterations"], v["escape_radius"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 0.5 * r * np.log(r) / r_dz
+
+
+def ours_bristorbrot(p, v):
+    """Ours on the source's loop: r_dz' = 2 r r_dz + 1 (the source has no + 1)."""
+    _z, r_dz, r = mandelbulber_bristorbrot_state(p, v["iterations"], v["escape_radius"], plus_one=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = 0.5 * r * np.log(np.maximum(r, TINY)) / r_dz
+    return np.where(np.isfinite(d), d, 0.0)
+
+
 # --- HYBRID: the members' published steps, alternated ----------------------
 
 def _step_mandelbulb(z, dr, pos, m):
@@ -555,10 +602,20 @@ def _step_abox_mod_kali(z, dr, pos, m):
     return zz + pos, d
 
 
+def _step_bristorbrot(z, dr, pos, m):
+    # One pass of the source's step from z (its r_dz with our + 1), adding pos.
+    zz = _pts(z)
+    r = np.linalg.norm(zz, axis=1)
+    newx = -zz[:, 2] * zz[:, 2] + (zz[:, 0] * zz[:, 0] + (-zz[:, 1] * zz[:, 1]))
+    newy = zz[:, 1] * (2.0 * zz[:, 0] - zz[:, 2])
+    newz = zz[:, 2] * (2.0 * zz[:, 0] + zz[:, 1])
+    return np.stack([newx, newy, newz], 1) + pos, dr * 2.0 * r + 1.0
+
+
 HYBRID_STEPS = {"MANDELBULB": _step_mandelbulb, "JULIABULB": _step_juliabulb, "MANDELBOX": _step_mandelbox,
                 "MENGER": _step_menger, "SIERPINSKI": _step_sierpinski, "OCTAHEDRON": _step_octahedron,
                 "ICOSAHEDRON": _step_icosahedron, "AMAZING_SURF": _step_amazing_surf,
-                "ABOX_MOD_KALI": _step_abox_mod_kali}
+                "ABOX_MOD_KALI": _step_abox_mod_kali, "BRISTORBROT": _step_bristorbrot}
 
 
 def ours_hybrid(p, v):
@@ -599,6 +656,7 @@ OURS = {
     "ICOSAHEDRON": ours_icosahedron,
     "AMAZING_SURF": mandelbulber_amazing_surf,
     "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
+    "BRISTORBROT": ours_bristorbrot,
 }
 
 # The sources' own DEs, unchanged (where a parameter of ours matches the
@@ -614,6 +672,7 @@ PUBLISHED = {
     "ICOSAHEDRON": knighty_icosahedron,
     "AMAZING_SURF": mandelbulber_amazing_surf,
     "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
+    "BRISTORBROT": mandelbulber_bristorbrot,
 }
 
 DIFFERENCES = {
@@ -633,6 +692,7 @@ DIFFERENCES = {
                     "fold, no rotation, no Julia, constant multiplier (1, 1, 1)",
     "ABOX_MOD_KALI": "the source's DE unchanged; our default Scale 2.5 (the source's 1.5 fills all space); no main "
                      "rotation (the source's default), no Julia",
+    "BRISTORBROT": "+ 1 in the running derivative each step (the source's r_dz = 2 r r_dz has none)",
 }
 
 
