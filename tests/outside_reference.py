@@ -55,6 +55,11 @@ BRISTORBROT Mandelbulber's Bristorbrot (Doug Bristor), buddhi1980/mandelbulber2,
             running derivative aux->r_dz, which analyticFunctionLogarithmic
             reads), in compute_fractal.cpp's loop as above (z += c, the break
             at r > bailout, 0.5 r log(r) / r_dz).
+QUATERNION_MANDELBROT  Mandelbulber's Quaternion, buddhi1980/mandelbulber2,
+            "mandelbulber2/formula/opencl/quaternion.cl"
+            @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch, 4D:
+            z.w squared in too), in compute_fractal.cpp's loop as above with
+            z.w = the initial W axis (our slice), c = z (4D), r = the 4D length.
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -548,6 +553,48 @@ def ours_bristorbrot(p, v):
     return np.where(np.isfinite(d), d, 0.0)
 
 
+# --- QUATERNION_MANDELBROT: Mandelbulber's QuaternionIteration in its loop --
+
+def mandelbulber_quaternion_state(pos, initialWAxis, maxN, bailout, plus_one=False):
+    """QuaternionIteration (double) as published: aux->r_dz = aux->r_dz *
+    2 * aux->r; newx = mad(-z.z, z.z, mad(z.x, z.x, -z.y * z.y)) - z.w * z.w;
+    newy, newz, neww = 2 z.x z.y, 2 z.x z.z, 2 z.x z.w; in Compute()'s loop
+    with z = (point, initialWAxis), const_c = z, z += const_c, r = |z| (4D),
+    break at r > bailout. plus_one (ours): + 1 in r_dz each step.
+    Returns (z, r_dz, r)."""
+    p = _pts(pos)
+    z = np.concatenate([p, np.full((len(p), 1), float(initialWAxis))], 1)
+    c = z.copy()
+    r_dz = np.ones(len(z))
+    r = np.linalg.norm(z, axis=1)
+    alive = np.ones(len(z), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(int(maxN)):
+            nr_dz = r_dz * 2.0 * r + (1.0 if plus_one else 0.0)
+            x, y, w3, w = z[:, 0], z[:, 1], z[:, 2], z[:, 3]
+            newx = (-w3 * w3 + (x * x + (-y * y))) - w * w
+            q = np.stack([newx, 2.0 * x * y, 2.0 * x * w3, 2.0 * x * w], 1) + c
+            z[alive], r_dz[alive] = q[alive], nr_dz[alive]
+            r = np.where(alive, np.linalg.norm(z, axis=1), r)
+            alive &= ~(r > bailout)
+    return z, r_dz, r
+
+
+def mandelbulber_quaternion(p, v):
+    """The published DE: 0.5 * r * log(r) / aux.r_dz."""
+    _z, r_dz, r = mandelbulber_quaternion_state(p, v["slice"], v["iterations"], v["escape_radius"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 0.5 * r * np.log(r) / r_dz
+
+
+def ours_quaternion_mandelbrot(p, v):
+    """Ours on the source's loop: r_dz' = 2 r r_dz + 1."""
+    _z, r_dz, r = mandelbulber_quaternion_state(p, v["slice"], v["iterations"], v["escape_radius"], plus_one=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = 0.5 * r * np.log(np.maximum(r, TINY)) / r_dz
+    return np.where(np.isfinite(d), d, 0.0)
+
+
 # --- HYBRID: the members' published steps, alternated ----------------------
 
 def _step_mandelbulb(z, dr, pos, m):
@@ -657,6 +704,7 @@ OURS = {
     "AMAZING_SURF": mandelbulber_amazing_surf,
     "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
     "BRISTORBROT": ours_bristorbrot,
+    "QUATERNION_MANDELBROT": ours_quaternion_mandelbrot,
 }
 
 # The sources' own DEs, unchanged (where a parameter of ours matches the
@@ -673,6 +721,7 @@ PUBLISHED = {
     "AMAZING_SURF": mandelbulber_amazing_surf,
     "ABOX_MOD_KALI": mandelbulber_abox_mod_kali,
     "BRISTORBROT": mandelbulber_bristorbrot,
+    "QUATERNION_MANDELBROT": mandelbulber_quaternion,
 }
 
 DIFFERENCES = {
@@ -693,6 +742,8 @@ DIFFERENCES = {
     "ABOX_MOD_KALI": "the source's DE unchanged; our default Scale 2.5 (the source's 1.5 fills all space); no main "
                      "rotation (the source's default), no Julia",
     "BRISTORBROT": "+ 1 in the running derivative each step (the source's r_dz = 2 r r_dz has none)",
+    "QUATERNION_MANDELBROT": "+ 1 in the running derivative each step (the source's r_dz = 2 r r_dz has none); "
+                             "no hybrid member (the orbit is 4D)",
 }
 
 
