@@ -60,6 +60,18 @@ QUATERNION_MANDELBROT  Mandelbulber's Quaternion, buddhi1980/mandelbulber2,
             @ 19f82d026a73e94835efc548fd9f62dd389e668f (its double branch, 4D:
             z.w squared in too), in compute_fractal.cpp's loop as above with
             z.w = the initial W axis (our slice), c = z (4D), r = the 4D length.
+BURNING_SHIP, JULIA (2D)  Syntopia/Fragmentarium's escape-time loop,
+            "Fragmentarium-Source/Examples/Include/2DJulia.frag"
+            @ 0b0188dca47a32fffffa166e3aa7448b5c2b9fd6 (z = c; for i < Iterations:
+            z = formula(z, Julia ? c2 : c), break at dot(z, z) > escape;
+            ColoringType 2's count i), with the formulas of
+            "Fragmentarium-Source/Examples/2D Systems/BurningShip.frag"
+            @ 14130ad5dcf8024868e7e2d34c64d911329fd83c (Julia false) and
+            "Fragmentarium-Source/Examples/Tutorials/01 - Simple 2D Escape Time
+            Fractal.frag" @ 0b0188dca47a32fffffa166e3aa7448b5c2b9fd6 (z = cMul(z, z)
+            + offset; Julia true), cMul from "Fragmentarium-Source/Examples/
+            Include/Complex.frag" @ 00b8fd173d766008209432bbef1eb1a78037d43c.
+            Escape counts, not distances: ESCAPES below.
 HYBRID      The members' iterations above (the Mandelbulb's from the same
             blog post, with its + 1 and z += pos; the Mandelbox's Rrrola's one
             iteration; Menger and Sierpinski one pass of Knighty's loops). The
@@ -593,6 +605,77 @@ def ours_quaternion_mandelbrot(p, v):
     with np.errstate(divide="ignore", invalid="ignore"):
         d = 0.5 * r * np.log(np.maximum(r, TINY)) / r_dz
     return np.where(np.isfinite(d), d, 0.0)
+
+
+# --- BURNING_SHIP, JULIA: Fragmentarium's 2DJulia.frag loop (2D) ------------
+
+def _cMul(a, b):
+    """Complex.frag: vec2(a.x*b.x - a.y*b.y, a.x*b.y + a.y*b.x)."""
+    return np.stack([a[:, 0] * b[:, 0] - a[:, 1] * b[:, 1], a[:, 0] * b[:, 1] + a[:, 1] * b[:, 0]], 1)
+
+
+def burning_ship_formula(z, c):
+    """BurningShip.frag: z = abs(z); z = cMul(z, z); z.y = -z.y; z += c."""
+    z = np.abs(z)
+    z = _cMul(z, z)
+    z[:, 1] = -z[:, 1]
+    return z + c
+
+
+def tutorial_formula(z, offset):
+    """01 - Simple 2D Escape Time Fractal.frag: z = cMul(z, z) + offset."""
+    return _cMul(z, z) + offset
+
+
+def fragmentarium_2d_count(c, formula, Iterations, escape, julia=None):
+    """2DJulia.frag's color() loop (ColoringType 2): z = c; for (i = 0; i <
+    Iterations; i++) { z = formula(z, Julia ? c2 : c); if (dot(z, z) >
+    escape) break; }. Returns the source's i per point (Iterations where
+    none escaped)."""
+    c = np.array(c, dtype=np.float64).reshape(-1, 2)
+    z = c.copy()
+    add = c if julia is None else np.broadcast_to(np.asarray(julia, dtype=np.float64), c.shape)
+    i = np.full(len(c), int(Iterations))
+    alive = np.ones(len(c), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(int(Iterations)):
+            z = np.where(alive[:, None], formula(z, add), z)
+            out = alive & (_dot(z) > escape)
+            i[out] = k
+            alive &= ~out
+            if not alive.any():
+                break
+    return i
+
+
+def _ours_count(i, Iterations):
+    """Ours counts the steps taken: the source's i + 1 where an orbit
+    escaped, Iterations where none did."""
+    return np.where(i < int(Iterations), i + 1, int(Iterations))
+
+
+def ours_burning_ship(c, v):
+    return _ours_count(fragmentarium_2d_count(c, burning_ship_formula, v["iterations"], v["bailout"]),
+                       v["iterations"])
+
+
+def ours_julia(c, v):
+    return _ours_count(fragmentarium_2d_count(c, tutorial_formula, v["iterations"], v["bailout"], julia=v["c"]),
+                       v["iterations"])
+
+
+# The 2D formulas' escape counts (the Steps pass of a render), each on its
+# source's loop: fid -> f(points (N, 2) on the plane z = 0, values) -> counts.
+ESCAPES = {
+    "BURNING_SHIP": ours_burning_ship,
+    "JULIA": ours_julia,
+}
+ESCAPE_DIFFERENCES = {
+    "BURNING_SHIP": "count i + 1 at an escape (the source: i); bands by the count (the source: smooth colouring, "
+                    "PreIterations); Bailout is the source's escape = 10^EscapeSize",
+    "JULIA": "as the Burning Ship's; the Julia constant c is the source's (JuliaX, JuliaY), our default "
+             "(-0.8, 0.156)",
+}
 
 
 # --- HYBRID: the members' published steps, alternated ----------------------

@@ -182,3 +182,39 @@ def test_spec_de_matches_its_outside_source(scene, ft, fid, key):
     # float64 against float64: only an orbit exactly on a fold's edge may
     # take the other branch.
     assert close.mean() >= 0.999, "%s: %.2f%% of points agree" % (key, 100 * close.mean())
+
+
+def _plane_views():
+    import importlib
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [(f.id, k) for f in reg if f.id in outside.ESCAPES for k in f.view_keys()]
+
+
+@pytest.mark.parametrize("fid,key", _plane_views())
+def test_plane_escape_counts_match_their_outside_source(scene, fid, key):
+    """A 2D formula's render (48x27, the Steps pass holds each pixel's escape
+    count) against its source's loop in float64 at each pixel's point on the
+    plane z = 0 (the seed camera's ray through the pixel centre)."""
+    import cpu_reference as ref
+    from helpers import render_passes
+    w, h = 48, 27
+    scene.render.resolution_x, scene.render.resolution_y = w, h
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    import importlib
+    formula, view = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry().view(key)
+    values = formula.values(scene.fractal_tracer)
+    got = render_passes(scene)["Steps"][..., 0]
+    o, d, _f = ref.seed_rays(view["eye"], view["front"], w, h, view.get("up", (0.0, 1.0, 0.0)))
+    on_plane = o + d * (-o[:, 2] / d[:, 2])[:, None]
+    expected = outside.ESCAPES[fid](on_plane[:, :2], values).reshape(h, w)
+    assert len(np.unique(expected)) > 5, "%s: the view shows too little of the set to test" % key
+    same = got == expected
+    # float32 against float64: near the set's edge an orbit passes close to
+    # the set for many steps, its float32 rounding grows by |z'| each step and
+    # the counts part; the pixels that escape early (under 20 steps) count as
+    # the source, all but one in a hundred.
+    early = expected < 20
+    assert early.mean() > 0.3, "%s: too few pixels escape early to test" % key
+    assert same[early].mean() >= 0.99 and same.mean() >= 0.9, (
+        "%s: %.1f%% of early and %.1f%% of all pixels count as the source (first: GPU %s, source %s)" % (
+            key, 100 * same[early].mean(), 100 * same.mean(), got[~same][:5], expected[~same][:5]))
