@@ -52,6 +52,13 @@ CASES = [pytest.param(ident, limit, value, view, id="%s-%s-%s" % (ident, limit, 
          for ident, lo, hi in _numeric_properties() if not _extremes_elsewhere(ident)
          for limit, value in (("min", lo), ("max", hi))
          for view in _view_for(ident)]
+# A vector parameter of a formula without a tests/formula_reference.py DE
+# (the later library formulas): every component at its minimum, then at its
+# maximum (the spec's extremes), on the formula's first view.
+CASES += [pytest.param(f.prop(p), limit, value, f.view_keys()[0], id="%s-%s" % (f.prop(p), limit))
+          for f in _registry() for p in f.params
+          if p.type == 'VECTOR' and not _extremes_elsewhere(f.prop(p))
+          for limit, value in zip(("min", "max"), p.extremes())]
 
 
 def test_every_numeric_setting_is_covered():

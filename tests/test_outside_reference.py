@@ -218,3 +218,33 @@ def test_plane_escape_counts_match_their_outside_source(scene, fid, key):
     assert same[early].mean() >= 0.99 and same.mean() >= 0.9, (
         "%s: %.1f%% of early and %.1f%% of all pixels count as the source (first: GPU %s, source %s)" % (
             key, 100 * same[early].mean(), 100 * same.mean(), got[~same][:5], expected[~same][:5]))
+
+
+def _later_members():
+    import importlib
+    import formula_reference as fref
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [m.id for m in reg.members() if m.id in outside.OURS and m.id not in fref.DE]
+
+
+@pytest.mark.parametrize("fid", _later_members())
+def test_later_member_in_a_hybrid_matches_its_outside_step(scene, ft, fid):
+    """A later formula as the hybrid's second member (Mandelbulb, then it, in
+    turn; its own estimate, linear or logarithmic): the shipped hybrid GLSL
+    against the hybrid's reference, whose step for it is the source's
+    (outside.HYBRID_STEPS)."""
+    reg = _registry(ft)
+    formula = reg["HYBRID"]
+    bpy.ops.fractal_tracer.gallery_view(view="hybrid/bulb_box")
+    s = scene.fractal_tracer
+    s.hybrid_formula_b = fid
+    s.hybrid_distance_estimate = reg[fid].hybrid_de
+    values = scene_values(ft, formula, s)
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-1.5, 1.5, (3000, 3))
+    ref = outside.OURS["HYBRID"](points, values)
+    gpu = gpu_de(scene, ft, points) / formula.step_factor
+    assert np.isfinite(gpu).all()
+    ok = _agree(gpu, ref)
+    assert ok.mean() >= 0.99, "%s in a hybrid: %.2f%% of points agree (worst %s at %s: GPU %s)" % (
+        fid, 100 * ok.mean(), ref[~ok][:3], points[~ok][:3], gpu[~ok][:3])

@@ -182,12 +182,27 @@ def test_resize_reallocates_cold(scene, ft):
 
 
 ALL_FORMULAS = [f.id for f in __import__("conftest").FT.fractals.registry() if f.is_3d]
+PRESETS = [("Draft", False), ("Preview", False), ("Final", False), ("MSc Report", False), ("Reference", False),
+           ("MSc Report", True), ("Final", True)]
 
 
-@pytest.mark.parametrize("preset,secant", [("Draft", False), ("Preview", False), ("Final", False),
-                                           ("MSc Report", False), ("Reference", False),
-                                           ("MSc Report", True), ("Final", True)])
-@pytest.mark.parametrize("fid", ALL_FORMULAS)
+def _later(fid):
+    """A later library formula (a transcribed published reference only)."""
+    import formula_reference as fref
+    import outside_reference as outside
+    return fid in outside.OURS and fid not in fref.DE
+
+
+# Every preset on the formulas of the MSc report and docs/formulas.md; a
+# later library formula (the cache does not know one formula from another:
+# what differs is the DE it re-evaluates) takes the viewport's Draft and
+# Final with the Secant Finish, the cases that exercise the most of the
+# cache's rules, so the suite grows by two renders a formula, not seven.
+CASES = [(fid, preset, secant) for fid in ALL_FORMULAS for preset, secant in PRESETS
+         if not _later(fid) or (preset, secant) in (("Draft", False), ("Final", True))]
+
+
+@pytest.mark.parametrize("fid,preset,secant", CASES)
 def test_still_camera_is_exact_under_every_preset(scene, ft, fid, preset, secant):
     """A still camera's warm frames equal the uncached trace bit for bit in
     hit/miss and within float32 rounding in depth, for every formula and
