@@ -22,7 +22,7 @@ HYBRID_DE = 'LOG'
 STEP_FACTOR = 0.6
 TERMINATION = dict(max_steps=999, hit_epsilon=1e-4, view_distance=32.0)
 VIEWS = (
-    dict(name="lobes", eye=(-2.15, 0.88, 1.32), front=(0.82, -0.33, -0.49), label="Bristorbrot: lobes"),
+    dict(name="lobes", eye=(-2.45, 1.0, 1.5), front=(0.82, -0.33, -0.49), label="Bristorbrot: lobes"),
 )
 
 

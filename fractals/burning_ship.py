@@ -14,5 +14,5 @@ PARAMETERS = (
          description="Squared orbit radius at which a point counts as escaped: higher values smooth the bands"),
 )
 VIEWS = (
-    dict(name="ship", eye=(-1.762, -0.008, 0.105), front=(0.0, 0.0, -1.0), label="Burning Ship: the little ship"),
+    dict(name="ship", eye=(-1.762, 0.012, 0.11), front=(0.0, 0.0, -1.0), label="Burning Ship: the little ship"),
 )
