@@ -200,3 +200,42 @@ def test_clear_camera_path_on_2d_fractal_is_an_error(scene):
     scene.camera.keyframe_insert("location", frame=1)
     with pytest.raises(RuntimeError, match="no distance field"):
         bpy.ops.fractal_tracer.clear_camera_path()
+
+
+def _formula_ids():
+    import importlib
+    return [f.id for f in importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()]
+
+
+@pytest.mark.parametrize("fid", _formula_ids())
+def test_every_formula_parameter_is_keyframable(scene, ft, fid):
+    """Each numeric parameter of each registered formula keyed at its range's
+    ends on frames 1 and 3: frame 2 holds a value between them (an F-curve
+    drives the property) and the parameter block the shader reads changes
+    with it. No render: the block is what a frame's trace is handed."""
+    reg = ft.fractals.registry()
+    formula = reg[fid]
+    s = scene.fractal_tracer
+    s.fractal = fid
+    for p in formula.params:
+        if p.type not in ('FLOAT', 'INT', 'VECTOR'):
+            continue
+        prop = formula.prop(p)
+        lo, hi = p.extremes()
+        setattr(s, prop, lo)
+        s.keyframe_insert(prop, frame=1)
+        setattr(s, prop, hi)
+        s.keyframe_insert(prop, frame=3)
+        blocks = []
+        for frame in (1, 2, 3):
+            scene.frame_set(frame)
+            blocks.append(ft.fractals.pack(reg, formula, s))
+        scene.frame_set(2)
+        mid = getattr(s, prop)
+        first = mid[0] if p.type == 'VECTOR' else mid
+        lo0, hi0 = (lo[0], hi[0]) if p.type == 'VECTOR' else (lo, hi)
+        assert min(lo0, hi0) <= first <= max(lo0, hi0), "%s at frame 2: %r" % (prop, mid)
+        if p.type != 'INT':
+            assert lo0 < first < hi0, "%s is not interpolated at frame 2: %r" % (prop, mid)
+        assert blocks[0] != blocks[2], "%s: the parameter block does not follow the keys" % prop
+        scene.animation_data_clear()  # the keys live on the scene; the next parameter starts unkeyed
