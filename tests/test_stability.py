@@ -242,8 +242,10 @@ def _independent_de(formula, values, reg):
     if formula.members:
         v["members"] = {m.id: {p.name: getattr(bpy.context.scene.fractal_tracer, m.prop(p)) for p in m.params}
                         for m in reg.members()}
-    if formula.id not in fref.DE:
-        # A later library formula: its transcribed published reference.
+    used = {v.get("formula_" + slot) for slot in "abc" if v.get("iterations_" + slot)} if formula.members else set()
+    if formula.id not in fref.DE or not used <= set(fref.HYBRID_STEPS):
+        # A later library formula, or a hybrid of one: the transcribed
+        # published reference (outside_reference has every member's step).
         import outside_reference as outside
         return lambda p: k * outside.OURS[formula.id](p, v)
     return lambda p: k * fref.DE[formula.id](p, v)
