@@ -13,7 +13,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # What runs in Blender's GL context: the extension, the tools and benches
 # that drive it, and the tests (a test's stale bind would meet the engine's
 # in the same context); this file alone names the calls.
-_NOT_PRODUCT = {"docs", ".git"}
+_NOT_PRODUCT = {"docs", ".git", "out"}  # out/: tools/render.py's installed copy (README)
 
 
 def _product_sources():
