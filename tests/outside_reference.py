@@ -1,6 +1,9 @@
-"""Float64 distance estimates of the seven later formulas, each transcribed
-from a published implementation (issue 45), not from docs/formulas.md, the
-specs (fractals/<name>.py) or tests/formula_reference.py. Each source's own
+"""Float64 distance estimates of the library's formulas after the MSc
+report's (issue 45: the seven of docs/formulas.md; issue 52: the later ones,
+Octahedron on, which have no other reference), each transcribed from a
+published implementation, not from docs/formulas.md, the specs
+(fractals/<name>.py) or tests/formula_reference.py; a 2D formula's escape
+counts likewise (ESCAPES). Each source's own
 loop and variable names are kept, in numpy over (N, 3) points; where our
 formula deliberately differs from its source (a parameter the source fixes,
 a bailout, the final distance, the axes), the difference is written out in

@@ -1,10 +1,12 @@
-"""The seven later formulas' shipped GLSL DE, evaluated on the GPU (the bake's
-points shader, shaders/points_comp.glsl, at float32 like the tracer), against
-float64 DEs transcribed from published implementations
-(tests/outside_reference.py names each source). Where our formula
-deliberately differs from its source, the difference is tested on its own:
-the source's unchanged DE and ours stand in the relation the difference
-says."""
+"""The library's formulas after the report's: their shipped GLSL DE,
+evaluated on the GPU (the bake's points shader, shaders/points_comp.glsl, at
+float32 like the tracer), against float64 DEs transcribed from published
+implementations (tests/outside_reference.py names each source). Where our
+formula deliberately differs from its source, the difference is tested on
+its own: the source's unchanged DE and ours stand in the relation the
+difference says. The later formulas (no tests/formula_reference.py DE) also
+have their spec's float64 DE held to the source, a 2D one its rendered
+escape counts, and a hybrid member its step inside a hybrid."""
 
 import bpy
 import numpy as np
