@@ -8,6 +8,7 @@ ID = 'ABOX_MOD_KALI'
 LABEL = "ABox Mod Kali"
 DESCRIPTION = "Kali's box variation: a mirror fold towards a corner, a sphere fold and a scale"
 PREFIX = "abox_mod_kali"
+FAMILY = "Boxes and Folds"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.5, min=0.5, max=3.0,
          description="Scale after the folds: below 2 the chambers fill all space, above it they close into a cube"),

@@ -8,6 +8,7 @@ ID = 'AMAZING_SURF'
 LABEL = "Amazing Surf"
 DESCRIPTION = "Kali's Amazing Surf: a Mandelbox folded in x and y only, a sheet of waves and arches"
 PREFIX = "amazing_surf"
+FAMILY = "Boxes and Folds"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.0, min=0.5, max=3.0,
          description="Scale after the folds: low values give smooth waves, high values deep canyons"),

@@ -8,6 +8,7 @@ ID = 'BRISTORBROT'
 LABEL = "Bristorbrot"
 DESCRIPTION = "Doug Bristor's quadratic 3D Mandelbrot: twisted, ribbed lobes"
 PREFIX = "bristorbrot"
+FAMILY = "Bulbs"
 PARAMETERS = (
     dict(name="iterations", type='INT', label="DE Iterations", default=14, min=1, max=64, group="Detail",
          description="Iterations per distance estimate: more shows finer ribs and costs more"),

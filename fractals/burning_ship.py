@@ -6,6 +6,7 @@ ID = 'BURNING_SHIP'
 LABEL = "Burning Ship 2D"
 DESCRIPTION = "The Burning Ship fractal on the world plane z = 0"
 PREFIX = "burning_ship"
+FAMILY = "2D Sets"
 DIMENSIONS = 2
 PARAMETERS = (
     dict(name="iterations", type='INT', label="Iterations", default=200, min=1, max=10000,

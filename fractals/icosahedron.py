@@ -10,6 +10,7 @@ ID = 'ICOSAHEDRON'
 LABEL = "Icosahedron / Kaleidoscopic IFS"
 DESCRIPTION = "Knighty's icosahedral kaleidoscopic IFS: mirror folds, then a scale about a corner"
 PREFIX = "icosahedron"
+FAMILY = "Kaleidoscopic IFS"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.0, min=1.2, max=4.0,
          description="How much each fold shrinks the copies"),

@@ -6,6 +6,7 @@ ID = 'JULIA'
 LABEL = "Julia 2D"
 DESCRIPTION = "A quadratic Julia set on the world plane z = 0"
 PREFIX = "julia"
+FAMILY = "2D Sets"
 DIMENSIONS = 2
 PARAMETERS = (
     dict(name="c", type='VECTOR', size=2, label="Julia Constant", default=(-0.8, 0.156), min=-2.0, max=2.0,

@@ -9,6 +9,7 @@ ID = 'OCTAHEDRON'
 LABEL = "Octahedron / Kaleidoscopic IFS"
 DESCRIPTION = "Knighty's octahedral kaleidoscopic IFS: mirror folds, then a scale about a corner"
 PREFIX = "octahedron"
+FAMILY = "Kaleidoscopic IFS"
 PARAMETERS = (
     dict(name="scale", label="Scale", default=2.0, min=1.2, max=4.0,
          description="How much each fold shrinks the copies (2 gives the octahedron's edges touching)"),

@@ -7,6 +7,7 @@ ID = 'QUATERNION_MANDELBROT'
 LABEL = "Quaternion Mandelbrot"
 DESCRIPTION = "A 3D slice of the 4D quaternion Mandelbrot set of q^2 + c"
 PREFIX = "quaternion_mandelbrot"
+FAMILY = "4D and Hypercomplex"
 PARAMETERS = (
     dict(name="slice", label="Slice", default=0.0, min=-1.5, max=1.5,
          description="The fourth coordinate of the slice drawn: 0 is the Mandelbrot set turned about its axis"),
