@@ -1,10 +1,12 @@
-"""The seven later formulas' shipped GLSL DE, evaluated on the GPU (the bake's
-points shader, shaders/points_comp.glsl, at float32 like the tracer), against
-float64 DEs transcribed from published implementations
-(tests/outside_reference.py names each source). Where our formula
-deliberately differs from its source, the difference is tested on its own:
-the source's unchanged DE and ours stand in the relation the difference
-says."""
+"""The library's formulas after the report's: their shipped GLSL DE,
+evaluated on the GPU (the bake's points shader, shaders/points_comp.glsl, at
+float32 like the tracer), against float64 DEs transcribed from published
+implementations (tests/outside_reference.py names each source). Where our
+formula deliberately differs from its source, the difference is tested on
+its own: the source's unchanged DE and ours stand in the relation the
+difference says. The later formulas (no tests/formula_reference.py DE) also
+have their spec's float64 DE held to the source, a 2D one its rendered
+escape counts, and a hybrid member its step inside a hybrid."""
 
 import bpy
 import numpy as np
@@ -115,10 +117,12 @@ def _published_relation(fid, points, values, gpu):
         # The unit box holds the unit ball, so its distance is at most |z| - 1:
         # ours <= the source's - S^-n, equal where z lies on an axis.
         return None, pub - values["scale"] ** (-values["iterations"])
-    raise AssertionError(fid)
+    # A later formula's relation lives beside its source (outside.RELATIONS).
+    return outside.RELATIONS[fid](points, values, pub)
 
 
-@pytest.mark.parametrize("fid", ["MANDELBOX", "MENGER", "QUATERNION_JULIA", "SIERPINSKI", "JULIABULB"])
+@pytest.mark.parametrize("fid", ["MANDELBOX", "MENGER", "QUATERNION_JULIA", "SIERPINSKI", "JULIABULB"]
+                         + sorted(outside.RELATIONS))
 def test_difference_from_the_published_de_is_the_documented_one(scene, ft, fid):
     """The source's own DE, unchanged, at our reference parameters (which the
     source can take: outside.matches_source), against the shipped GLSL: they
@@ -155,3 +159,94 @@ def test_pseudo_kleinian_final_shape_is_the_documented_difference(scene, ft):
         expected = np.maximum((np.hypot(z[:, 0], z[:, 1]) - values["thickness"]) / k, 2.0 * thingy0)
         ok = _agree(gpu, expected)
         assert ok.mean() >= 0.99, "%s: %.2f%% of points as documented" % (key, 100 * ok.mean())
+
+
+def _later_views():
+    import importlib
+    import formula_reference as fref
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [(f.id, k) for f in reg if f.id in outside.OURS and f.id not in fref.DE and f.is_3d
+            for k in f.view_keys()]
+
+
+@pytest.mark.parametrize("fid,key", _later_views())
+def test_spec_de_matches_its_outside_source(scene, ft, fid, key):
+    """The spec's own float64 DE (fractals/<name>.py, what the engine runs on
+    the CPU: bakes, the camera's clearance), written apart from the source's
+    loop, agrees with its transcription in float64 on the shared points."""
+    formula = _registry(ft)[fid]
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    values = scene_values(ft, formula, scene.fractal_tracer)
+    points = sample_points(formula, values, outside.OURS[fid], n=1500)
+    ref = outside.OURS[fid](points, values)
+    got = formula.cpu_de(formula.values(scene.fractal_tracer))(points) / formula.step_factor
+    close = np.abs(got - ref) <= 1e-9 * np.abs(ref) + 1e-12
+    # float64 against float64: only an orbit exactly on a fold's edge may
+    # take the other branch.
+    assert close.mean() >= 0.999, "%s: %.2f%% of points agree" % (key, 100 * close.mean())
+
+
+def _plane_views():
+    import importlib
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [(f.id, k) for f in reg if f.id in outside.ESCAPES for k in f.view_keys()]
+
+
+@pytest.mark.parametrize("fid,key", _plane_views())
+def test_plane_escape_counts_match_their_outside_source(scene, fid, key):
+    """A 2D formula's render (48x27, the Steps pass holds each pixel's escape
+    count) against its source's loop in float64 at each pixel's point on the
+    plane z = 0 (the seed camera's ray through the pixel centre)."""
+    import cpu_reference as ref
+    from helpers import render_passes
+    w, h = 48, 27
+    scene.render.resolution_x, scene.render.resolution_y = w, h
+    bpy.ops.fractal_tracer.gallery_view(view=key)
+    import importlib
+    formula, view = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry().view(key)
+    values = formula.values(scene.fractal_tracer)
+    got = render_passes(scene)["Steps"][..., 0]
+    o, d, _f = ref.seed_rays(view["eye"], view["front"], w, h, view.get("up", (0.0, 1.0, 0.0)))
+    on_plane = o + d * (-o[:, 2] / d[:, 2])[:, None]
+    expected = outside.ESCAPES[fid](on_plane[:, :2], values).reshape(h, w)
+    assert len(np.unique(expected)) > 5, "%s: the view shows too little of the set to test" % key
+    same = got == expected
+    # float32 against float64: near the set's edge an orbit passes close to
+    # the set for many steps, its float32 rounding grows by |z'| each step and
+    # the counts part; the pixels that escape early (under 20 steps) count as
+    # the source, all but one in a hundred.
+    early = expected < 20
+    assert early.mean() > 0.3, "%s: too few pixels escape early to test" % key
+    assert same[early].mean() >= 0.99 and same.mean() >= 0.9, (
+        "%s: %.1f%% of early and %.1f%% of all pixels count as the source (first: GPU %s, source %s)" % (
+            key, 100 * same[early].mean(), 100 * same.mean(), got[~same][:5], expected[~same][:5]))
+
+
+def _later_members():
+    import importlib
+    import formula_reference as fref
+    reg = importlib.import_module("bl_ext.user_default.fractal_tracer").fractals.registry()
+    return [m.id for m in reg.members() if m.id in outside.OURS and m.id not in fref.DE]
+
+
+@pytest.mark.parametrize("fid", _later_members())
+def test_later_member_in_a_hybrid_matches_its_outside_step(scene, ft, fid):
+    """A later formula as the hybrid's second member (Mandelbulb, then it, in
+    turn; its own estimate, linear or logarithmic): the shipped hybrid GLSL
+    against the hybrid's reference, whose step for it is the source's
+    (outside.HYBRID_STEPS)."""
+    reg = _registry(ft)
+    formula = reg["HYBRID"]
+    bpy.ops.fractal_tracer.gallery_view(view="hybrid/bulb_box")
+    s = scene.fractal_tracer
+    s.hybrid_formula_b = fid
+    s.hybrid_distance_estimate = reg[fid].hybrid_de
+    values = scene_values(ft, formula, s)
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-1.5, 1.5, (3000, 3))
+    ref = outside.OURS["HYBRID"](points, values)
+    gpu = gpu_de(scene, ft, points) / formula.step_factor
+    assert np.isfinite(gpu).all()
+    ok = _agree(gpu, ref)
+    assert ok.mean() >= 0.99, "%s in a hybrid: %.2f%% of points agree (worst %s at %s: GPU %s)" % (
+        fid, 100 * ok.mean(), ref[~ok][:3], points[~ok][:3], gpu[~ok][:3])
