@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from helpers import in_gpu_context, render_passes
+from helpers import in_gpu_context, on_llvmpipe, render_passes
 
 MODULE = "bl_ext.user_default.fractal_tracer"
 
@@ -339,6 +339,11 @@ def test_a_glsl_error_is_found_by_the_gpu_before_anything_is_written(user_folder
     message = in_gpu_context(scene, run)
     # The compiler's error at the .frag's own line (7: the return after the missing ';').
     assert message is not None and "broken.frag cannot be imported" in message and "does not compile" in message
+    if not in_gpu_context(scene, lambda _d: on_llvmpipe()):
+        # The H200's run (driver 580) showed no compiler log in the captured
+        # output: the refusal names where Blender put the messages.
+        assert "syntax error" in message or "Blender's console" in message, message
+        return
     assert "syntax error" in message, message
     # Blender 5.0's log gives the line (4.x's gives the message alone): the .frag's own.
     if bpy.app.version[:2] == (5, 0):

@@ -82,8 +82,12 @@ def compile_check(formula, imported):
             failed = ex
     if failed is not None:
         errors = frag_import.compile_errors(log.text, imported, formula.glsl)
+        # Where the log gave no error line (the NVIDIA driver's run showed
+        # none in the captured output), say where Blender put the messages.
+        detail = "\n  ".join(errors[:8]) or "%s (the compiler's messages are in Blender's console)" % (
+            str(failed).strip() or "Shader Compile Error")
         raise frag_import.FragError("%s cannot be imported (nothing was written): its GLSL does not compile:\n  %s"
-                                    % (imported.source, "\n  ".join(errors[:8]) or str(failed)))
+                                    % (imported.source, detail))
 
 
 def gpu_available():
