@@ -174,3 +174,33 @@ def test_a_views_look_is_set_and_never_carried_to_the_next(scene, ft):
     s.fog_density = 0.5
     bpy.ops.fractal_tracer.gallery_view(view="mandelbox/overview")  # a script's call: no look
     assert s.fog_density == pytest.approx(0.5)
+
+
+def test_a_blend_saved_before_the_new_panels_renders_the_same_picture(ft, tmp_path):
+    """tests/data/settings_2026_12_24.blend was saved by Blender 4.2.23 (the
+    oldest we support: every later one reads it) with the extension of that
+    morning (de4c481: one flat Quality and Shading panel, ten formulas):
+    its settings load as they were set, and it renders what the same values
+    set by hand render (one GPU, the same block: bit for bit)."""
+    import os
+    import bpy
+    import numpy as np
+    from helpers import render_passes
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(os.path.dirname(__file__), "data", "settings_2026_12_24.blend"))
+    scene = bpy.context.scene
+    s = scene.fractal_tracer
+    assert (s.fractal, s.hybrid_formula_b, s.shading) == ('MENGER', 'SIERPINSKI', 'LIT')
+    assert (s.fog_density, s.use_specular, s.menger_scale) == (pytest.approx(0.2), True, pytest.approx(2.8))
+    scene.render.filepath = str(tmp_path / "old")
+    old = render_passes(scene, "old")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.engine = 'FRACTAL_TRACER'
+    bpy.ops.fractal_tracer.gallery_view(view="menger/overview")
+    s = scene.fractal_tracer
+    s.shading, s.fog_density, s.use_specular, s.menger_scale = 'LIT', 0.2, True, 2.8
+    s.render_samples = 1
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 64, 36, 100
+    scene.render.filepath = str(tmp_path / "new")
+    new = render_passes(scene, "new")
+    assert np.array_equal(old["Combined"], new["Combined"])
