@@ -136,7 +136,7 @@ class FractalTracerSceneSettings:
     hit_epsilon: FloatProperty(
         name="Hit Epsilon", description="Distance under which a ray has hit the surface: smaller "
                                         "shows finer detail, at more steps",
-        default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001)
+        default=1e-4, min=1e-7, max=1.0, precision=7, step=0.001, unit='LENGTH')
     epsilon_mode: EnumProperty(name="Epsilon", items=EPSILON_ITEMS, default='ABSOLUTE',
                                description="When a ray has hit: under a fixed distance, or under a share of a pixel")
     epsilon_pixels: FloatProperty(
@@ -182,7 +182,7 @@ class FractalTracerSceneSettings:
     light_direction: FloatVectorProperty(
         name="Key Light", description="Direction towards the key light (Lit shading)",
         default=(0.4, 0.8, 0.45), subtype='DIRECTION', size=3)
-    ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0,
+    ambient: FloatProperty(name="Ambient", default=0.25, min=0.0, max=1.0, subtype='FACTOR',
                            description="Weight of the sky (the World's color, else white) in Lit shading")
     use_world: BoolProperty(
         name="World", default=True,
@@ -242,11 +242,11 @@ class FractalTracerSceneSettings:
         description="Highlights of the suns (GGX, as Principled's), shadowed with the suns (Lit "
                     "shading); costs nothing when off")
     specular: FloatProperty(
-        name="Specular", default=0.5, min=0.0, max=1.0,
+        name="Specular", default=0.5, min=0.0, max=1.0, subtype='FACTOR',
         description="Strength of the highlights: reflectance 0.08 x this facing the camera (0.5: 4 %, "
                     "Principled's default), rising to 1 at grazing angles (fresnel)")
     roughness: FloatProperty(
-        name="Roughness", default=0.3, min=0.0, max=1.0,
+        name="Roughness", default=0.3, min=0.0, max=1.0, subtype='FACTOR',
         description="0: a small, sharp highlight where the mirror direction meets the sun; 1: spread over the "
                     "surface, no highlight")
     use_rim: BoolProperty(
@@ -282,7 +282,7 @@ class FractalTracerSceneSettings:
         description="One mirror bounce: what each hit reflects, lit simply (no shadows). Costs up to "
                     "a second trace a pixel (Lit shading)")
     reflection: FloatProperty(
-        name="Reflection", default=0.2, min=0.0, max=1.0,
+        name="Reflection", default=0.2, min=0.0, max=1.0, subtype='FACTOR',
         description="How much of the mirror image shows facing the camera, rising to all of it at grazing "
                     "angles (fresnel)")
     heatmap_scale: FloatProperty(

@@ -204,3 +204,14 @@ def test_a_blend_saved_before_the_new_panels_renders_the_same_picture(ft, tmp_pa
     scene.render.filepath = str(tmp_path / "new")
     new = render_passes(scene, "new")
     assert np.array_equal(old["Combined"], new["Combined"])
+
+
+def test_settings_use_blenders_subtypes(scene):
+    """Shares as Factor sliders, distances in the scene's length unit, as
+    Blender's own settings (Principled's Roughness, a Light's Radius)."""
+    rna = scene.fractal_tracer.bl_rna.properties
+    for name in ("ambient", "specular", "roughness", "reflection"):
+        assert rna[name].subtype == 'FACTOR', name
+    for name in ("hit_epsilon", "view_distance", "sdf_distance_limit"):
+        assert rna[name].unit == 'LENGTH', name
+    assert rna["light_direction"].subtype == 'DIRECTION' and rna["base_colour"].subtype == 'COLOR'
