@@ -215,3 +215,37 @@ def test_settings_use_blenders_subtypes(scene):
     for name in ("hit_epsilon", "view_distance", "sdf_distance_limit"):
         assert rna[name].unit == 'LENGTH', name
     assert rna["light_direction"].subtype == 'DIRECTION' and rna["base_colour"].subtype == 'COLOR'
+
+
+def test_sampling_presets_set_both_samples_and_save_the_artists_own(scene, ft, tmp_path):
+    """Sampling's header preset (Cycles' PresetPanel): the shipped presets
+    set Viewport and Render samples; + saves the artist's own beside them."""
+    import os
+    import bpy
+    panels = ft.ui.panels
+    s = scene.fractal_tracer
+    expected = {"Draft": (1, 4), "Preview": (8, 16), "Final": (16, 64)}
+    for name, samples in expected.items():
+        bpy.ops.script.execute_preset(filepath=os.path.join(panels.SHIPPED_SAMPLING, name + ".py"),
+                                      menu_idname="FRACTAL_TRACER_PT_sampling_presets")
+        assert (s.viewport_samples, s.render_samples) == samples, name
+    s.viewport_samples, s.render_samples = 3, 7
+    assert bpy.ops.fractal_tracer.sampling_preset_add(name="Mine") == {'FINISHED'}
+    listed = []
+
+    def path_menu(paths, operator, **kw):
+        for folder in paths:
+            for name in sorted(os.listdir(folder)):
+                if kw["filter_ext"](os.path.splitext(name)[1]):
+                    listed.append((folder, os.path.splitext(name)[0]))
+    panels.FRACTAL_TRACER_PT_sampling_presets.draw(
+        type("P", (), {"layout": type("L", (), {})(), "path_menu": staticmethod(path_menu),
+                       "preset_operator": "script.execute_preset",
+                       "preset_add_operator": "fractal_tracer.sampling_preset_add"})(), bpy.context)
+    names = [n for _f, n in listed]
+    assert set(expected) <= set(names) and "Mine" in names
+    mine = next(os.path.join(f, n + ".py") for f, n in listed if n == "Mine")
+    s.viewport_samples, s.render_samples = 1, 1
+    bpy.ops.script.execute_preset(filepath=mine, menu_idname="FRACTAL_TRACER_PT_sampling_presets")
+    assert (s.viewport_samples, s.render_samples) == (3, 7)
+    os.remove(mine)

@@ -4,16 +4,19 @@ import os
 
 import bpy
 from bl_operators.presets import AddPresetBase
+from bl_ui.utils import PresetPanel
 
 from .. import compat, fractals
 from ..sync import gradient
 
 ENGINE = 'FRACTAL_TRACER'
 PRESET_SUBDIR = os.path.join("fractal_tracer", "quality")
+SAMPLING_SUBDIR = os.path.join("fractal_tracer", "sampling")
 # Presets shipped with the extension (Draft, Preview, Final, Reference, MSc Report).
 # The MSc report's termination rules (4 DE iterations, 1e-4): kept for
 # measurement, out of the artist's menu.
 REPORT_PRESET = "MSc Report"
+SHIPPED_SAMPLING = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "presets", "sampling")
 SHIPPED_PRESETS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "presets", "quality")
 
 # Built-in panels that apply to this engine (format, output, colour
@@ -151,8 +154,39 @@ class FRACTAL_TRACER_OT_quality_preset_add(AddPresetBase, bpy.types.Operator):
                      "s.refine_steps", "s.refine_pixels", "s.relaxation"]
 
 
+class FRACTAL_TRACER_PT_sampling_presets(PresetPanel, bpy.types.Panel):
+    """Viewport and Render samples together, as Cycles' Sampling presets"""
+    bl_label = "Sampling Presets"
+    preset_subdir = SAMPLING_SUBDIR
+    preset_operator = "script.execute_preset"
+    preset_add_operator = "fractal_tracer.sampling_preset_add"
+    COMPAT_ENGINES = {ENGINE}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.emboss = 'PULLDOWN_MENU'
+        layout.operator_context = 'EXEC_DEFAULT'
+        # The shipped presets, then the user's own (saved with +), as the Quality menu lists them.
+        self.path_menu([SHIPPED_SAMPLING] + bpy.utils.preset_paths(SAMPLING_SUBDIR), self.preset_operator,
+                       props_default={"menu_idname": type(self).__name__},
+                       filter_ext=lambda ext: ext.lower() == ".py", add_operator=self.preset_add_operator)
+
+
+class FRACTAL_TRACER_OT_sampling_preset_add(AddPresetBase, bpy.types.Operator):
+    """Save the viewport and render samples as a preset"""
+    bl_idname = "fractal_tracer.sampling_preset_add"
+    bl_label = "Add Sampling Preset"
+    preset_menu = "FRACTAL_TRACER_PT_sampling_presets"
+    preset_subdir = SAMPLING_SUBDIR
+    preset_defines = ["s = bpy.context.scene.fractal_tracer"]
+    preset_values = ["s.viewport_samples", "s.render_samples"]
+
+
 class RENDER_PT_fractal_tracer_sampling(FractalTracerPanel, bpy.types.Panel):
     bl_label = "Sampling"
+
+    def draw_header_preset(self, context):
+        FRACTAL_TRACER_PT_sampling_presets.draw_panel_header(self.layout)
 
     def draw(self, context):
         layout = self.layout
@@ -564,6 +598,8 @@ classes = (
     FRACTAL_TRACER_MT_gallery_report,
     FRACTAL_TRACER_MT_quality_presets,
     FRACTAL_TRACER_OT_quality_preset_add,
+    FRACTAL_TRACER_PT_sampling_presets,
+    FRACTAL_TRACER_OT_sampling_preset_add,
     RENDER_PT_fractal_tracer_fractal,
     RENDER_PT_fractal_tracer_sampling,
     RENDER_PT_fractal_tracer_quality,
