@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
+from helpers import in_gpu_context
 
 
 def _view(ft, scene):
@@ -86,14 +87,21 @@ def test_gpu_running_mean_equals_the_cpu_mean_of_the_samples(ft, scene):
     samples = ft.pipeline.samples
     colour = np.zeros((27, 48, 4))
     light = np.zeros((27, 48, 4))
-    for k in range(n):
-        core = ft.pipeline.core.DrawCore()
-        try:
-            core.trace(samples.uncached(desc) if k else desc, samples.sample_view(view, k, lens), light_pass=True)
-            colour += core.read_pass('colour')
-            light += core.read_pass('light')
-        finally:
-            core.free()
+
+    # In a render's GPU context, as the engine traces (outside one, GL
+    # objects of another context were left for the next render: a segfault
+    # in the order of seed 719383276, poisoned).
+    def run(_depsgraph):
+        for k in range(n):
+            core = ft.pipeline.core.DrawCore()
+            try:
+                core.trace(samples.uncached(desc) if k else desc, samples.sample_view(view, k, lens),
+                           light_pass=True)
+                colour[...] += core.read_pass('colour')
+                light[...] += core.read_pass('light')
+            finally:
+                core.free()
+    in_gpu_context(scene, run)
     colour /= n
     light /= n
     assert np.std(colour[..., :3]) > 0.05  # a picture, not a flat frame
@@ -192,15 +200,18 @@ def test_stats_from_gpu_sums_equal_the_read_info_pass(ft, scene):
     s.max_steps = 12
     scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 333, 187, 100
     view = _view(ft, scene)
-    core = ft.pipeline.core.DrawCore()
-    try:
-        desc = ft.sync.read(scene)
-        full = core.trace(desc, view, read_info=True)
-        info = core.take_info()
-        sums = core.trace(desc, view, read_info='steps')
-        steps = core.take_steps()
-    finally:
-        core.free()
+    desc = ft.sync.read(scene)
+
+    def run(_depsgraph):  # in a render's GPU context, as the engine traces
+        core = ft.pipeline.core.DrawCore()
+        try:
+            full = core.trace(desc, view, read_info=True)
+            info = core.take_info()
+            sums = core.trace(desc, view, read_info='steps')
+            return full, info, sums, core.take_steps()
+        finally:
+            core.free()
+    full, info, sums, steps = in_gpu_context(scene, run)
     status = info[..., 2].astype(np.int64)
     expected = (status.size, int((status > 0).sum()), int((status == 2).sum()))
     assert 0 < expected[2] < expected[1] < expected[0], "the view must have misses, hits and rays out of steps"
