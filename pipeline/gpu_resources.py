@@ -123,12 +123,19 @@ def _trace(fractal, stage, cache, sdf, rounds, secant, eps_pixel, refine, relax,
     return info, assembled
 
 
+_KEY_NAMES = {}  # ShaderKey's class -> its field names
+
+
 def trace_shader(key):
     """The compiled trace shader of a frame_plan.ShaderKey (fractal, stage,
     temporal-cache mode, baked SDF, compute round): shaders.trace_source;
     each variant is compiled once."""
-    # ShaderKey's fields are _trace's arguments, in order.
-    return _trace(*dataclasses.astuple(key))
+    # ShaderKey's fields are _trace's arguments, in order; read shallow
+    # (astuple's deep copy cost more than the lookup, every frame).
+    names = _KEY_NAMES.get(type(key))
+    if names is None:
+        names = _KEY_NAMES[type(key)] = tuple(f.name for f in dataclasses.fields(key))
+    return _trace(*[getattr(key, n) for n in names])
 
 
 def bind_environment(shader, bake):
