@@ -52,6 +52,10 @@ def test_a_thumbnail_is_what_the_engine_renders(ft, tmp_path, fid):
     assert (np.abs(now - shipped) > 0.2).mean() < 0.02
 
 
+needs_browser = pytest.mark.skipif(bpy.app.version < (4, 3, 0),
+                                   reason="no browser on Blender 4.2 (its module crashes at exit with it: ui/browser.py)")
+
+
 def test_the_grid_filters_by_family_and_search(ft):
     b = ft.ui.browser
     reg = ft.fractals.registry()
@@ -63,6 +67,7 @@ def test_the_grid_filters_by_family_and_search(ft):
     assert b.families()[0] == "Bulbs" and set(b.families()) == {f.family for f in reg}
 
 
+@needs_browser
 def test_picking_a_picture_sets_the_scenes_fractal(ft, scene):
     browser = bpy.context.window_manager.fractal_tracer_browser
     browser.family, browser.search = 'ALL', ""

@@ -94,9 +94,18 @@ class FractalTracerBrowser(bpy.types.PropertyGroup):
                           options=set(), description="The formula drawn: pick a picture")
 
 
+def available():
+    """Blender 4.2 (as the bpy 4.2.23 module) crashes at exit once a
+    property group with an enum callback is registered: there the Fractal
+    panel keeps its menu alone (4.3's real UI and 4.5+ have the browser)."""
+    return bpy.app.version >= (4, 3, 0)
+
+
 def draw(layout, context):
-    """The browser's rows, for the Fractal panel."""
-    browser = context.window_manager.fractal_tracer_browser
+    """The browser's rows, for the Fractal panel (nothing where not available())."""
+    browser = getattr(context.window_manager, "fractal_tracer_browser", None)
+    if browser is None:
+        return
     row = layout.row(align=True)
     row.prop(browser, "family", text="")
     row.prop(browser, "search", text="", icon='VIEWZOOM')
@@ -106,11 +115,14 @@ def draw(layout, context):
     layout.template_icon_view(browser, "formula", show_labels=True, scale=5.0, scale_popup=4.0)
 
 
-classes = (FractalTracerBrowser,)  # registered by the add-on's register(), then register()
+# Registered by the add-on's register(), then register(), where available().
+classes = (FractalTracerBrowser,) if available() else ()
 
 
 def register():
     global _previews
+    if not available():
+        return
     import bpy.utils.previews
     _previews = bpy.utils.previews.new()
     bpy.types.WindowManager.fractal_tracer_browser = PointerProperty(type=FractalTracerBrowser)
@@ -118,7 +130,8 @@ def register():
 
 def unregister():
     global _previews
-    del bpy.types.WindowManager.fractal_tracer_browser
+    if hasattr(bpy.types.WindowManager, "fractal_tracer_browser"):
+        del bpy.types.WindowManager.fractal_tracer_browser
     if _previews is not None:
         bpy.utils.previews.remove(_previews)
         _previews = None
