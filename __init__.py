@@ -8,6 +8,7 @@ import bpy
 from . import compat  # noqa: F401  (the version shims, as ft.compat for tools and tests)
 from .engine import handlers, properties, render_engine
 from .pipeline import gpu_resources
+from .sync import world
 from .ui import browser, fly, frag_import, operators, panels
 
 _MODULES = (properties, handlers, render_engine, operators, fly, frag_import, browser, panels)
@@ -28,3 +29,4 @@ def unregister():
         for cls in reversed(module.classes):
             bpy.utils.unregister_class(cls)
     gpu_resources.free()
+    world.free()  # the World's bakes and pixel digests go with the add-on too
